@@ -1,0 +1,118 @@
+"""Throughput benchmark: compile time, time per RK4 step, particle-steps/s, peak memory.
+
+Each case runs in a fresh subprocess so its peak memory is its own. Cases:
+
+- ``block``: a square block of still water, side 1 m, N ≈ n particles, in a walled tank;
+- ``dam-break``: the dam-break scene at spacing dx.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import time
+
+KEYS = (
+    "case",
+    "n_particles",
+    "dx",
+    "dtype",
+    "device",
+    "format",
+    "compile_s",
+    "s_per_step",
+    "particle_steps_per_s",
+    "pair_interactions_per_s",
+    "wall_s_per_sim_s",
+    "peak_mem_mb",
+)
+
+
+def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dtype: str = "float32") -> dict:
+    """Times ``steps`` RK4 steps of one case in this process."""
+    import jax
+    import numpy as np
+
+    from jsph import scenes
+    from jsph.neighbours import allocate, neighbour_fns, to_box
+    from jsph.solver import make_chunk, point_positions
+
+    common = {"neighbour_format": fmt, "dtype": dtype, "t_end": 1.0, "snapshot_every": 1.0}
+    if case == "block":
+        dx = 1.0 / math.sqrt(n)
+        setup = scenes.build("still-water", {**common, "length": 1.0, "h": 1.0, "dx": dx})
+    else:
+        setup = scenes.build("dam-break", {**common, "dx": dx, "c0_factor": 20.0})
+    m = setup.model
+    fns = neighbour_fns(m.neighbours, m.n_fluid, m.n_ghosts)
+    nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
+    idx = np.asarray(nbrs.idx)
+    if fmt == "dense":
+        pairs = int(np.sum(idx[: m.n_fluid] < m.n_fluid + m.n_ghosts))
+    else:
+        pairs = int(np.sum((idx[0] < m.n_fluid) & (idx[1] < m.n_fluid + m.n_ghosts)))
+    chunk = make_chunk(m, steps)
+    t0 = time.perf_counter()
+    out = chunk(setup.state, nbrs, 0.0, steps, setup.params)
+    jax.block_until_ready(out.state)
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    out = chunk(out.state, out.nbrs, steps * setup.dt, steps, setup.params)
+    jax.block_until_ready(out.state)
+    run = time.perf_counter() - t0
+    s_step = run / steps
+    n_fluid = m.n_fluid
+    return {
+        "case": case,
+        "n_particles": n_fluid,
+        "n_ghosts": m.n_ghosts,
+        "dx": setup.dx,
+        "dtype": dtype,
+        "device": jax.devices()[0].device_kind,
+        "format": fmt,
+        "compile_s": max(first - run, 0.0),
+        "s_per_step": s_step,
+        "particle_steps_per_s": n_fluid / s_step,
+        "pair_interactions_per_s": 4 * pairs / s_step,
+        "wall_s_per_sim_s": s_step / setup.dt,
+        "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "overflowed": bool(out.nbrs.did_buffer_overflow),
+    }
+
+
+def main(cases, n=None, dx=None, steps=5, formats=("dense", "sparse")) -> list[dict]:
+    """Runs every case and format in a subprocess; prints a table; returns the records."""
+    jobs = []
+    for case in cases:
+        if case == "block":
+            for nn in n or [10_000, 100_000, 400_000]:
+                jobs += [(case, nn, None, f) for f in formats]
+        else:
+            jobs += [(case, None, dx or 0.01, f) for f in formats]
+    records = []
+    print(
+        f"{'case':10s} {'format':6s} {'N':>8s} {'compile s':>9s} {'s/step':>9s} {'part-steps/s':>12s} "
+        f"{'pairs/s':>9s} {'wall s/sim s':>12s} {'peak MB':>8s}"
+    )
+    for case, nn, d, fmt in jobs:
+        code = (
+            "import json,sys; from jsph.bench import measure; "
+            f"print(json.dumps(measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r})))"
+        )
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ.copy())
+        if proc.returncode != 0:
+            print(f"{case} {fmt} N={nn}: failed\n{proc.stderr[-2000:]}")
+            continue
+        r = json.loads(proc.stdout.strip().splitlines()[-1])
+        records.append(r)
+        print(
+            f"{r['case']:10s} {r['format']:6s} {r['n_particles']:8d} {r['compile_s']:9.2f} {r['s_per_step']:9.4f} "
+            f"{r['particle_steps_per_s']:12.3g} {r['pair_interactions_per_s']:9.3g} {r['wall_s_per_sim_s']:12.1f} "
+            f"{r['peak_mem_mb']:8.0f}",
+            flush=True,
+        )
+    return records

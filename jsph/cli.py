@@ -1,0 +1,143 @@
+"""Command line: ``jsph run``, ``jsph plot``, ``jsph scenes``, ``jsph bench``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+
+from jsph.config import ConfigError, parse_assignment
+
+
+def _overrides(args) -> dict:
+    over = {}
+    for item in args.set or []:
+        k, v = parse_assignment(item)
+        over[k] = v
+    for key in ("dx", "t_end", "snapshot_every", "dtype"):
+        v = getattr(args, key, None)
+        if v is not None:
+            over[key] = v
+    return over
+
+
+def cmd_run(args) -> int:
+    import jax
+
+    over = _overrides(args)
+    if over.get("dtype") == "float64":
+        jax.config.update("jax_enable_x64", True)
+    from tqdm import tqdm
+
+    from jsph import runner, scenes
+
+    setup = scenes.build(args.scene, over)
+    out = args.out or f"{args.scene}.h5"
+    n_steps = int(round(setup.t_end / setup.dt))
+    print(
+        f"jsph run {args.scene}: {setup.model.n_fluid} particles, {setup.model.n_ghosts} ghosts, "
+        f"dx = {setup.dx:g} m, dt = {setup.dt:.3g} s, c0 = {setup.c0:.3g} m/s, {n_steps} steps -> {out}",
+        file=sys.stderr,
+    )
+    bar = tqdm(total=n_steps, unit="step", file=sys.stderr, dynamic_ncols=True)
+
+    def progress(t, step, n, sps):
+        bar.update(step - bar.n)
+        bar.set_postfix_str(f"t = {t:.4f} s, {sps:.0f} steps/s")
+
+    try:
+        res = runner.run(setup, out=out, progress=progress)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"interrupted; {out} keeps what was computed (status 'interrupted')", file=sys.stderr)
+        return 130
+    bar.close()
+    print(f"{res.status}: t = {res.t:.4g} s, {res.steps} steps in {res.wall_time_s:.1f} s", file=sys.stderr)
+    if res.failure:
+        print(res.failure, file=sys.stderr)
+    if args.plot:
+        from jsph.plot import plot_snapshots
+
+        for p in plot_snapshots(out):
+            print(p)
+    return 0 if res.status == "completed" else 3
+
+
+def cmd_plot(args) -> int:
+    from jsph.plot import plot_snapshots
+
+    for p in plot_snapshots(args.file, args.times, args.out_dir):
+        print(p)
+    return 0
+
+
+def cmd_scenes(args) -> int:
+    from jsph.scenes import SCENES
+
+    for sd in SCENES.values():
+        print(f"{sd.name}: {sd.doc}")
+        for p in sd.schema().values():
+            unit = "" if p.unit in ("", "-") else f" ({p.unit})"
+            print(f"  {p.name}{unit} = {p.default!r}: {p.doc}; {p.range_text()}")
+        print()
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from jsph import bench
+
+    records = bench.main(args.cases or ["block"], n=args.n, dx=args.dx, steps=args.steps, formats=args.format)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(records, fh, indent=1)
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="jsph", description="JAX weakly compressible SPH for water waves")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="run a scene and write an HDF5 file")
+    r.add_argument("scene")
+    r.add_argument("--dx", type=float, help="particle spacing (m)")
+    r.add_argument("--t-end", dest="t_end", type=float, help="simulated time (s)")
+    r.add_argument("--snapshot-every", dest="snapshot_every", type=float, help="snapshot interval (s)")
+    r.add_argument("--dtype", choices=("float32", "float64"))
+    r.add_argument("--set", action="append", metavar="KEY=VALUE", help="any scene or numerics key")
+    r.add_argument("--out", metavar="FILE.h5")
+    r.add_argument("--plot", action="store_true", help="also write PNGs of the run")
+    r.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("plot", help="PNGs of particles coloured by pressure")
+    p.add_argument("file")
+    p.add_argument("--times", type=float, nargs="+", help="times (s); default: four spread over the run")
+    p.add_argument("--out-dir")
+    p.set_defaults(func=cmd_plot)
+
+    s = sub.add_parser("scenes", help="list scenes and their parameters")
+    s.set_defaults(func=cmd_scenes)
+
+    b = sub.add_parser("bench", help="throughput benchmark")
+    b.add_argument("cases", nargs="*", choices=["block", "dam-break"], metavar="CASE")
+    b.add_argument("--n", type=int, nargs="+", help="particle counts for the block")
+    b.add_argument("--dx", type=float, help="spacing for the dam break (m)")
+    b.add_argument("--steps", type=int, default=5)
+    b.add_argument("--format", nargs="+", choices=["dense", "sparse"], default=["dense", "sparse"])
+    b.add_argument("--json", metavar="FILE")
+    b.set_defaults(func=cmd_bench)
+    return ap
+
+
+def main(argv=None) -> int:
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as e:
+        print(f"jsph: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,107 @@
+"""Configuration schemas: every value a run reads, with its type, unit, default and range.
+
+A configuration is a flat dict. :func:`validate` checks it once, where it is read: an
+unknown key, a wrong type or a value out of range raises :class:`ConfigError` naming the
+key and what it allows. Strings map to classes in the scene builders and nowhere else.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any, Optional
+
+
+class ConfigError(ValueError):
+    """A configuration value is unknown, of the wrong type or out of range."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One configuration entry.
+
+    Attributes:
+      name: key.
+      kind: "float", "int", "bool" or "str".
+      default: default value (None: required or derived).
+      unit: unit shown to users ("m", "s", "-").
+      doc: one line of help.
+      lo, hi: allowed range (inclusive unless ``lo_open``/``hi_open``).
+      choices: allowed strings.
+    """
+
+    name: str
+    kind: str
+    default: Any
+    unit: str
+    doc: str
+    lo: Optional[float] = None
+    hi: Optional[float] = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: Optional[tuple[str, ...]] = None
+
+    def range_text(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(self.choices)
+        if self.kind == "bool":
+            return "true or false"
+        lo = "-inf" if self.lo is None else f"{self.lo:g}"
+        hi = "inf" if self.hi is None else f"{self.hi:g}"
+        left = "(" if (self.lo_open or self.lo is None) else "["
+        right = ")" if (self.hi_open or self.hi is None) else "]"
+        return f"{self.kind} in {left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit not in ("", "-") else "")
+
+    def check(self, value: Any) -> Any:
+        """Returns ``value`` converted to this entry's kind, or raises :class:`ConfigError`."""
+        bad = ConfigError(f"config key '{self.name}' = {value!r}: allowed {self.range_text()} ({self.doc})")
+        if self.kind == "bool":
+            if isinstance(value, bool):
+                return value
+            raise bad
+        if self.kind == "str":
+            if not isinstance(value, str) or (self.choices and value not in self.choices):
+                raise bad
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise bad
+        if self.kind == "int":
+            if float(value) != int(value):
+                raise bad
+            value = int(value)
+        else:
+            value = float(value)
+            if not math.isfinite(value):
+                raise bad
+        if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
+            raise bad
+        if self.hi is not None and (value > self.hi or (self.hi_open and value == self.hi)):
+            raise bad
+        return value
+
+
+def validate(schema: dict[str, Param], values: dict[str, Any]) -> dict[str, Any]:
+    """Fills defaults and checks every value of ``values`` against ``schema``."""
+    unknown = sorted(set(values) - set(schema))
+    if unknown:
+        raise ConfigError(
+            f"unknown config key(s) {', '.join(map(repr, unknown))}; known keys: {', '.join(sorted(schema))}"
+        )
+    out = {}
+    for name, p in schema.items():
+        v = values.get(name, p.default)
+        out[name] = None if v is None else p.check(v)
+    return out
+
+
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """Parses ``KEY=VALUE`` from the command line; VALUE is JSON if it parses, else a string."""
+    if "=" not in text:
+        raise ConfigError(f"--set expects KEY=VALUE, got {text!r}")
+    key, raw = text.split("=", 1)
+    try:
+        value = json.loads(raw)
+    except json.JSONDecodeError:
+        value = raw
+    return key.strip(), value

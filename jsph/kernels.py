@@ -1,0 +1,88 @@
+"""Smoothing kernels in 2D.
+
+A kernel is a pair of pure functions of the pair distance ``r`` (m) and the smoothing
+length ``eps`` (m): ``w(r, eps)`` (1/m²), normalised so that its integral over the plane
+is 1, and ``grad_factor(r, eps)`` = -(1/r) dW/dr (1/m⁴), so that
+``∇_i W(|x_i - x_j|) = grad_factor · (x_j - x_i)``. The support radius is
+``support * eps``.
+
+References:
+  Colagrossi & Landrini (2003), J. Comput. Phys. 191: the truncated Gaussian.
+  Wendland (1995), Adv. Comput. Math. 4: the C2 function (here with support 2 eps).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import NamedTuple
+
+import jax.numpy as jnp
+
+Array = jnp.ndarray
+
+
+class Kernel(NamedTuple):
+    """A 2D smoothing kernel.
+
+    Attributes:
+      name: the kernel's name in a configuration.
+      support: support radius in units of eps (W = 0 for r >= support * eps).
+      w: ``w(r, eps) -> W`` (1/m²).
+      grad_factor: ``grad_factor(r, eps) -> -(1/r) dW/dr`` (1/m⁴), finite at r = 0.
+    """
+
+    name: str
+    support: float
+    w: Callable[[Array, float], Array]
+    grad_factor: Callable[[Array, float], Array]
+
+
+_GAUSS_CUT = 3.0
+_EXP_CUT = math.exp(-(_GAUSS_CUT**2))
+# ∫_0^{3ε} 2πr (exp(-r²/ε²) - exp(-9)) dr = π ε² (1 - 10 exp(-9))
+_GAUSS_NORM = 1.0 / (math.pi * (1.0 - (1.0 + _GAUSS_CUT**2) * _EXP_CUT))
+
+
+def _gaussian_w(r: Array, eps: float) -> Array:
+    q2 = (r / eps) ** 2
+    inside = q2 < _GAUSS_CUT**2
+    return jnp.where(inside, _GAUSS_NORM / eps**2 * (jnp.exp(-q2) - _EXP_CUT), 0.0)
+
+
+def _gaussian_grad_factor(r: Array, eps: float) -> Array:
+    q2 = (r / eps) ** 2
+    inside = q2 < _GAUSS_CUT**2
+    return jnp.where(inside, 2.0 * _GAUSS_NORM / eps**4 * jnp.exp(-q2), 0.0)
+
+
+def truncated_gaussian() -> Kernel:
+    """Gaussian cut at 3 eps and shifted to vanish there (Colagrossi & Landrini 2003).
+
+    W(r) = [exp(-(r/eps)²) - exp(-9)] / (π eps² (1 - 10 exp(-9)))  for r < 3 eps.
+    """
+    return Kernel("gaussian", _GAUSS_CUT, _gaussian_w, _gaussian_grad_factor)
+
+
+_WENDLAND_NORM = 7.0 / (4.0 * math.pi)
+
+
+def _wendland_w(r: Array, eps: float) -> Array:
+    q = r / eps
+    t = jnp.clip(1.0 - 0.5 * q, 0.0, None)
+    return _WENDLAND_NORM / eps**2 * t**4 * (2.0 * q + 1.0)
+
+
+def _wendland_grad_factor(r: Array, eps: float) -> Array:
+    # dW/dr = norm/eps³ · (-5 q) (1 - q/2)³  =>  -(1/r) dW/dr = 5 norm/eps⁴ (1 - q/2)³
+    q = r / eps
+    t = jnp.clip(1.0 - 0.5 * q, 0.0, None)
+    return 5.0 * _WENDLAND_NORM / eps**4 * t**3
+
+
+def wendland_c2() -> Kernel:
+    """Wendland C2 in 2D with support 2 eps: W = 7/(4π eps²) (1 - q/2)⁴ (2q + 1), q = r/eps."""
+    return Kernel("wendland", 2.0, _wendland_w, _wendland_grad_factor)
+
+
+KERNELS = {"gaussian": truncated_gaussian, "wendland": wendland_c2}

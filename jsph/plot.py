@@ -1,0 +1,53 @@
+"""Pictures of a run file: particles coloured by pressure at chosen times (matplotlib)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Optional
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from jsph.io import read_attrs, read_snapshots  # noqa: E402
+
+
+def plot_snapshots(path: str, times: Optional[Sequence[float]] = None, out_dir: Optional[str] = None) -> list[str]:
+    """Writes one PNG per chosen time (the nearest snapshot), particles coloured by pressure.
+
+    ``times`` defaults to four snapshots spread over the run. Returns the PNG paths.
+    """
+    snaps = read_snapshots(path)
+    if not snaps:
+        raise ValueError(f"{path}: no snapshots")
+    attrs = read_attrs(path)
+    ts = np.array([s["t"] for s in snaps])
+    if times is None:
+        picks = sorted(set(np.linspace(0, len(snaps) - 1, min(4, len(snaps))).round().astype(int)))
+    else:
+        picks = sorted({int(np.argmin(np.abs(ts - t))) for t in times})
+    out_dir = out_dir or os.path.dirname(os.path.abspath(path))
+    stem = os.path.splitext(os.path.basename(path))[0]
+    dx = float(attrs.get("dx", 0.01))
+    pmax = max(float(np.percentile(snaps[k]["p"], 99.5)) for k in picks) or 1.0
+    written = []
+    for k in picks:
+        s = snaps[k]
+        x = s["x"]
+        span = np.ptp(x, axis=0) + 4 * dx
+        fig, ax = plt.subplots(figsize=(8, max(2.5, 8 * span[1] / max(span[0], 1e-9))), dpi=110)
+        size = max(0.5, (72 * 8 * dx / max(span[0], 1e-9)) ** 2)
+        sc = ax.scatter(x[:, 0], x[:, 1], c=s["p"], s=size, cmap="viridis", vmin=0.0, vmax=pmax, linewidths=0)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"{attrs.get('scene', '')}  t = {s['t']:.3f} s  ({attrs.get('status', '')})")
+        fig.colorbar(sc, ax=ax, label="p (Pa)", shrink=0.8)
+        name = os.path.join(out_dir, f"{stem}_t{s['t']:.3f}.png")
+        fig.savefig(name, bbox_inches="tight")
+        plt.close(fig)
+        written.append(name)
+    return written

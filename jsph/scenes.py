@@ -1,0 +1,292 @@
+"""Scenes: a validated configuration turned into a model, an initial state and parameters.
+
+Two scenes so far::
+
+  still-water                          dam-break
+  |                 |  box_height      |                          |
+  |~~~~~~~~~~~~~~~~~|  h               |#####                     |
+  |                 |                  |#####  height = 2 L       |
+  |_________________|                  |#####_____________________|
+  <---- length ---->                   <-L->
+                                       <--------- length = 4 L ------>
+
+Walls are free-slip ghost-particle walls (see :mod:`jsph.walls`). Every scene shares the
+numerics keys of :data:`NUMERICS`; ``jsph scenes`` lists them all.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import jax.numpy as jnp
+import numpy as np
+
+from jsph import eos as tait
+from jsph import walls as wl
+from jsph.config import ConfigError, Param, validate
+from jsph.integrate import time_step
+from jsph.kernels import KERNELS
+from jsph.neighbours import NeighbourSpec
+from jsph.solver import Model, Params, State
+from jsph.terms import TERMS, Physics
+
+# Largest CFL = δt c0/ε at which RK4 with the truncated Gaussian kernel stays stable,
+# found by the sweep in ``benchmarks/cfl_sweep.py`` (see its output in the README).
+STABLE_CFL = 1.5
+
+NUMERICS: dict[str, Param] = {
+    p.name: p
+    for p in [
+        Param("dx", "float", None, "m", "particle spacing", lo=0.0, lo_open=True),
+        Param("t_end", "float", None, "s", "simulated time", lo=0.0),
+        Param("snapshot_every", "float", None, "s", "interval between particle snapshots", lo=0.0, lo_open=True),
+        Param("cfl", "float", 0.5, "-", "time step as CFL = dt c0 / eps", lo=0.0, hi=STABLE_CFL, lo_open=True),
+        Param("allow_unstable_cfl", "bool", False, "-", "accept a cfl above the stable limit (for stress tests)"),
+        Param("kernel", "str", "gaussian", "-", "smoothing kernel", choices=tuple(KERNELS)),
+        Param("eps_over_dx", "float", 1.33, "-", "smoothing length over particle spacing", lo=1.0, hi=2.5),
+        Param(
+            "diffusion",
+            "str",
+            "rusanov",
+            "-",
+            "density diffusion",
+            choices=("rusanov", "rusanov-plain", "delta-sph", "none"),
+        ),
+        Param("delta", "float", 0.1, "-", "delta-SPH coefficient", lo=0.0, hi=1.0),
+        Param("viscosity", "bool", False, "-", "Monaghan artificial viscosity"),
+        Param("alpha", "float", 0.02, "-", "artificial viscosity coefficient", lo=0.0, hi=1.0),
+        Param("c0_factor", "float", 10.0, "-", "sound speed c0 = c0_factor sqrt(g H)", lo=1.0, hi=200.0),
+        Param("g", "float", 9.81, "m/s^2", "gravity", lo=0.0, lo_open=True, hi=100.0),
+        Param("rho0", "float", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
+        Param("dtype", "str", "float32", "-", "floating-point precision", choices=("float32", "float64")),
+        Param("neighbour_format", "str", "dense", "-", "jax-md neighbour list format", choices=("dense", "sparse")),
+        Param("capacity_multiplier", "float", 1.25, "-", "neighbour list head-room", lo=0.05, hi=10.0),
+        Param("skin_over_dx", "float", 0.5, "-", "neighbour list skin over dx", lo=0.0, hi=5.0),
+        Param("rho_band_low", "float", 0.8, "-", "lowest allowed rho/rho0", lo=0.0, lo_open=True, hi=1.0),
+        Param("rho_band_high", "float", 1.25, "-", "highest allowed rho/rho0", lo=1.0, hi=10.0),
+        Param("chunk_steps", "int", 200, "-", "steps per compiled chunk", lo=1, hi=100000),
+    ]
+}
+
+MIN_PARTICLES_OVER_DEPTH = 8
+
+
+@dataclass
+class Setup:
+    """Everything a run needs.
+
+    Attributes:
+      scene: scene name.
+      config: the full validated configuration.
+      model: static model.
+      state: initial state.
+      params: traced parameters.
+      dx, dt, c0: particle spacing (m), time step (s), sound speed (m/s).
+      t_end, snapshot_every: run length and snapshot interval (s).
+    """
+
+    scene: str
+    config: dict
+    model: Model
+    state: State
+    params: Params
+    dx: float
+    dt: float
+    c0: float
+    t_end: float
+    snapshot_every: float
+
+
+@dataclass(frozen=True)
+class SceneDef:
+    name: str
+    doc: str
+    params: dict[str, Param]
+    defaults: dict[str, Any]
+    build: Callable[[dict], Setup]
+
+    def schema(self) -> dict[str, Param]:
+        merged = {**NUMERICS, **self.params}
+        return {k: _with_default(p, self.defaults.get(k, p.default)) for k, p in merged.items()}
+
+
+def _with_default(p: Param, default: Any) -> Param:
+    return Param(p.name, p.kind, default, p.unit, p.doc, p.lo, p.hi, p.lo_open, p.hi_open, p.choices)
+
+
+def _terms(cfg: dict) -> tuple:
+    names = ["continuity"]
+    if cfg["diffusion"] != "none":
+        names.append(cfg["diffusion"])
+    names += ["pressure", "gravity"]
+    if cfg["viscosity"]:
+        names.append("viscosity")
+    return tuple(TERMS[n]() for n in names)
+
+
+def _block(x0: float, width: float, height: float, dx: float) -> tuple[np.ndarray, float, float]:
+    """Particles filling [x0, x0+width] x [0, height] on a lattice close to dx.
+
+    Returns (x [n, 2], spacing along x, spacing along y): the spacings are adjusted so that
+    whole cells fill the block exactly.
+    """
+    nx, ny = max(1, round(width / dx)), max(1, round(height / dx))
+    hx, hy = width / nx, height / ny
+    gx, gy = np.meshgrid(x0 + (np.arange(nx) + 0.5) * hx, (np.arange(ny) + 0.5) * hy, indexing="ij")
+    return np.stack([gx.ravel(), gy.ravel()], axis=1), hx, hy
+
+
+def _tank(cfg: dict, length: float, water: np.ndarray, hx: float, hy: float, depth: float, box_height: float) -> Setup:
+    """A tank [0, length] with bottom, left and right walls holding the fluid ``water``."""
+    dtype = jnp.float64 if cfg["dtype"] == "float64" else jnp.float32
+    dx = cfg["dx"]
+    if cfg["cfl"] > STABLE_CFL and not cfg["allow_unstable_cfl"]:
+        raise ConfigError(f"config key 'cfl' = {cfg['cfl']}: allowed (0, {STABLE_CFL}] (stable limit of RK4)")
+    kernel = KERNELS[cfg["kernel"]]()
+    eps = cfg["eps_over_dx"] * dx
+    support = kernel.support * eps
+    walls = (
+        wl.wall("bottom", (0.0, 0.0), (0.0, 1.0)),
+        wl.wall("left", (0.0, 0.0), (1.0, 0.0)),
+        wl.wall("right", (length, 0.0), (-1.0, 0.0)),
+    )
+    margin = support + dx
+    lower = (-margin, -margin)
+    upper = (length + margin, box_height)
+    ghosts = wl.ghost_lattice(walls, dx, support, lower, upper)
+    wall_set = wl.make_wall_set(walls, [ghosts], dx)
+    c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * depth)
+    eos = tait.Tait(cfg["rho0"], c0, 7.0)
+    rho = np.asarray(tait.hydrostatic_density(eos, cfg["g"], jnp.asarray(depth - water[:, 1], jnp.float64)))
+    mass = rho * hx * hy
+    spec = NeighbourSpec(
+        format=cfg["neighbour_format"],
+        cutoff=support,
+        skin=cfg["skin_over_dx"] * dx,
+        lower=(lower[0] - dx, lower[1] - dx),
+        size=(upper[0] - lower[0] + 2 * dx, upper[1] - lower[1] + 2 * dx),
+        capacity_multiplier=cfg["capacity_multiplier"],
+    )
+    model = Model(
+        kernel=kernel,
+        terms=_terms(cfg),
+        walls=wall_set,
+        n_fluid=len(water),
+        neighbours=spec,
+        gravity=True,
+        rho_band=(cfg["rho_band_low"], cfg["rho_band_high"]),
+    )
+    dt = float(time_step(cfg["cfl"], eps, c0))
+    physics = Physics(
+        rho0=jnp.asarray(cfg["rho0"], dtype),
+        c0=jnp.asarray(c0, dtype),
+        gamma=jnp.asarray(7.0, dtype),
+        g=jnp.asarray(cfg["g"], dtype),
+        eps=jnp.asarray(eps, dtype),
+        alpha=jnp.asarray(cfg["alpha"], dtype),
+        delta=jnp.asarray(cfg["delta"], dtype),
+    )
+    params = Params(physics=physics, mass=jnp.asarray(mass, dtype), dt=jnp.asarray(dt, dtype))
+    state = State(
+        x=jnp.asarray(water, dtype),
+        u=jnp.zeros(water.shape, dtype),
+        rho=jnp.asarray(rho, dtype),
+    )
+    return Setup("", cfg, model, state, params, dx, dt, c0, cfg["t_end"], cfg["snapshot_every"])
+
+
+def _check_depth(cfg: dict, key: str, depth: float) -> None:
+    if depth / cfg["dx"] < MIN_PARTICLES_OVER_DEPTH:
+        raise ConfigError(
+            f"config key 'dx' = {cfg['dx']}: needs at least {MIN_PARTICLES_OVER_DEPTH} particles over "
+            f"'{key}' = {depth} m, so dx <= {depth / MIN_PARTICLES_OVER_DEPTH:g} m"
+        )
+
+
+def build_still_water(cfg: dict) -> Setup:
+    _check_depth(cfg, "h", cfg["h"])
+    water, hx, hy = _block(0.0, cfg["length"], cfg["h"], cfg["dx"])
+    box = cfg["box_height"] if cfg["box_height"] is not None else 1.5 * cfg["h"]
+    if box <= cfg["h"]:
+        raise ConfigError(f"config key 'box_height' = {box}: allowed float > h = {cfg['h']} m")
+    return _tank(cfg, cfg["length"], water, hx, hy, cfg["h"], box)
+
+
+def build_dam_break(cfg: dict) -> Setup:
+    _check_depth(cfg, "L", cfg["L"])
+    if cfg["length"] <= cfg["L"]:
+        raise ConfigError(f"config key 'length' = {cfg['length']}: allowed float > L = {cfg['L']} m")
+    water, hx, hy = _block(0.0, cfg["L"], cfg["height"], cfg["dx"])
+    box = cfg["box_height"] if cfg["box_height"] is not None else 3.0 * cfg["height"]
+    if box <= cfg["height"]:
+        raise ConfigError(f"config key 'box_height' = {box}: allowed float > height = {cfg['height']} m")
+    return _tank(cfg, cfg["length"], water, hx, hy, cfg["height"], box)
+
+
+def _p(name, default, unit, doc, **kw):
+    return Param(name, "float", default, unit, doc, **kw)
+
+
+SCENES: dict[str, SceneDef] = {
+    "still-water": SceneDef(
+        "still-water",
+        "a tank of water at rest (hydrostatics)",
+        {
+            p.name: p
+            for p in [
+                _p("length", 1.0, "m", "tank length", lo=0.0, lo_open=True),
+                _p("h", 0.5, "m", "water depth", lo=0.0, lo_open=True),
+                _p(
+                    "box_height",
+                    None,
+                    "m",
+                    "height of the walls and of the domain (default 1.5 h)",
+                    lo=0.0,
+                    lo_open=True,
+                ),
+            ]
+        },
+        {"dx": 0.025, "t_end": 2.0, "snapshot_every": 0.1},
+        build_still_water,
+    ),
+    "dam-break": SceneDef(
+        "dam-break",
+        "collapse of a water column L wide and 2L high in a tank 4L long (Martin & Moyce 1952)",
+        {
+            p.name: p
+            for p in [
+                _p("L", 1.0, "m", "width of the water column", lo=0.0, lo_open=True),
+                _p("height", 2.0, "m", "height of the water column", lo=0.0, lo_open=True),
+                _p("length", 4.0, "m", "tank length", lo=0.0, lo_open=True),
+                _p(
+                    "box_height",
+                    None,
+                    "m",
+                    "height of the walls and of the domain (default 3 height)",
+                    lo=0.0,
+                    lo_open=True,
+                ),
+            ]
+        },
+        {"dx": 0.02, "t_end": 1.5, "snapshot_every": 0.05},
+        build_dam_break,
+    ),
+}
+
+
+def scene_def(name: str) -> SceneDef:
+    if name not in SCENES:
+        raise ConfigError(f"unknown scene {name!r}; scenes: {', '.join(SCENES)}")
+    return SCENES[name]
+
+
+def build(name: str, overrides: dict | None = None) -> Setup:
+    """Validates ``overrides`` against scene ``name``'s schema and builds its :class:`Setup`."""
+    sd = scene_def(name)
+    cfg = validate(sd.schema(), dict(overrides or {}))
+    setup = sd.build(cfg)
+    setup.scene = name
+    return setup

@@ -1,0 +1,245 @@
+"""The SPH model: right-hand side, one RK4 step and a chunk of steps under ``lax.scan``.
+
+Points are laid out as ``[fluid (N) | ghosts (G) | mirror points (G)]`` in one neighbour
+list. One right-hand-side evaluation
+
+1. places walls, ghosts and mirror points at time t (:func:`jsph.walls.wall_state`);
+2. interpolates the fluid at the mirror points and gives the ghosts their values;
+3. sums the scene's terms over the fluid rows, with fluid and ghost senders.
+
+Everything that sets a shape (N, G, the list's capacity, the terms) is static in
+:class:`Model`; everything a calibration may move (c0, g, the wall motion's parameters,
+masses, δt) is a traced array in :class:`Params`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+from jax import lax
+
+from jsph import eos as tait
+from jsph import walls as wl
+from jsph.diagnostics import Diagnostics, diagnostics
+from jsph.integrate import rk4_step
+from jsph.kernels import Kernel
+from jsph.neighbours import NeighbourSpec, outside_box, pairs_of, to_box, update
+from jsph.pairs import pair_geometry
+from jsph.terms import Fields, Physics, sum_rates
+
+Array = jnp.ndarray
+
+# Failure codes of a step, in the order they are tested.
+OK, NON_FINITE, DENSITY_OUT_OF_BAND, LEFT_DOMAIN = 0, 1, 2, 3
+FAILURES = {
+    NON_FINITE: "state turned non-finite",
+    DENSITY_OUT_OF_BAND: "density left the allowed band",
+    LEFT_DOMAIN: "a particle left the domain",
+}
+
+
+class State(NamedTuple):
+    """Fluid particles: ``x`` [N, 2] (m), ``u`` [N, 2] (m/s), ``rho`` [N] (kg/m³)."""
+
+    x: Array
+    u: Array
+    rho: Array
+
+
+class Params(NamedTuple):
+    """Traced inputs of a run.
+
+    Attributes:
+      physics: :class:`jsph.terms.Physics`.
+      mass: [N] particle masses (kg/m, per metre of span).
+      dt: time step (s).
+      walls: parameters passed to the walls' motion functions (any pytree).
+    """
+
+    physics: Physics
+    mass: Array
+    dt: Array
+    walls: Any = None
+
+
+@dataclass(frozen=True)
+class Model:
+    """The static structure of a simulation.
+
+    Attributes:
+      kernel: the smoothing kernel.
+      terms: the right-hand-side terms, in order (see :mod:`jsph.terms`).
+      walls: walls and ghost lattice.
+      n_fluid: number of fluid particles N.
+      neighbours: how the neighbour list is built.
+      gravity: True when gravity acts (adds the ghosts' hydrostatic correction).
+      rho_band: allowed range of ρ/ρ0; a density outside it stops the run.
+    """
+
+    kernel: Kernel
+    terms: tuple
+    walls: wl.WallSet
+    n_fluid: int
+    neighbours: NeighbourSpec
+    gravity: bool
+    rho_band: tuple[float, float] = (0.8, 1.25)
+
+    @property
+    def n_ghosts(self) -> int:
+        return self.walls.n_ghosts
+
+    @property
+    def n_points(self) -> int:
+        return self.n_fluid + 2 * self.n_ghosts
+
+
+def all_points(model: Model, ws_t: wl.WallState, x: Array) -> Array:
+    """[N + 2G, 2] positions of fluid particles, ghosts and mirror points (m)."""
+    return jnp.concatenate([x, ws_t.x_ghost, ws_t.x_mirror], axis=0)
+
+
+def point_positions(model: Model, t: Array, x: Array, params: Params) -> Array:
+    """All point positions at time ``t`` for fluid positions ``x``."""
+    return all_points(model, wl.wall_state(model.walls, t, params.walls, x.dtype), x)
+
+
+def fields(model: Model, t: Array, state: State, params: Params, idx: Array) -> tuple[Fields, Array]:
+    """Values on fluid and ghost points, and all point positions, at time ``t``."""
+    n, g = model.n_fluid, model.n_ghosts
+    phys = params.physics
+    eos = tait.Tait(phys.rho0, phys.c0, phys.gamma)
+    ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
+    x_all = all_points(model, ws_t, state.x)
+    p = tait.pressure(eos, state.rho)
+    vol = params.mass / state.rho
+    u, rho, pres, vols = state.u, state.rho, p, vol
+    if g > 0:
+        pairs_m = pairs_of(model.neighbours, idx, n + g, n + 2 * g, n + g)
+        geom_m = pair_geometry(pairs_m, x_all, model.kernel, phys.eps)
+        u_g, rho_g, p_g, wet_g = wl.ghost_values(
+            geom_m, ws_t, n, state.u, p, vol, model.walls.dx, eos, phys.g if model.gravity else None, phys.eps
+        )
+        u = jnp.concatenate([state.u, u_g])
+        rho = jnp.concatenate([state.rho, rho_g])
+        pres = jnp.concatenate([p, p_g])
+        vols = jnp.concatenate([vol, wet_g * model.walls.dx**2])
+    f = Fields(x_all[: n + g], u, rho, pres, tait.sound_speed(eos, rho), vols)
+    return f, x_all
+
+
+def rhs(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> State:
+    """Time derivative of the fluid state. ``args = (params, neighbour idx)``."""
+    params, idx = args
+    n, g = model.n_fluid, model.n_ghosts
+    f, x_all = fields(model, t, state, params, idx)
+    pairs_f = pairs_of(model.neighbours, idx, 0, n, n + g)
+    geom = pair_geometry(pairs_f, x_all, model.kernel, params.physics.eps)
+    rates = sum_rates(model.terms, geom, f, params.physics)
+    return State(state.u, rates.du, rates.drho)
+
+
+def step(model: Model, t: Array, state: State, params: Params, idx: Array) -> tuple[State, Array]:
+    """One RK4 step of size ``params.dt`` from time ``t``.
+
+    Returns the new state and the number of particles that had to be put back into the
+    domain (see :func:`jsph.walls.reflect_into_domain`).
+    """
+    new = rk4_step(lambda tt, y, a: rhs(model, tt, y, a), t, state, params.dt, (params, idx))
+    ws_t = wl.wall_state(model.walls, t + params.dt, params.walls, state.x.dtype)
+    x, u, hit = wl.reflect_into_domain(ws_t, new.x, new.u)
+    return State(x, u, new.rho), jnp.sum(hit).astype(jnp.int32)
+
+
+class Failure(NamedTuple):
+    """Where and when a run went unstable: code (see FAILURES), time (s), particle, position."""
+
+    code: Array
+    t: Array
+    particle: Array
+    x: Array
+
+
+def check(model: Model, t: Array, state: State, params: Params) -> Failure:
+    """Tests a state for non-finite values, density out of band and particles out of the domain."""
+    rho0 = params.physics.rho0
+    ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
+    nonfinite = ~(
+        jnp.all(jnp.isfinite(state.x), axis=1) & jnp.all(jnp.isfinite(state.u), axis=1) & jnp.isfinite(state.rho)
+    )
+    lo, hi = model.rho_band
+    band = (state.rho < lo * rho0) | (state.rho > hi * rho0)
+    left = wl.outside_domain(ws_t.points, ws_t.normals, state.x) | outside_box(model.neighbours, state.x)
+    flags = [nonfinite, band, left]
+    code = jnp.int32(OK)
+    particle = jnp.int32(0)
+    for c, flag in zip((NON_FINITE, DENSITY_OUT_OF_BAND, LEFT_DOMAIN), flags):
+        hit = jnp.any(flag) & (code == OK)
+        code = jnp.where(hit, jnp.int32(c), code)
+        particle = jnp.where(hit, jnp.argmax(flag).astype(jnp.int32), particle)
+    return Failure(code, t, particle, state.x[particle])
+
+
+class ChunkOut(NamedTuple):
+    """Result of a chunk of steps.
+
+    Attributes:
+      state: last good state.
+      nbrs: neighbour list after the last step (check its overflow flag).
+      t: time of ``state`` (s).
+      steps: steps taken.
+      failure: :class:`Failure` (code 0 when none).
+      diag: per-step :class:`jsph.diagnostics.Diagnostics`, [K] each.
+      valid: [K] True for the steps taken.
+    """
+
+    state: State
+    nbrs: Any
+    t: Array
+    steps: Array
+    failure: Failure
+    diag: Diagnostics
+    valid: Array
+
+
+def make_chunk(model: Model, length: int):
+    """Builds ``chunk(state, nbrs, t0, n_active, params) -> ChunkOut`` (jit-compiled).
+
+    Runs ``n_active <= length`` RK4 steps from time ``t0`` inside one ``lax.scan`` of
+    static ``length``; later slots do nothing, so a short last chunk compiles nothing new.
+    The time of step k is ``t0 + k δt`` (no summed round-off). The neighbour list is
+    updated after each step. A step that fails :func:`check` is not kept: the chunk
+    returns the state before it, and the failure.
+    """
+
+    @jax.jit
+    def chunk(state, nbrs, t0, n_active, params):
+        t0 = jnp.asarray(t0, state.x.dtype)
+        dt = jnp.asarray(params.dt, state.x.dtype)
+
+        def advance(carry):
+            state, nbrs, steps, _, reflections = carry
+            t = t0 + steps * dt
+            new, hits = step(model, t, state, params, nbrs.idx)
+            fail = check(model, t + dt, new, params)
+            bad = fail.code != OK
+            keep = jax.tree_util.tree_map(lambda a, b: jnp.where(bad, a, b), state, new)
+            steps = steps + jnp.where(bad, 0, 1).astype(steps.dtype)
+            x_pts = point_positions(model, t0 + steps * dt, keep.x, params)
+            return keep, update(nbrs, to_box(model.neighbours, x_pts)), steps, fail, jnp.where(bad, 0, hits)
+
+        def one(carry, k):
+            active = (k < n_active) & (carry[3].code == OK)
+            carry = lax.cond(active, advance, lambda c: c, carry)
+            taken = active & (carry[3].code == OK)
+            d = diagnostics(carry[0], t0 + carry[2] * dt, params, model.gravity, jnp.where(taken, carry[4], 0))
+            return carry, (d, taken)
+
+        fail0 = Failure(jnp.int32(OK), t0, jnp.int32(0), state.x[0])
+        carry0 = (state, nbrs, jnp.int32(0), fail0, jnp.int32(0))
+        (state, nbrs, steps, fail, _), (diag, valid) = lax.scan(one, carry0, jnp.arange(length))
+        return ChunkOut(state, nbrs, t0 + steps * dt, steps, fail, diag, valid)
+
+    return chunk
