@@ -1,7 +1,8 @@
 """Global diagnostics of a fluid state: mass, energies, extreme speed and density.
 
-Also the number of particles put back behind a wall in each step. All per metre of span (2D): mass in kg/m, energies in J/m, speeds in m/s, densities in
-kg/m³. Potential energy is Σ m g y, measured from y = 0.
+Also the number of particles put back from behind a wall in each step. All per metre of
+span (2D): mass in kg/m, energies in J/m, speeds in m/s, densities in kg/m³. Potential
+energy is Σ m g y, measured from y = 0.
 """
 
 from __future__ import annotations

@@ -63,8 +63,11 @@ def delta_sph(kernel, eps, xi, rhoi, gradi, xj, rhoj, gradj, volj, delta, c0):
     own = jnp.arange(xj.shape[0]) < gradj.shape[0]
     gj = jnp.concatenate([gradj, jnp.zeros((xj.shape[0] - gradj.shape[0], 2), gradj.dtype)])
     gradj = jnp.where(own[None, :, None], gj[None, :, :], gradi[:, None, :])
-    psi = delta * c0 * eps * (
-        2.0 * (rhoj[None, :] - rhoi[:, None]) / r - jnp.sum((gradi[:, None, :] + gradj) * nij, axis=-1)
+    psi = (
+        delta
+        * c0
+        * eps
+        * (2.0 * (rhoj[None, :] - rhoi[:, None]) / r - jnp.sum((gradi[:, None, :] + gradj) * nij, axis=-1))
     )
     return jnp.sum(jnp.where(inside, psi * jnp.sum(nij * grad, axis=-1) * volj[None, :], 0.0), axis=1)
 

@@ -43,7 +43,7 @@ NUMERICS: dict[str, Param] = {
         Param("dx", "float", None, "m", "particle spacing", lo=0.0, lo_open=True),
         Param("t_end", "float", None, "s", "simulated time", lo=0.0),
         Param("snapshot_every", "float", None, "s", "interval between particle snapshots", lo=0.0, lo_open=True),
-        Param("cfl", "float", 0.5, "-", "time step as CFL = dt c0 / eps", lo=0.0, hi=STABLE_CFL, lo_open=True),
+        Param("cfl", "float", 0.5, "-", f"time step as CFL = dt c0 / eps, at most {STABLE_CFL}", lo=0.0, lo_open=True),
         Param("allow_unstable_cfl", "bool", False, "-", "accept a cfl above the stable limit (for stress tests)"),
         Param("kernel", "str", "gaussian", "-", "smoothing kernel", choices=tuple(KERNELS)),
         Param("eps_over_dx", "float", 1.33, "-", "smoothing length over particle spacing", lo=1.0, hi=2.5),
@@ -160,7 +160,7 @@ def _tank(cfg: dict, length: float, water: np.ndarray, hx: float, hy: float, dep
     wall_set = wl.make_wall_set(walls, [ghosts], dx)
     c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * depth)
     eos = tait.Tait(cfg["rho0"], c0, 7.0)
-    rho = np.asarray(tait.hydrostatic_density(eos, cfg["g"], jnp.asarray(depth - water[:, 1], jnp.float64)))
+    rho = np.asarray(tait.hydrostatic_density(eos, cfg["g"], jnp.asarray(depth - water[:, 1])), dtype=float)
     mass = rho * hx * hy
     spec = NeighbourSpec(
         format=cfg["neighbour_format"],

@@ -1,0 +1,54 @@
+"""Still water (δx = H/20, 2 s): hydrostatic pressure, spurious speed, mass, no particle lost.
+
+The frictionless scheme grows a slow mode near the free surface where it meets the walls
+(max speed 1.4 % of sqrt(gH) at 2 s in float64 without viscosity); these runs use the
+artificial viscosity alpha = 0.02, which keeps it under 1 %.
+"""
+
+import numpy as np
+import pytest
+
+from jsph import eos, runner, scenes
+
+H = 0.5
+
+
+@pytest.fixture(scope="module", params=["float64", "float32"])
+def still(request):
+    cfg = {
+        "dtype": request.param,
+        "length": 0.5,
+        "h": H,
+        "dx": H / 20,
+        "t_end": 2.0,
+        "snapshot_every": 1.0,
+        "viscosity": True,
+    }
+    s = scenes.build("still-water", cfg)
+    return request.param, s, runner.run(s)
+
+
+def test_hydrostatic_pressure(still):
+    dtype, s, r = still
+    assert r.status == "completed"
+    x = np.asarray(r.state.x, dtype=float)
+    p = np.asarray(eos.pressure(eos.Tait(1000.0, s.c0, 7.0), r.state.rho.astype(float)))
+    below = x[:, 1] < H - 3 * s.dx
+    err = np.max(np.abs(p[below] - 1000.0 * 9.81 * (H - x[below, 1]))) / (1000.0 * 9.81 * H)
+    assert err < 0.02
+
+
+def test_spurious_speed(still):
+    dtype, s, r = still
+    bound = 0.01 if dtype == "float64" else 0.02
+    assert np.max(r.diagnostics["max_speed"]) < bound * np.sqrt(9.81 * H)
+
+
+def test_mass_and_particles(still):
+    dtype, s, r = still
+    m = r.diagnostics["mass"]
+    assert np.all(m == m[0])
+    assert len(np.asarray(r.state.x)) == s.model.n_fluid
+    x = np.asarray(r.state.x)
+    assert np.all(x[:, 1] >= 0) and np.all(x[:, 0] >= 0) and np.all(x[:, 0] <= 0.5)
+    assert np.sum(r.diagnostics["wall_reflections"]) == 0

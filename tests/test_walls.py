@@ -1,0 +1,83 @@
+import jax.numpy as jnp
+import numpy as np
+from helpers import allocate
+
+from jsph import scenes, solver
+from jsph import walls as wl
+
+BOX = (
+    wl.wall("bottom", (0.0, 0.0), (0.0, 1.0)),
+    wl.wall("left", (0.0, 0.0), (1.0, 0.0)),
+    wl.wall("right", (2.0, 0.0), (-1.0, 0.0)),
+)
+
+
+def _arrays(walls):
+    return jnp.asarray([w.point for w in walls]), jnp.asarray([w.normal for w in walls])
+
+
+def test_projection_mirrors_across_walls_and_corners():
+    p, n = _arrays(BOX)
+    x = jnp.asarray([[1.0, -0.3], [-0.2, 0.5], [-0.1, -0.2], [2.3, -0.1], [1.0, 0.5]])
+    q = wl.project_to_domain(p, n, x)
+    np.testing.assert_allclose(q, [[1.0, 0.0], [0.0, 0.5], [0.0, 0.0], [2.0, 0.0], [1.0, 0.5]], atol=1e-12)
+
+
+def test_projection_onto_an_inclined_beach():
+    beach = (wl.wall("bottom", (0.0, 0.0), (0.0, 1.0)), wl.wall("beach", (1.0, 0.0), (-0.1, 1.0)))
+    p, n = _arrays(beach)
+    x = jnp.asarray([[3.0, 0.0]])  # below the beach (y = 0.1 (x - 1) = 0.2 there)
+    q = np.asarray(wl.project_to_domain(p, n, x))[0]
+    assert abs(q[1] - 0.1 * (q[0] - 1.0)) < 1e-12  # on the beach line
+    assert abs(np.dot(q - np.array([3.0, 0.0]), [1.0, 0.1])) < 1e-12  # moved along the normal
+
+
+def test_ghost_lattice_fills_the_band_once():
+    dx, depth = 0.1, 0.3
+    pts, owner = wl.ghost_lattice(BOX, dx, depth, (-0.5, -0.5), (2.5, 1.0))
+    assert len(np.unique(np.round(pts / dx, 6), axis=0)) == len(pts)
+    assert np.all(np.any(wl.signed_distances(BOX, pts) < 0, axis=1))
+    # bottom: 20 columns x 3 rows; each side wall: 3 columns x 10 rows; each corner: the 8 of
+    # the 3 x 3 points at (0.05, 0.15, 0.25) m from both walls that lie within 0.3 m of the corner
+    assert len(pts) == 20 * 3 + 2 * 3 * 10 + 2 * 8
+
+
+def test_ghosts_hold_still_water_exactly():
+    s = scenes.build("still-water", {"dtype": "float64", "length": 0.4, "h": 0.3, "dx": 0.025})
+    nbrs = allocate(s)
+    f, _ = solver.fields(s.model, 0.0, s.state, s.params, nbrs.idx)
+    n = s.model.n_fluid
+    wet = np.asarray(f.vol[n:]) > 0.99 * s.dx**2
+    y_g = np.asarray(f.x[n:, 1])
+    assert wet.sum() > 100
+    np.testing.assert_allclose(np.asarray(f.p[n:])[wet], 1000.0 * 9.81 * (0.3 - y_g[wet]), rtol=1e-8)
+    np.testing.assert_allclose(np.asarray(f.u[n:]), 0.0, atol=1e-12)
+    # ghosts above the water are dry and take no part
+    assert np.all(np.asarray(f.vol[n:])[y_g > 0.3 + 1.5 * s.dx] == 0.0)
+
+
+def test_moving_wall_mirrors_normal_velocity_relative_to_the_wall():
+    def piston(t, params):
+        return jnp.asarray([0.1 * t, 0.0]), jnp.asarray([0.1, 0.0])
+
+    walls = (wl.wall("bottom", (0.0, 0.0), (0.0, 1.0)), wl.wall("piston", (0.0, 0.0), (1.0, 0.0), piston))
+    ghosts = wl.ghost_lattice(walls[1:], 0.1, 0.3, (-0.35, 0.0), (0.0, 1.0), owner=1)
+    ws = wl.make_wall_set(walls, [ghosts], 0.1)
+    st = wl.wall_state(ws, jnp.asarray(1.0), None, jnp.float64)
+    np.testing.assert_allclose(st.x_ghost, ghosts[0] + np.array([0.1, 0.0]), atol=1e-12)
+    np.testing.assert_allclose(st.x_mirror[:, 0] + st.x_ghost[:, 0], 0.2, atol=1e-12)  # mirrored about x = 0.1
+    # a fluid at rest seen from a piston moving at +0.1 m/s: the ghost moves at +0.2 m/s
+    u_m = jnp.zeros_like(st.u_wall)
+    un = jnp.sum((u_m - st.u_wall) * st.normal, axis=-1, keepdims=True)
+    np.testing.assert_allclose(u_m - 2 * un * st.normal, np.tile([0.2, 0.0], (len(ghosts[0]), 1)), atol=1e-12)
+
+
+def test_reflection_puts_particles_back():
+    p, n = _arrays(BOX)
+    st = wl.WallState(p, n, jnp.zeros_like(p), None, None, None, None)
+    x = jnp.asarray([[1.0, -0.01], [-0.02, -0.03], [1.0, 0.5]])
+    u = jnp.asarray([[1.0, -2.0], [-1.0, -1.0], [0.0, -1.0]])
+    x2, u2, hit = wl.reflect_into_domain(st, x, u)
+    np.testing.assert_allclose(x2, [[1.0, 0.01], [0.02, 0.03], [1.0, 0.5]], atol=1e-12)
+    np.testing.assert_allclose(u2, [[1.0, 2.0], [1.0, 1.0], [0.0, -1.0]], atol=1e-12)
+    assert list(np.asarray(hit)) == [True, True, False]
