@@ -103,12 +103,20 @@ class PairGeometry(NamedTuple):
     active: Array
 
 
-def pair_geometry(pairs: Pairs, x: Array, kernel: Kernel, eps: Array) -> PairGeometry:
-    """Computes the pair geometry of ``pairs`` from point positions ``x`` [M, 2] (m)."""
+def pair_geometry(pairs: Pairs, x: Array, kernel: Kernel, eps: Array, *, coincident: bool = False) -> PairGeometry:
+    """Computes the pair geometry of ``pairs`` from point positions ``x`` [M, 2] (m).
+
+    A pair of points at the same place (r = 0) is left out unless ``coincident``: a
+    mirror point that sits on a fluid particle must see it (its W(0) weight), while two
+    fluid particles on top of each other have no direction n_ij. ``r`` is 1 on masked slots.
+    """
     xij = x[pairs.j] - x[pairs.i]
     r2 = jnp.sum(xij**2, axis=-1)
-    active = pairs.mask & (r2 < (kernel.support * eps) ** 2) & (r2 > 0.0)
-    r = jnp.sqrt(jnp.where(active, r2, 1.0))
+    active = pairs.mask & (r2 < (kernel.support * eps) ** 2)
+    if not coincident:
+        active = active & (r2 > 0.0)
+    positive = active & (r2 > 0.0)
+    r = jnp.where(positive, jnp.sqrt(jnp.where(positive, r2, 1.0)), jnp.where(active, 0.0, 1.0))
     on = active.astype(x.dtype)
     w = kernel.w(r, eps) * on
     grad_w = (kernel.grad_factor(r, eps) * on)[..., None] * xij

@@ -34,8 +34,9 @@ from jsph.solver import Model, Params, State
 from jsph.terms import TERMS, Physics
 
 # Largest CFL = δt c0/ε at which RK4 with the truncated Gaussian kernel stays stable,
-# found by the sweep in ``benchmarks/cfl_sweep.py`` (see its output in the README).
-STABLE_CFL = 1.5
+# found by the sweep in ``benchmarks/cfl_sweep.py``: stable at 1.3 and unstable from 1.4 on
+# in both the still-water tank and the dam break; 1.2 keeps a margin.
+STABLE_CFL = 1.2
 
 NUMERICS: dict[str, Param] = {
     p.name: p

@@ -118,7 +118,7 @@ def fields(model: Model, t: Array, state: State, params: Params, idx: Array) -> 
     u, rho, pres, vols = state.u, state.rho, p, vol
     if g > 0:
         pairs_m = pairs_of(model.neighbours, idx, n + g, n + 2 * g, n + g)
-        geom_m = pair_geometry(pairs_m, x_all, model.kernel, phys.eps)
+        geom_m = pair_geometry(pairs_m, x_all, model.kernel, phys.eps, coincident=True)
         u_g, rho_g, p_g, wet_g = wl.ghost_values(
             geom_m, ws_t, n, state.u, p, vol, model.walls.dx, eos, phys.g if model.gravity else None, phys.eps
         )
