@@ -140,8 +140,22 @@ def _block(x0: float, width: float, height: float, dx: float) -> tuple[np.ndarra
     return np.stack([gx.ravel(), gy.ravel()], axis=1), hx, hy
 
 
-def _tank(cfg: dict, length: float, water: np.ndarray, hx: float, hy: float, depth: float, box_height: float) -> Setup:
-    """A tank [0, length] with bottom, left and right walls holding the fluid ``water``."""
+def _tank(
+    cfg: dict,
+    length: float,
+    water: np.ndarray,
+    hx: float,
+    hy: float,
+    depth: float,
+    box_height: float,
+    wall_height: float,
+) -> Setup:
+    """A tank [0, length] with bottom, left and right walls holding the fluid ``water``.
+
+    Ghosts line the walls up to ``wall_height``; the domain (and the neighbour box) reaches
+    ``box_height``. Above the ghosts a wall still holds: a particle that crosses it is put
+    back (see :func:`jsph.walls.reflect_into_domain`).
+    """
     dtype = jnp.float64 if cfg["dtype"] == "float64" else jnp.float32
     dx = cfg["dx"]
     if cfg["cfl"] > STABLE_CFL and not cfg["allow_unstable_cfl"]:
@@ -157,7 +171,7 @@ def _tank(cfg: dict, length: float, water: np.ndarray, hx: float, hy: float, dep
     margin = support + dx
     lower = (-margin, -margin)
     upper = (length + margin, box_height)
-    ghosts = wl.ghost_lattice(walls, dx, support, lower, upper)
+    ghosts = wl.ghost_lattice(walls, dx, support, lower, (upper[0], min(wall_height, box_height)))
     wall_set = wl.make_wall_set(walls, [ghosts], dx)
     c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * depth)
     eos = tait.Tait(cfg["rho0"], c0, 7.0)
@@ -213,7 +227,7 @@ def build_still_water(cfg: dict) -> Setup:
     box = cfg["box_height"] if cfg["box_height"] is not None else 1.5 * cfg["h"]
     if box <= cfg["h"]:
         raise ConfigError(f"config key 'box_height' = {box}: allowed float > h = {cfg['h']} m")
-    return _tank(cfg, cfg["length"], water, hx, hy, cfg["h"], box)
+    return _tank(cfg, cfg["length"], water, hx, hy, cfg["h"], box, box)
 
 
 def build_dam_break(cfg: dict) -> Setup:
@@ -224,7 +238,8 @@ def build_dam_break(cfg: dict) -> Setup:
     box = cfg["box_height"] if cfg["box_height"] is not None else 3.0 * cfg["height"]
     if box <= cfg["height"]:
         raise ConfigError(f"config key 'box_height' = {box}: allowed float > height = {cfg['height']} m")
-    return _tank(cfg, cfg["length"], water, hx, hy, cfg["height"], box)
+    walls = cfg["wall_height"] if cfg["wall_height"] is not None else 1.5 * cfg["height"]
+    return _tank(cfg, cfg["length"], water, hx, hy, cfg["height"], box, walls)
 
 
 def _p(name, default, unit, doc, **kw):
@@ -262,17 +277,18 @@ SCENES: dict[str, SceneDef] = {
                 _p("L", 1.0, "m", "width of the water column", lo=0.0, lo_open=True),
                 _p("height", 2.0, "m", "height of the water column", lo=0.0, lo_open=True),
                 _p("length", 4.0, "m", "tank length", lo=0.0, lo_open=True),
+                _p("box_height", None, "m", "height of the domain (default 3 height)", lo=0.0, lo_open=True),
                 _p(
-                    "box_height",
+                    "wall_height",
                     None,
                     "m",
-                    "height of the walls and of the domain (default 3 height)",
+                    "height of the walls' ghost layers (default 1.5 height)",
                     lo=0.0,
                     lo_open=True,
                 ),
             ]
         },
-        {"dx": 0.02, "t_end": 1.5, "snapshot_every": 0.05},
+        {"dx": 0.05, "t_end": 1.4, "snapshot_every": 0.05},
         build_dam_break,
     ),
 }

@@ -278,21 +278,28 @@ def ghost_values(
     ramp = jnp.clip((presence - DRY_PRESENCE) / (WET_PRESENCE - DRY_PRESENCE), 0.0, 1.0)
     wetness = ramp * ramp * (3.0 - 2.0 * ramp)
     wet = (wetness > 0.0) & (s_fluid > 0.0)
-    # Linear basis [1, (x_j - x_m)/eps] of each pair.
-    rel = geom_m.xij / eps
-    basis = jnp.concatenate([jnp.ones_like(rel[..., :1]), rel], axis=-1)  # S + (3,)
-    a = reduce(pairs, wv[..., None, None] * basis[..., :, None] * basis[..., None, :])  # [G, 3, 3]
     p_j = gather_j(geom_m, p_fluid)
     if g is not None:
         lift = (ws_t.x_mirror[:, 1] - ws_t.x_ghost[:, 1])[pairs.row] + geom_m.xij[..., 1]  # y_j - y_g
         p_j = p_j + eos.rho0 * g * lift
     f_j = jnp.concatenate([p_j[..., None], gather_j(geom_m, u_fluid)], axis=-1)  # S + (3,)
-    b = reduce(pairs, wv[..., None, None] * basis[..., :, None] * f_j[..., None, :])  # [G, 3, 3]
-    det = jnp.linalg.det(a)
+    # Moments of the linear basis [1, rx, ry] = [1, (x_j - x_m)/eps] in one reduction:
+    # the symmetric matrix A = Σ w [1, rx, ry]ᵀ [1, rx, ry] (6 entries) and B = Σ w [1, rx, ry]ᵀ f.
+    rx, ry = geom_m.xij[..., 0] / eps, geom_m.xij[..., 1] / eps
+    mom = jnp.stack([wv, wv * rx, wv * ry, wv * rx * rx, wv * rx * ry, wv * ry * ry], axis=-1)
+    basis_f = jnp.concatenate([wv[..., None] * f_j, (wv * rx)[..., None] * f_j, (wv * ry)[..., None] * f_j], axis=-1)
+    sums = reduce(pairs, jnp.concatenate([mom, basis_f], axis=-1))
+    a00, a01, a02, a11, a12, a22 = (sums[:, k] for k in range(6))
+    b0, b1, b2 = sums[:, 6:9], sums[:, 9:12], sums[:, 12:15]
+    # The fitted value at the mirror point is the first row of A⁻¹ B: (adj A)[0] · B / det A.
+    c0 = a11 * a22 - a12 * a12
+    c1 = a02 * a12 - a01 * a22
+    c2 = a01 * a12 - a02 * a11
+    det = a00 * c0 + a01 * c1 + a02 * c2
     good = wet & (det > 1e-3 * s_fluid**3)
-    a_safe = jnp.where(good[:, None, None], a, jnp.broadcast_to(jnp.eye(3, dtype=a.dtype), a.shape))
-    fit = jnp.linalg.solve(a_safe, b)[:, 0, :]  # value at the mirror point
-    shepard = b[:, 0, :] / jnp.where(wet, s_fluid, 1.0)[:, None]
+    det_safe = jnp.where(good, det, 1.0)
+    fit = (c0[:, None] * b0 + c1[:, None] * b1 + c2[:, None] * b2) / det_safe[:, None]
+    shepard = b0 / jnp.where(wet, s_fluid, 1.0)[:, None]
     f_m = jnp.where(good[:, None], fit, shepard)
     p_g = jnp.where(wet, f_m[:, 0], 0.0)
     u_m = jnp.where(wet[:, None], f_m[:, 1:], ws_t.u_wall)
