@@ -1,0 +1,146 @@
+"""Piston wave makers: the stroke x_b(t) (m) and its velocity (m/s) as pure functions.
+
+- :func:`regular_stroke`: x_b = a sin(ωt/(4k)) sin(ωt) for t < kT (a ramp of k periods),
+  a sin(ωt) after.
+- :func:`goring_stroke`: the solitary-wave stroke of Goring (1978),
+  x_b = (a/(κh)) [tanh(κ(ct - x_b) - κλ) + tanh(κλ)], κ = sqrt(3a/(4h³)), λ = 3.8/κ,
+  solved by Newton's method; differentiable in a and h by the implicit function theorem.
+- :func:`series_stroke`: a measured paddle signal, linearly interpolated.
+
+All take ``t`` (s, any shape) and return ``(x_b, u_b)``.
+
+On the celerity: the extracted text of Lu et al. (2021) reads eq. 16 as
+c = sqrt(g h)(1 + a/h), but the paper says eqs. 15 and 16 differ insignificantly for
+a/h < 0.4, which holds only for c = sqrt(g h (1 + a/h)) = sqrt(g (h + a)) (Boussinesq,
+Rayleigh), the form used here (:func:`solitary_celerity`).
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+Array = jnp.ndarray
+G = 9.81
+
+
+def regular_stroke(t: Array, a: Array, f: Array, ramp_periods: float = 2.0) -> tuple[Array, Array]:
+    """Regular-wave piston stroke of amplitude ``a`` (m) and frequency ``f`` (Hz), ramped."""
+    w = 2.0 * jnp.pi * f
+    k = ramp_periods
+    ramp_t = k / f
+    s, c = jnp.sin(w * t), jnp.cos(w * t)
+    r, dr = jnp.sin(w * t / (4.0 * k)), w / (4.0 * k) * jnp.cos(w * t / (4.0 * k))
+    on = t < ramp_t
+    x = a * jnp.where(on, r * s, s)
+    u = a * jnp.where(on, dr * s + r * w * c, w * c)
+    return x, u
+
+
+def solitary_celerity(a: Array, h: Array, g: float = G) -> Array:
+    """First-order solitary-wave celerity c = sqrt(g (h + a)) (m/s), eq. 16 of Lu et al."""
+    return jnp.sqrt(g * (h + a))
+
+
+def solitary_celerity_higher(a: Array, h: Array, g: float = G) -> Array:
+    """Wehausen & Laitone's c = sqrt(g h) (1 + a/(2h) - 3/20 (a/h)²) (m/s), eq. 15."""
+    e = a / h
+    return jnp.sqrt(g * h) * (1.0 + 0.5 * e - 0.15 * e**2)
+
+
+def goring_constants(a: Array, h: Array, g: float = G):
+    """(κ (1/m), λ (m), c (m/s), A = a/(κh) (m)) of Goring's stroke."""
+    kappa = jnp.sqrt(3.0 * a / (4.0 * h**3))
+    lam = 3.8 / kappa
+    c = solitary_celerity(a, h, g)
+    return kappa, lam, c, a / (kappa * h)
+
+
+def goring_stroke(t: Array, a: Array, h: Array, g: float = G, newton_steps: int = 30) -> tuple[Array, Array]:
+    """Goring's solitary-wave piston stroke and velocity for amplitude ``a`` and depth ``h`` (m).
+
+    Newton's method on F(x) = x - A [tanh(κ(ct - x) - κλ) + tanh(κλ)] (F' ≥ 1, so it
+    converges from the explicit guess x = A[tanh(κct - κλ) + tanh(κλ)]); the iterations
+    carry no derivative and one last Newton step with derivatives gives dx/d(a, h) by the
+    implicit function theorem, exact at convergence, in forward and reverse mode. The
+    velocity follows by implicit differentiation: u = c (a/h) s / (1 + (a/h) s), s = sech²θ.
+    The total stroke is 2A = 2a/(κh).
+    """
+    kappa, lam, c, amp = goring_constants(a, h, g)
+    t = jnp.asarray(t)
+
+    def residual(x, kappa, lam, c, amp):
+        return x - amp * (jnp.tanh(kappa * (c * t - x) - kappa * lam) + jnp.tanh(kappa * lam))
+
+    def slope(x, kappa, lam, c, amp):
+        th = kappa * (c * t - x) - kappa * lam
+        return 1.0 + amp * kappa / jnp.cosh(th) ** 2
+
+    consts = jax.lax.stop_gradient((kappa, lam, c, amp))
+    x = amp * (jnp.tanh(kappa * c * t - kappa * lam) + jnp.tanh(kappa * lam))
+    x = jax.lax.stop_gradient(x)
+
+    def newton(_, x):
+        return x - residual(x, *consts) / slope(x, *consts)
+
+    x = jax.lax.fori_loop(0, newton_steps, newton, x)
+    x = jax.lax.stop_gradient(x)
+    x = x - residual(x, kappa, lam, c, amp) / slope(x, *consts)  # carries d/d(a, h)
+    s = 1.0 / jnp.cosh(kappa * (c * t - x) - kappa * lam) ** 2
+    e = a / h
+    u = c * e * s / (1.0 + e * s)
+    return x, u
+
+
+def series_stroke(t_samples, x_samples):
+    """A stroke from a measured signal: ``stroke(t) -> (x_b, u_b)``, linear in between samples.
+
+    ``x_samples`` are displacements (m) from the first sample; the velocity is the slope
+    of the central-difference derivative, also interpolated. Raises ValueError on unsorted
+    or repeated times.
+    """
+    ts = np.asarray(t_samples, dtype=float)
+    xs = np.asarray(x_samples, dtype=float)
+    if ts.ndim != 1 or ts.shape != xs.shape or len(ts) < 2:
+        raise ValueError("stroke series: t and x must be 1D arrays of the same length >= 2")
+    if not np.all(np.diff(ts) > 0):
+        raise ValueError("stroke series: times must be strictly increasing")
+    us = np.gradient(xs, ts)
+    ts_j, xs_j, us_j = jnp.asarray(ts), jnp.asarray(xs - xs[0]), jnp.asarray(us)
+
+    def stroke(t):
+        return jnp.interp(t, ts_j, xs_j), jnp.interp(t, ts_j, us_j)
+
+    return stroke
+
+
+def damping_factor(x: Array, end: float, length: Array) -> Array:
+    """Damping-zone factor A(x): 1 before ``end - length``, sin²((end - x) π / (2 length)) after."""
+    inside = x > end - length
+    return jnp.where(inside, jnp.sin(jnp.clip(end - x, 0.0, None) * jnp.pi / (2.0 * length)) ** 2, 1.0)
+
+
+def linear_wavelength(period: float, depth: float, g: float = G) -> float:
+    """Wavelength L (m) of linear dispersion, L = g T²/(2π) tanh(2π H / L), by Newton's method."""
+    big = g * period**2 / (2 * np.pi)
+    wl = big * np.sqrt(np.tanh(2 * np.pi * depth / big))  # a close first guess
+    for _ in range(50):
+        th = np.tanh(2 * np.pi * depth / wl)
+        f = wl - big * th
+        df = 1 + big * (1 - th**2) * 2 * np.pi * depth / wl**2
+        wl -= f / df
+    return float(wl)
+
+
+def third_order_wavelength(period: float, depth: float, amplitude: float, g: float = G) -> float:
+    """Third-order Stokes wavelength: the linear relation with its right-hand side times
+    1 + (2π a / L)² (9 + 8 cosh⁴κ - 8 cosh²κ) / (8 sinh⁴κ), κ = 2π H / L (fixed point)."""
+    wl = linear_wavelength(period, depth, g)
+    for _ in range(100):
+        kap = 2 * np.pi * depth / wl
+        corr = 1 + (2 * np.pi * amplitude / wl) ** 2 * (9 + 8 * np.cosh(kap) ** 4 - 8 * np.cosh(kap) ** 2) / (
+            8 * np.sinh(kap) ** 4
+        )
+        wl = g * period**2 / (2 * np.pi) * np.tanh(kap) * corr
+    return float(wl)

@@ -1,0 +1,79 @@
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jsph import wavemaker as wm
+
+
+def test_regular_stroke_and_velocity():
+    a, f = 0.01, 1.5
+    t = jnp.linspace(0.0, 4.0, 4001)
+    x, u = wm.regular_stroke(t, a, f)
+    w = 2 * np.pi * f
+    ramp = np.asarray(t) < 2 / f
+    want = np.where(ramp, a * np.sin(w * np.asarray(t) / 8) * np.sin(w * np.asarray(t)), a * np.sin(w * np.asarray(t)))
+    np.testing.assert_allclose(x, want, atol=1e-14)
+    du = jax.vmap(jax.grad(lambda s: wm.regular_stroke(s, a, f)[0]))(t)
+    np.testing.assert_allclose(u, du, atol=1e-12)
+    # continuous at the end of the ramp
+    x0, _ = wm.regular_stroke(jnp.asarray([2 / f - 1e-9, 2 / f + 1e-9]), a, f)
+    assert abs(float(x0[1] - x0[0])) < 1e-9
+
+
+@pytest.mark.parametrize("a, h", [(0.025, 0.1), (0.0864, 0.713), (0.06, 0.1)])
+def test_goring_solves_its_equation(a, h):
+    t = jnp.linspace(0.0, 6.0, 601)
+    x, u = wm.goring_stroke(t, a, h)
+    kappa, lam, c, amp = wm.goring_constants(a, h)
+    res = x - amp * (jnp.tanh(kappa * (c * t - x) - kappa * lam) + jnp.tanh(kappa * lam))
+    assert float(jnp.max(jnp.abs(res))) < 1e-10
+    # total stroke: A (1 + tanh 3.8) exactly, which is 2A = 2a/(κh) to 0.05 %
+    x_end, _ = wm.goring_stroke(jnp.asarray(200.0), a, h)
+    np.testing.assert_allclose(float(x_end), float(amp) * (1 + np.tanh(3.8)), rtol=1e-10)
+    np.testing.assert_allclose(float(x_end), 2 * a / (float(kappa) * h), rtol=1e-3)
+    # velocity against a central difference of the stroke
+    dt = 1e-5
+    xp, _ = wm.goring_stroke(t + dt, a, h)
+    xm, _ = wm.goring_stroke(t - dt, a, h)
+    np.testing.assert_allclose(u, (xp - xm) / (2 * dt), atol=1e-8 * float(jnp.max(u)) + 1e-9)
+
+
+def test_goring_derivatives_in_a_and_h():
+    t = jnp.linspace(0.5, 3.0, 11)
+
+    def stroke(p):
+        return wm.goring_stroke(t, p[0], p[1])[0]
+
+    p = jnp.asarray([0.025, 0.1])
+    jac_f = jax.jacfwd(stroke)(p)
+    jac_r = jax.jacrev(stroke)(p)
+    eps = 1e-7
+    fd = jnp.stack([(stroke(p + eps * e) - stroke(p - eps * e)) / (2 * eps) for e in jnp.eye(2)], axis=1)
+    np.testing.assert_allclose(jac_f, fd, rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(jac_r, jac_f, rtol=1e-10, atol=1e-14)
+
+
+def test_series_stroke():
+    ts = np.linspace(0, 1, 101)
+    st = wm.series_stroke(ts, 0.3 + 0.1 * ts**2)
+    x, u = st(jnp.asarray([0.0, 0.5, 1.0]))
+    np.testing.assert_allclose(x, [0.0, 0.025, 0.1], atol=1e-12)
+    np.testing.assert_allclose(u[1], 0.1, rtol=1e-9)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        wm.series_stroke([0.0, 0.1, 0.1], [0, 0, 0])
+
+
+def test_damping_factor():
+    x = jnp.asarray([0.0, 2.0, 2.5, 3.0])
+    np.testing.assert_allclose(wm.damping_factor(x, 3.0, 1.0), [1.0, 1.0, 0.5, 0.0], atol=1e-12)
+
+
+def test_dispersion_against_the_papers_theory():
+    # Lu et al. (2021), Table 1: linear theory at H = 0.3 m
+    for f, want in [(1.25, 0.962), (1.5, 0.689), (1.75, 0.509), (2.0, 0.390)]:
+        assert abs(wm.linear_wavelength(1 / f, 0.3) - want) < 0.0015
+    wl = wm.linear_wavelength(0.8, 0.3)
+    assert abs(wl - 9.81 * 0.8**2 / (2 * np.pi) * np.tanh(2 * np.pi * 0.3 / wl)) < 1e-12
+    assert wm.third_order_wavelength(0.8, 0.3, 0.02) > wl
+    assert abs(wm.third_order_wavelength(0.8, 0.3, 1e-6) - wl) < 1e-9
