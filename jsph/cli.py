@@ -26,6 +26,16 @@ def cmd_run(args) -> int:
     import jax
 
     over = _overrides(args)
+    if args.resume:
+        from jsph.io import read_attrs
+
+        if args.scene or set(over) - {"t_end"}:
+            raise ConfigError("--resume FILE.h5 continues that run as it was configured; give only --t-end with it")
+        attrs = read_attrs(args.resume)
+        over = {**attrs["config"], **over}
+        args.scene = attrs["scene"]
+    elif not args.scene:
+        raise ConfigError("jsph run needs a SCENE (see 'jsph scenes') or --resume FILE.h5")
     if over.get("dtype") == "float64":
         jax.config.update("jax_enable_x64", True)
     from tqdm import tqdm
@@ -33,11 +43,12 @@ def cmd_run(args) -> int:
     from jsph import runner, scenes
 
     setup = scenes.build(args.scene, over)
-    out = args.out or f"{args.scene}.h5"
+    out = args.resume or args.out or f"{args.scene}.h5"
     n_steps = int(round(setup.t_end / setup.dt))
     print(
         f"jsph run {args.scene}: {setup.model.n_fluid} particles, {setup.model.n_ghosts} ghosts, "
-        f"dx = {setup.dx:g} m, dt = {setup.dt:.3g} s, c0 = {setup.c0:.3g} m/s, {n_steps} steps -> {out}",
+        f"dx = {setup.dx:g} m, dt = {setup.dt:.3g} s, c0 = {setup.c0:.3g} m/s, {n_steps} steps -> {out}"
+        + (" (resumed)" if args.resume else ""),
         file=sys.stderr,
     )
     bar = tqdm(total=n_steps, unit="step", file=sys.stderr, dynamic_ncols=True)
@@ -47,27 +58,31 @@ def cmd_run(args) -> int:
         bar.set_postfix_str(f"t = {t:.4f} s, {sps:.0f} steps/s")
 
     try:
-        res = runner.run(setup, out=out, progress=progress)
+        res = runner.run(setup, out=out, progress=progress, resume=bool(args.resume))
     except KeyboardInterrupt:
         bar.close()
-        print(f"interrupted; {out} keeps what was computed (status 'interrupted')", file=sys.stderr)
+        print(
+            f"interrupted; {out} keeps what was computed (status 'interrupted'); "
+            f"continue with: jsph run --resume {out}",
+            file=sys.stderr,
+        )
         return 130
     bar.close()
     print(f"{res.status}: t = {res.t:.4g} s, {res.steps} steps in {res.wall_time_s:.1f} s", file=sys.stderr)
     if res.failure:
         print(res.failure, file=sys.stderr)
     if args.plot:
-        from jsph.plot import plot_snapshots
+        from jsph.plot import plot_series, plot_snapshots
 
-        for p in plot_snapshots(out):
+        for p in plot_snapshots(out) + plot_series(out):
             print(p)
     return 0 if res.status == "completed" else 3
 
 
 def cmd_plot(args) -> int:
-    from jsph.plot import plot_snapshots
+    from jsph.plot import plot_series, plot_snapshots
 
-    for p in plot_snapshots(args.file, args.times, args.out_dir):
+    for p in plot_snapshots(args.file, args.times, args.out_dir) + plot_series(args.file, args.out_dir):
         print(p)
     return 0
 
@@ -99,7 +114,8 @@ def parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("run", help="run a scene and write an HDF5 file")
-    r.add_argument("scene")
+    r.add_argument("scene", nargs="?", help="scene name (see 'jsph scenes'); omit with --resume")
+    r.add_argument("--resume", metavar="FILE.h5", help="continue an interrupted run from its checkpoint")
     r.add_argument("--dx", type=float, help="particle spacing (m)")
     r.add_argument("--t-end", dest="t_end", type=float, help="simulated time (s)")
     r.add_argument("--snapshot-every", dest="snapshot_every", type=float, help="snapshot interval (s)")
@@ -109,7 +125,9 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="also write PNGs of the run")
     r.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("plot", help="PNGs of particles coloured by pressure")
+    p = sub.add_parser(
+        "plot", help="PNGs of particles coloured by pressure, and of gauges, probes, run-up and wall load"
+    )
     p.add_argument("file")
     p.add_argument("--times", type=float, nargs="+", help="times (s); default: four spread over the run")
     p.add_argument("--out-dir")

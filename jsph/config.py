@@ -23,7 +23,8 @@ class Param:
 
     Attributes:
       name: key.
-      kind: "float", "int", "bool" or "str".
+      kind: "float", "int", "bool", "str" or "floats" (a list of floats, each in range;
+        given as a list or as comma-separated text).
       default: default value (None: required or derived).
       unit: unit shown to users ("m", "s", "-").
       doc: one line of help.
@@ -51,7 +52,8 @@ class Param:
         hi = "inf" if self.hi is None else f"{self.hi:g}"
         left = "(" if (self.lo_open or self.lo is None) else "["
         right = ")" if (self.hi_open or self.hi is None) else "]"
-        return f"{self.kind} in {left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit not in ("", "-") else "")
+        kind = "list of floats, each" if self.kind == "floats" else self.kind
+        return f"{kind} in {left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit not in ("", "-") else "")
 
     def check(self, value: Any) -> Any:
         """Returns ``value`` converted to this entry's kind, or raises :class:`ConfigError`."""
@@ -60,6 +62,18 @@ class Param:
             if isinstance(value, bool):
                 return value
             raise bad
+        if self.kind == "floats":
+            items = [v for v in value.split(",") if v.strip()] if isinstance(value, str) else value
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                items = [value]
+            if not isinstance(items, (list, tuple)):
+                raise bad
+            try:
+                nums = [float(v) for v in items]
+            except (TypeError, ValueError):
+                raise bad from None
+            one = Param(self.name, "float", None, self.unit, self.doc, self.lo, self.hi, self.lo_open, self.hi_open)
+            return [one.check(v) for v in nums]
         if self.kind == "str":
             if not isinstance(value, str) or (self.choices and value not in self.choices):
                 raise bad

@@ -6,6 +6,11 @@ Layout (later versions add groups, never rename)::
                                 dt, c0, n_particles, wall_time_s, status, [failure]
   /diagnostics/{t, mass, kinetic_energy, potential_energy, max_speed, min_rho, max_rho}
   /snapshots/NNNNNN/{x [N,2], u [N,2], rho [N], p [N]}   attr t
+  /gauges/NAME/{t, eta}            attrs x, bed      free-surface elevation (m)
+  /probes/NAME/{t, p, [p_raw]}     attrs x, y        wall pressure (Pa); p is the moving
+                                                     average when one is asked for
+  /runup/{t, eta}                                    run-up above still water (m)
+  /wall/{t, force, p_max}                            force (N/m), maximum pressure (Pa)
 
 Times in s, lengths in m, pressures in Pa. ``status`` is ``interrupted`` until the run
 ends, then ``completed`` or ``unstable``; a file is flushed after every chunk of steps, so
@@ -56,6 +61,91 @@ class RunFile:
             ds.resize((ds.shape[0] + n,))
             ds[-n:] = np.asarray(values[name], dtype="f8")
 
+    def _series(self, group: str, names: tuple[str, ...], attrs: dict | None = None) -> None:
+        g = self.h5.require_group(group)
+        for k, v in (attrs or {}).items():
+            g.attrs[k] = v
+        for name in names:
+            g.create_dataset(name, shape=(0,), maxshape=(None,), dtype="f8", chunks=(4096,))
+
+    @classmethod
+    def reopen(cls, path: str) -> RunFile:
+        """Opens an existing run file to continue it; its status is ``interrupted`` until it ends."""
+        self = cls.__new__(cls)
+        self.path = path
+        self.h5 = h5py.File(path, "r+")
+        self.n_snapshots = len(self.h5["snapshots"])
+        self.h5.attrs["status"] = "interrupted"
+        return self
+
+    def write_checkpoint(
+        self, state, step: int, t: float, next_snapshot_step: int, capacity_multiplier: float, probe_tail
+    ) -> None:
+        """Writes (over the last one) ``/checkpoint``: the state and where the run stands."""
+        if "checkpoint" in self.h5:
+            del self.h5["checkpoint"]
+        g = self.h5.create_group("checkpoint")
+        for name in ("x", "u", "rho"):
+            g.create_dataset(name, data=np.asarray(getattr(state, name)))
+        g.create_dataset("probe_tail", data=np.asarray(probe_tail, dtype="f8"))
+        g.attrs.update(
+            {
+                "step": int(step),
+                "t": float(t),
+                "next_snapshot_step": int(next_snapshot_step),
+                "capacity_multiplier": float(capacity_multiplier),
+                "n_snapshots": self.n_snapshots,
+            }
+        )
+
+    def read_checkpoint(self) -> dict[str, Any]:
+        if "checkpoint" not in self.h5:
+            raise ValueError(f"{self.path} has no checkpoint to resume from")
+        g = self.h5["checkpoint"]
+        out = {k: g[k][()] for k in g}
+        out.update({k: (v.item() if hasattr(v, "item") else v) for k, v in g.attrs.items()})
+        return out
+
+    def truncate(self, steps: int, t: float) -> None:
+        """Cuts every per-step series to its first ``steps`` records and drops the snapshots
+        after time ``t`` (s): what a run wrote after its last checkpoint."""
+
+        def cut(name, obj):
+            if isinstance(obj, h5py.Dataset) and obj.maxshape and obj.maxshape[0] is None and obj.shape[0] > steps:
+                obj.resize((steps,) + obj.shape[1:])
+
+        for group in ("diagnostics", "gauges", "probes", "runup", "wall"):
+            if group in self.h5:
+                self.h5[group].visititems(cut)
+        n_keep = int(self.h5["checkpoint"].attrs["n_snapshots"])
+        for name in sorted(self.h5["snapshots"]):
+            if int(name) >= n_keep:
+                del self.h5["snapshots"][name]
+        self.n_snapshots = n_keep
+
+    def add_observers(self, obs) -> None:
+        """Creates the groups of a :class:`jsph.observables.Observers`."""
+        for gauge in obs.gauges:
+            self._series(f"gauges/{gauge.name}", ("t", "eta"), {"x": gauge.x, "bed": gauge.bed})
+        extra = ("p_raw",) if obs.probe_average > 1 else ()
+        for probe in obs.probes:
+            self._series(
+                f"probes/{probe.name}",
+                ("t", "p") + extra,
+                {"x": probe.x, "y": probe.y, "average_steps": obs.probe_average},
+            )
+        if obs.runup_wall is not None:
+            self._series("runup", ("t", "eta"))
+        if obs.wall_line is not None:
+            self._series("wall", ("t", "force", "p_max"), {"y_bottom": obs.wall_line[0], "y_top": obs.wall_line[1]})
+
+    def append(self, path: str, values: np.ndarray) -> None:
+        """Appends a 1D array to the dataset at ``path``."""
+        ds = self.h5[path]
+        n = len(values)
+        ds.resize((ds.shape[0] + n,))
+        ds[-n:] = np.asarray(values, dtype="f8")
+
     def snapshot(self, t: float, x, u, rho, p) -> None:
         """Writes ``/snapshots/NNNNNN`` at time ``t`` (s)."""
         g = self.h5["snapshots"].create_group(f"{self.n_snapshots:06d}")
@@ -98,6 +188,22 @@ def read_diagnostics(path: str) -> dict[str, np.ndarray]:
     """The ``/diagnostics`` time series of a run file."""
     with h5py.File(path, "r") as f:
         return {k: f["diagnostics"][k][()] for k in f["diagnostics"]}
+
+
+def read_series(path: str, group: str) -> dict[str, Any]:
+    """A group of time series (``gauges/G1``, ``runup``, ``wall``, ...) with its attributes
+    under the key ``attrs``; for ``gauges`` or ``probes`` a dict of all of them by name."""
+    with h5py.File(path, "r") as f:
+        if group not in f:
+            raise KeyError(f"{path} has no group {group!r}; it has {sorted(f)}")
+        g = f[group]
+
+        def leaf(h):
+            return {**{k: h[k][()] for k in h}, "attrs": dict(h.attrs)}
+
+        if group in ("gauges", "probes"):
+            return {name: leaf(g[name]) for name in g}
+        return leaf(g)
 
 
 def read_attrs(path: str) -> dict[str, Any]:

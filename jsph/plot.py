@@ -51,3 +51,52 @@ def plot_snapshots(path: str, times: Optional[Sequence[float]] = None, out_dir: 
         plt.close(fig)
         written.append(name)
     return written
+
+
+def plot_series(path: str, out_dir: Optional[str] = None) -> list[str]:
+    """Writes PNGs of the recorded time series: gauges (η), probes (p), run-up, wall load.
+
+    Only the groups the run file has are drawn. Returns the PNG paths.
+    """
+    import h5py
+
+    out_dir = out_dir or os.path.dirname(os.path.abspath(path))
+    stem = os.path.splitext(os.path.basename(path))[0]
+    written = []
+
+    def save(fig, what):
+        name = os.path.join(out_dir, f"{stem}_{what}.png")
+        fig.savefig(name, bbox_inches="tight")
+        plt.close(fig)
+        written.append(name)
+
+    with h5py.File(path, "r") as f:
+        scene = f.attrs.get("scene", "")
+        for group, key, label, scale in (("gauges", "eta", "η (m)", 1.0), ("probes", "p", "p (mbar)", 0.01)):
+            if group not in f or not len(f[group]):
+                continue
+            fig, ax = plt.subplots(figsize=(8, 3.5), dpi=110)
+            for name in f[group]:
+                g = f[group][name]
+                where = f"x = {g.attrs['x']:g} m" if group == "gauges" else f"y = {g.attrs['y']:.4g} m"
+                ax.plot(g["t"][()], g[key][()] * scale, lw=1, label=f"{name} ({where})")
+            ax.set_xlabel("t (s)")
+            ax.set_ylabel(label)
+            ax.set_title(f"{scene}: {group}")
+            ax.legend(fontsize=8)
+            save(fig, group)
+        if "runup" in f or "wall" in f:
+            rows = [k for k in ("runup", "wall") if k in f]
+            fig, axes = plt.subplots(len(rows), 1, figsize=(8, 3 * len(rows)), dpi=110, squeeze=False)
+            for ax, k in zip(axes[:, 0], rows):
+                g = f[k]
+                if k == "runup":
+                    ax.plot(g["t"][()], g["eta"][()], lw=1)
+                    ax.set_ylabel("run-up (m)")
+                else:
+                    ax.plot(g["t"][()], g["force"][()], lw=1)
+                    ax.set_ylabel("force (N/m)")
+                ax.set_xlabel("t (s)")
+            axes[0, 0].set_title(f"{scene}: end wall")
+            save(fig, "wall")
+    return written

@@ -15,7 +15,7 @@ masses, δt) is a traced array in :class:`Params`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Optional
 
 import jax
 import jax.numpy as jnp
@@ -27,8 +27,10 @@ from jsph.diagnostics import Diagnostics, diagnostics
 from jsph.integrate import rk4_step
 from jsph.kernels import Kernel
 from jsph.neighbours import NeighbourSpec, outside_box, pairs_of, to_box, update
+from jsph.observables import Observers, observe
 from jsph.pairs import pair_geometry
 from jsph.terms import Fields, Physics, sum_rates
+from jsph.wavemaker import damping_factor
 
 Array = jnp.ndarray
 
@@ -77,6 +79,9 @@ class Model:
       neighbours: how the neighbour list is built.
       gravity: True when gravity acts (adds the ghosts' hydrostatic correction).
       rho_band: allowed range of ρ/ρ0; a density outside it stops the run.
+      damping: (end x (m), length L_t (m)) of a damping zone whose factor
+        A(x) = sin²((end - x) π / (2 L_t)) multiplies the accelerations, or None.
+      observers: what to record at every step (see :mod:`jsph.observables`), or None.
     """
 
     kernel: Kernel
@@ -86,6 +91,8 @@ class Model:
     neighbours: NeighbourSpec
     gravity: bool
     rho_band: tuple[float, float] = (0.8, 1.25)
+    damping: Optional[tuple[float, float]] = None
+    observers: Optional[Observers] = None
 
     @property
     def n_ghosts(self) -> int:
@@ -138,7 +145,21 @@ def rhs(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> Sta
     pairs_f = pairs_of(model.neighbours, idx, 0, n, n + g)
     geom = pair_geometry(pairs_f, x_all, model.kernel, params.physics.eps)
     rates = sum_rates(model.terms, geom, f, params.physics)
-    return State(state.u, rates.du, rates.drho)
+    du = rates.du
+    if model.damping is not None:
+        end, length = model.damping
+        du = du * damping_factor(state.x[:, 0], end, length)[:, None]
+    return State(state.u, du, rates.drho)
+
+
+def observables(model: Model, t: Array, state: State, params: Params) -> dict:
+    """The scene's observables of ``state`` at time ``t`` (see :mod:`jsph.observables`)."""
+    if model.observers is None:
+        return {}
+    phys = params.physics
+    p = tait.pressure(tait.Tait(phys.rho0, phys.c0, phys.gamma), state.rho)
+    points = wl.wall_points(model.walls.walls, t, params.walls, state.x.dtype)
+    return observe(model.observers, model.kernel, points, state.x, params.mass / state.rho, p, phys.eps)
 
 
 def step(model: Model, t: Array, state: State, params: Params, idx: Array) -> tuple[State, Array]:
@@ -192,6 +213,7 @@ class ChunkOut(NamedTuple):
       steps: steps taken.
       failure: :class:`Failure` (code 0 when none).
       diag: per-step :class:`jsph.diagnostics.Diagnostics`, [K] each.
+      obs: per-step observables (see :func:`observables`), [K, ...] each.
       valid: [K] True for the steps taken.
     """
 
@@ -201,6 +223,7 @@ class ChunkOut(NamedTuple):
     steps: Array
     failure: Failure
     diag: Diagnostics
+    obs: dict
     valid: Array
 
 
@@ -234,12 +257,13 @@ def make_chunk(model: Model, length: int):
             active = (k < n_active) & (carry[3].code == OK)
             carry = lax.cond(active, advance, lambda c: c, carry)
             taken = active & (carry[3].code == OK)
-            d = diagnostics(carry[0], t0 + carry[2] * dt, params, model.gravity, jnp.where(taken, carry[4], 0))
-            return carry, (d, taken)
+            t = t0 + carry[2] * dt
+            d = diagnostics(carry[0], t, params, model.gravity, jnp.where(taken, carry[4], 0))
+            return carry, (d, observables(model, t, carry[0], params), taken)
 
         fail0 = Failure(jnp.int32(OK), t0, jnp.int32(0), state.x[0])
         carry0 = (state, nbrs, jnp.int32(0), fail0, jnp.int32(0))
-        (state, nbrs, steps, fail, _), (diag, valid) = lax.scan(one, carry0, jnp.arange(length))
-        return ChunkOut(state, nbrs, t0 + steps * dt, steps, fail, diag, valid)
+        (state, nbrs, steps, fail, _), (diag, obs, valid) = lax.scan(one, carry0, jnp.arange(length))
+        return ChunkOut(state, nbrs, t0 + steps * dt, steps, fail, diag, obs, valid)
 
     return chunk

@@ -32,6 +32,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from jsph import eos as tait
+from jsph import mls
 from jsph.pairs import PairGeometry, gather_j, reduce
 
 Array = jnp.ndarray
@@ -185,10 +186,10 @@ class WallState(NamedTuple):
     u_wall: Array
 
 
-def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
-    """Positions of walls, ghosts and mirror points at time ``t`` (s)."""
+def wall_motion(walls: tuple[Wall, ...], t: Array, params: Any, dtype) -> tuple[Array, Array]:
+    """[W, 2] offsets (m) from rest and [W, 2] velocities (m/s) of the walls at time ``t`` (s)."""
     offsets, vels = [], []
-    for w in ws.walls:
+    for w in walls:
         if w.motion is None:
             offsets.append(jnp.zeros(2, dtype))
             vels.append(jnp.zeros(2, dtype))
@@ -196,8 +197,18 @@ def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
             off, vel = w.motion(t, params)
             offsets.append(jnp.asarray(off, dtype))
             vels.append(jnp.asarray(vel, dtype))
-    offset = jnp.stack(offsets)
-    velocity = jnp.stack(vels)
+    return jnp.stack(offsets), jnp.stack(vels)
+
+
+def wall_points(walls: tuple[Wall, ...], t: Array, params: Any, dtype) -> Array:
+    """[W, 2] a point of each wall at time ``t`` (s) (m)."""
+    offset, _ = wall_motion(walls, t, params, dtype)
+    return jnp.asarray(np.array([w.point for w in walls]), dtype) + offset
+
+
+def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
+    """Positions of walls, ghosts and mirror points at time ``t`` (s)."""
+    offset, velocity = wall_motion(ws.walls, t, params, dtype)
     points = jnp.asarray(np.array([w.point for w in ws.walls]), dtype) + offset
     normals = jnp.asarray(np.array([w.normal for w in ws.walls]), dtype)
     owner = jnp.asarray(ws.ghost_owner)
@@ -283,24 +294,8 @@ def ghost_values(
         lift = (ws_t.x_mirror[:, 1] - ws_t.x_ghost[:, 1])[pairs.row] + geom_m.xij[..., 1]  # y_j - y_g
         p_j = p_j + eos.rho0 * g * lift
     f_j = jnp.concatenate([p_j[..., None], gather_j(geom_m, u_fluid)], axis=-1)  # S + (3,)
-    # Moments of the linear basis [1, rx, ry] = [1, (x_j - x_m)/eps] in one reduction:
-    # the symmetric matrix A = Σ w [1, rx, ry]ᵀ [1, rx, ry] (6 entries) and B = Σ w [1, rx, ry]ᵀ f.
     rx, ry = geom_m.xij[..., 0] / eps, geom_m.xij[..., 1] / eps
-    mom = jnp.stack([wv, wv * rx, wv * ry, wv * rx * rx, wv * rx * ry, wv * ry * ry], axis=-1)
-    basis_f = jnp.concatenate([wv[..., None] * f_j, (wv * rx)[..., None] * f_j, (wv * ry)[..., None] * f_j], axis=-1)
-    sums = reduce(pairs, jnp.concatenate([mom, basis_f], axis=-1))
-    a00, a01, a02, a11, a12, a22 = (sums[:, k] for k in range(6))
-    b0, b1, b2 = sums[:, 6:9], sums[:, 9:12], sums[:, 12:15]
-    # The fitted value at the mirror point is the first row of A⁻¹ B: (adj A)[0] · B / det A.
-    c0 = a11 * a22 - a12 * a12
-    c1 = a02 * a12 - a01 * a22
-    c2 = a01 * a12 - a02 * a11
-    det = a00 * c0 + a01 * c1 + a02 * c2
-    good = wet & (det > 1e-3 * s_fluid**3)
-    det_safe = jnp.where(good, det, 1.0)
-    fit = (c0[:, None] * b0 + c1[:, None] * b1 + c2[:, None] * b2) / det_safe[:, None]
-    shepard = b0 / jnp.where(wet, s_fluid, 1.0)[:, None]
-    f_m = jnp.where(good[:, None], fit, shepard)
+    f_m, _ = mls.solve(reduce(pairs, mls.moment_terms(wv, rx, ry, f_j)), wet)
     p_g = jnp.where(wet, f_m[:, 0], 0.0)
     u_m = jnp.where(wet[:, None], f_m[:, 1:], ws_t.u_wall)
     rho_g = tait.density(eos, p_g)

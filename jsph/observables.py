@@ -1,0 +1,170 @@
+"""What a flume measures: free-surface gauges, wall run-up, wall pressure probes, wall load.
+
+Every observable is a smooth or piecewise-smooth function of the fluid particles, computed
+directly against all N particles (there are few observation points, so no neighbour list
+is needed) and recorded at every time step inside the compiled chunk.
+
+- Gauge at x_g: the water column's height from a 1D kernel sum over the particles,
+  d(x_g) = Σ_j V_j w₁(x_g - x_j), with w₁ the truncated 1D Gaussian of width ε (integral
+  1); η = d + y_bed(x_g) - h. Every particle counts with its volume spread over its
+  column, so for a layer of thickness d the sum is d to the accuracy of the lattice sum
+  (no y-resolution quantisation) and η is differentiable in the particle positions.
+  Particles are mirrored across the vertical walls (piston, end wall) so a gauge near a
+  wall is not cut off.
+- Run-up at a vertical wall: the highest particle within one spacing of the wall, plus
+  half a spacing (the top of its cell), minus the still-water level h.
+- Pressure probe at a point of a wall: a linear moving-least-squares fit of the fluid
+  pressure around the point (:mod:`jsph.mls`; exact for a linear field, so the wall and
+  the bed cutting the kernel do not bias it), faded to zero as the point dries (the kernel
+  sum S = Σ V_j W falls from about 1/2 on a wetted wall to 0; the probe is dry below
+  S = 0.1 and fully wet above 0.25).
+- Wall load: the probe estimate on a line of points every δx up the wall, giving the
+  maximum pressure and the horizontal force per metre of span, F = Σ_k p_k δx (N/m).
+
+Times in s, lengths in m, pressures in Pa.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple, Optional
+
+import jax.numpy as jnp
+
+from jsph import mls
+from jsph.kernels import Kernel
+
+Array = jnp.ndarray
+
+_CUT = 3.0
+_NORM_1D = 1.0 / (math.sqrt(math.pi) * math.erf(_CUT) - 2.0 * _CUT * math.exp(-(_CUT**2)))
+DRY_S, WET_S = 0.1, 0.25
+
+
+class Gauge(NamedTuple):
+    """A free-surface gauge at ``x`` (m) over a bed at height ``bed`` (m)."""
+
+    name: str
+    x: float
+    bed: float = 0.0
+
+
+class Probe(NamedTuple):
+    """A pressure probe at the point (``x``, ``y``) (m) of a wall."""
+
+    name: str
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class Observers:
+    """The observables of a scene (static).
+
+    Attributes:
+      h: still-water level (m).
+      dx: particle spacing (m).
+      gauges: free-surface gauges.
+      mirror_walls: indices of the vertical walls across which gauges mirror particles.
+      runup_wall: index of the vertical wall whose run-up is recorded, or None.
+      runup_bed: bed height at that wall (m); run-up is bed - h when no fluid touches it.
+      probes: pressure probes.
+      probe_wall: index of the wall the probes and the wall load refer to (moves with it).
+      wall_line: (y_bottom, y_top) of the wall-load line (m), or None.
+      probe_average: trailing moving average of the probes over this many steps (1: none).
+    """
+
+    h: float
+    dx: float
+    gauges: tuple[Gauge, ...] = ()
+    mirror_walls: tuple[int, ...] = ()
+    runup_wall: Optional[int] = None
+    runup_bed: float = 0.0
+    probes: tuple[Probe, ...] = ()
+    probe_wall: Optional[int] = None
+    wall_line: Optional[tuple[float, float]] = None
+    probe_average: int = 1
+
+    @property
+    def wall_line_points(self) -> int:
+        if self.wall_line is None:
+            return 0
+        return max(1, int(round((self.wall_line[1] - self.wall_line[0]) / self.dx)))
+
+    def wall_line_y(self) -> Array:
+        """Heights (m) of the wall-load sampling points, one per δx cell."""
+        y0, y1 = self.wall_line
+        n = self.wall_line_points
+        return y0 + (jnp.arange(n) + 0.5) * (y1 - y0) / n
+
+
+def column_kernel(r: Array, eps: Array) -> Array:
+    """1D truncated Gaussian w₁(r) = [exp(-(r/ε)²) - exp(-9)] / (ε (√π erf 3 - 6 e⁻⁹)) (1/m)."""
+    q2 = (r / eps) ** 2
+    return jnp.where(q2 < _CUT**2, _NORM_1D / eps * (jnp.exp(-q2) - math.exp(-(_CUT**2))), 0.0)
+
+
+def column_height(x_gauge: Array, x: Array, vol: Array, eps: Array, mirrors: Array) -> Array:
+    """Σ_j V_j w₁(x_g - x_j) (m) for gauges ``x_gauge`` [M], with images across ``mirrors`` [K] (m)."""
+    xs = x[:, 0]
+    d = jnp.sum(vol[None, :] * column_kernel(x_gauge[:, None] - xs[None, :], eps), axis=1)
+    for k in range(mirrors.shape[0]):
+        image = 2.0 * mirrors[k] - xs
+        d = d + jnp.sum(vol[None, :] * column_kernel(x_gauge[:, None] - image[None, :], eps), axis=1)
+    return d
+
+
+def wall_pressure(points: Array, x: Array, p: Array, vol: Array, kernel: Kernel, eps: Array) -> Array:
+    """Fluid pressure (Pa) at ``points`` [M, 2] by linear MLS (see :mod:`jsph.mls`), zero where dry."""
+    d = x[None, :, :] - points[:, None, :]
+    r = jnp.sqrt(jnp.sum(d**2, axis=-1) + 1e-30)
+    w = kernel.w(r, eps) * vol[None, :]
+    s = jnp.sum(w, axis=1)
+    sums = jnp.sum(mls.moment_terms(w, d[..., 0] / eps, d[..., 1] / eps, p[None, :, None] + 0.0 * w[..., None]), axis=1)
+    value, _ = mls.solve(sums, s > 0)
+    ramp = jnp.clip((s - DRY_S) / (WET_S - DRY_S), 0.0, 1.0)
+    return ramp * ramp * (3.0 - 2.0 * ramp) * value[:, 0]
+
+
+def runup(x: Array, wall_x: Array, dx: float, bed: float, h: float) -> Array:
+    """Run-up (m) above ``h`` at the vertical wall at ``wall_x`` (m)."""
+    touching = jnp.abs(x[:, 0] - wall_x) < dx
+    top = jnp.max(jnp.where(touching, x[:, 1], -jnp.inf))
+    return jnp.where(jnp.isfinite(top), jnp.maximum(top + 0.5 * dx, bed), bed) - h
+
+
+def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: Array, p: Array, eps: Array) -> dict:
+    """All observables of one fluid state.
+
+    Args:
+      obs: what to record.
+      kernel: the scene's 2D kernel (for the probes).
+      wall_points: [W, 2] a point of each wall at this time (m) (from the wall state).
+      x, vol, p: particle positions [N, 2] (m), volumes [N] (m²), pressures [N] (Pa).
+      eps: smoothing length (m).
+
+    Returns a dict: ``eta`` [gauges] (m), ``runup`` [] (m), ``probes`` [probes] (Pa),
+    ``force`` [] (N/m), ``p_max`` [] (Pa) — each present only when the scene has it.
+    """
+    out = {}
+    if obs.gauges:
+        xg = jnp.asarray([g.x for g in obs.gauges], x.dtype)
+        bed = jnp.asarray([g.bed for g in obs.gauges], x.dtype)
+        mirrors = jnp.stack([wall_points[w, 0] for w in obs.mirror_walls]) if obs.mirror_walls else jnp.zeros(0)
+        out["eta"] = column_height(xg, x, vol, eps, mirrors) + bed - obs.h
+    if obs.runup_wall is not None:
+        out["runup"] = runup(x, wall_points[obs.runup_wall, 0], obs.dx, obs.runup_bed, obs.h)
+    shift = wall_points[obs.probe_wall, 0] if obs.probe_wall is not None else 0.0
+    if obs.probes:
+        pts = jnp.asarray([[pr.x, pr.y] for pr in obs.probes], x.dtype)
+        pts = pts.at[:, 0].set(shift)
+        out["probes"] = wall_pressure(pts, x, p, vol, kernel, eps)
+    if obs.wall_line is not None:
+        y = obs.wall_line_y().astype(x.dtype)
+        pts = jnp.stack([jnp.full_like(y, shift), y], axis=1)
+        pw = wall_pressure(pts, x, p, vol, kernel, eps)
+        step = (obs.wall_line[1] - obs.wall_line[0]) / obs.wall_line_points
+        out["force"] = jnp.sum(pw) * step
+        out["p_max"] = jnp.max(pw)
+    return out

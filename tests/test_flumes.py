@@ -1,0 +1,84 @@
+"""The wave flumes: geometry, records in HDF5, and short runs of each scene."""
+
+import h5py
+import numpy as np
+import pytest
+
+from jsph import runner, scenes
+from jsph.io import read_series
+
+
+def test_impact_builds_runs_and_records(tmp_path):
+    out = tmp_path / "impact.h5"
+    s = scenes.build("impact", {"dx": 0.08, "t_end": 0.2, "snapshot_every": 0.1})
+    walls = [w.name for w in s.model.walls.walls]
+    assert walls == ["bottom", "piston", "end", "beach"]
+    # the beach rises 10.55/14.85 m by the wall; no particle starts under it
+    x = np.asarray(s.state.x)
+    assert np.all(x[:, 1] >= np.maximum(0.0, (x[:, 0] - 3.95) / 14.85))
+    assert s.model.damping is None  # the impact flume has no damping zone
+    res = runner.run(s, out=str(out))
+    assert res.status == "completed"
+    n = res.steps
+    with h5py.File(out, "r") as f:
+        assert f["gauges/G1"].attrs["x"] == 2.8
+        assert sorted(f["probes"]) == ["P1", "P2", "P3"]
+        np.testing.assert_allclose(f["probes/P1"].attrs["y"], 10.55 / 14.85 + 0.053)
+        assert f["probes/P1"].attrs["average_steps"] == 5
+        for path in ("gauges/G1/eta", "probes/P3/p", "probes/P3/p_raw", "runup/eta", "wall/force", "wall/p_max"):
+            assert f[path].shape == (n,), path
+            assert np.all(np.isfinite(f[path][()])), path
+    g = read_series(str(out), "gauges")["G1"]
+    # the soliton has not reached the gauge after 0.2 s: the water there is still
+    assert np.max(np.abs(g["eta"])) < 0.1 * s.dx
+    np.testing.assert_allclose(g["t"], res.diagnostics["t"])
+
+
+def test_piston_moves_the_water():
+    s = scenes.build(
+        "soliton", {"dx": 0.0125, "length": 1.2, "t_end": 0.8, "cfl": 1.0, "snapshot_every": 0.8, "gauges": [0.3]}
+    )
+    res = runner.run(s)
+    assert res.status == "completed"
+    x_b = float(np.asarray(s.model.walls.walls[1].motion(0.8, s.params.walls)[0])[0])
+    assert x_b > 0.03  # the piston has pushed (Goring: 0.048 m by 0.8 s)
+    assert float(np.min(np.asarray(res.state.x)[:, 0])) > x_b  # and no particle is behind it
+    assert res.diagnostics["mass"][-1] == res.diagnostics["mass"][0]
+
+
+def test_resume_gives_the_same_records(tmp_path):
+    """A run killed part way and resumed writes what an uninterrupted run writes."""
+    cfg = {
+        "dtype": "float64",
+        "dx": 0.0125,
+        "length": 0.8,
+        "t_end": 0.06,
+        "snapshot_every": 0.02,
+        "checkpoint_every": 0.03,
+        "gauges": [0.4],
+        "probes": [0.02],
+        "probe_average": 5,
+    }
+    whole = tmp_path / "whole.h5"
+    runner.run(scenes.build("soliton", cfg), out=str(whole))
+    part = tmp_path / "part.h5"
+
+    def kill(t, step, n, sps):
+        if t >= 0.04:  # past the checkpoint at 0.03 s: the file holds records after it
+            raise RuntimeError("killed")
+
+    with pytest.raises(RuntimeError, match="killed"):
+        runner.run(scenes.build("soliton", cfg), out=str(part), progress=kill)
+    with h5py.File(part, "r") as f:
+        assert f.attrs["status"] == "interrupted"
+        assert f["diagnostics/t"][-1] >= 0.04
+        assert f["checkpoint"].attrs["t"] < 0.031
+    res = runner.resume(str(part))
+    assert res.status == "completed"
+    with h5py.File(whole, "r") as a, h5py.File(part, "r") as b:
+        assert b.attrs["status"] == "completed"
+        for path in ("diagnostics/t", "diagnostics/kinetic_energy", "gauges/G1/eta", "probes/P1/p", "runup/eta"):
+            np.testing.assert_allclose(b[path][()], a[path][()], rtol=1e-9, atol=1e-12, err_msg=path)
+        assert sorted(a["snapshots"]) == sorted(b["snapshots"])
+        last = sorted(a["snapshots"])[-1]
+        np.testing.assert_allclose(b[f"snapshots/{last}/x"][()], a[f"snapshots/{last}/x"][()], rtol=1e-9)

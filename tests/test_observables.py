@@ -1,0 +1,114 @@
+"""Gauges, probes and wall load against known surfaces and hydrostatics."""
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from jsph import observables as ob
+from jsph import scenes, solver
+from jsph.config import ConfigError
+from jsph.kernels import truncated_gaussian
+
+
+def columns(length, depth_of, dx, ny=10):
+    """Particles in columns of spacing dx, each stretched to the local depth (m)."""
+    xc = (np.arange(round(length / dx)) + 0.5) * dx
+    d = depth_of(xc)
+    x = np.repeat(xc, ny)
+    frac = np.tile((np.arange(ny) + 0.5) / ny, len(xc))
+    y = frac * np.repeat(d, ny)
+    vol = dx * np.repeat(d, ny) / ny
+    return np.stack([x, y], axis=1), vol
+
+
+def test_column_kernel_integrates_to_one():
+    eps = 0.0133
+    r = np.linspace(-0.05, 0.05, 20001)
+    w = ob.column_kernel(jnp.asarray(r), eps)
+    assert abs(float(np.trapezoid(w, r)) - 1.0) < 1e-9
+
+
+def test_gauge_flat_surface_within_a_tenth_of_dx():
+    dx, h, length = 0.01, 0.1, 1.0
+    x, vol = columns(length, lambda xc: np.full_like(xc, h), dx)
+    xg = jnp.asarray([0.001, 0.013, 0.5, 0.7777, 0.999])
+    # images across both end walls keep the gauges next to them exact
+    eta = ob.column_height(xg, jnp.asarray(x), jnp.asarray(vol), 1.33 * dx, jnp.asarray([0.0, length])) - h
+    assert float(jnp.max(jnp.abs(eta))) < 0.1 * dx
+    # in fact exact to the lattice sum, whose ripple comes from the cut at 3 eps: of the
+    # order of the kernel's jump there, e^-9 = 1.2e-4 of the depth
+    assert float(jnp.max(jnp.abs(eta))) < 1.2e-4 * h
+
+
+def test_gauge_sinusoidal_surface_within_a_tenth_of_dx():
+    dx, h, amp, wavelength = 0.01, 0.1, 0.02, 0.4
+    k = 2 * np.pi / wavelength
+    x, vol = columns(2.0, lambda xc: h + amp * np.sin(k * xc), dx)
+    xg = np.linspace(0.3, 1.7, 57)
+    eta = ob.column_height(jnp.asarray(xg), jnp.asarray(x), jnp.asarray(vol), 1.33 * dx, jnp.zeros(0)) - h
+    err = np.abs(np.asarray(eta) - amp * np.sin(k * xg))
+    assert err.max() < 0.1 * dx
+    # the only error is the kernel's smoothing, a factor exp(-(k eps)²/4) on the wave
+    assert err.max() < 1.2 * amp * (1 - np.exp(-((k * 1.33 * dx) ** 2) / 4)) + 1e-6
+
+
+def test_probes_and_wall_load_in_still_water():
+    h, dx = 0.1, 0.01
+    heights = [0.0, 0.02, 0.05, 0.09, 0.11]
+    s = scenes.build("soliton", {"dx": dx, "dtype": "float64", "length": 1.0, "gauges": [0.5], "probes": heights})
+    o = solver.observables(s.model, jnp.asarray(0.0), s.state, s.params)
+    hydro = 1000 * 9.81 * (h - np.asarray(heights))
+    p = np.asarray(o["probes"])
+    # linear MLS is exact for the hydrostatic (linear) field, bed and wall cutting the kernel or not
+    np.testing.assert_allclose(p[:4], hydro[:4], rtol=1e-6)
+    assert p[4] == 0.0  # dry above the surface
+    force = 0.5 * 1000 * 9.81 * h**2
+    # midpoint rule over the wall's dx cells; only the surface cell, faded to dry, is off
+    assert abs(float(o["force"]) - force) / force < 0.01
+    assert abs(float(o["p_max"]) - 1000 * 9.81 * (h - dx / 2)) < 1.0
+    assert abs(float(o["runup"])) < 1e-12
+    assert abs(float(o["eta"][0])) < 1.2e-4 * h
+
+
+def test_wall_pressure_fades_to_zero_when_dry():
+    kern = truncated_gaussian()
+    x = jnp.asarray([[0.0, 0.0]])
+    vol = jnp.asarray([1e-4])
+    pts = jnp.asarray([[0.5, 0.5]])
+    assert float(ob.wall_pressure(pts, x, jnp.asarray([1e4]), vol, kern, 0.0133)[0]) == 0.0
+
+
+@pytest.mark.parametrize(
+    "scene, over, key",
+    [
+        ("soliton", {"a": -0.01}, "'a'"),
+        ("soliton", {"a": 0.08}, "'a'"),  # a/h = 0.8 > 0.78
+        ("soliton", {"gauges": [6.0]}, "'gauges'"),
+        ("soliton", {"probes": [0.5]}, "'probes'"),
+        ("soliton", {"gauges": "1,x"}, "'gauges'"),
+        ("impact", {"beach_length": 20.0}, "'beach_length'"),
+        ("regular-waves", {"f": 0.0}, "'f'"),
+        ("regular-waves", {"damping_length": 5.0}, "'damping_length'"),
+    ],
+)
+def test_flume_bad_input(scene, over, key):
+    with pytest.raises(ConfigError, match=key):
+        scenes.build(scene, {"dx": 0.05 if scene == "impact" else 0.01, **over})
+
+
+def test_gauges_from_text():
+    s = scenes.build("soliton", {"dx": 0.01, "gauges": "1.5, 2.5"})
+    assert [g.x for g in s.model.observers.gauges] == [1.5, 2.5]
+    assert [g.name for g in s.model.observers.gauges] == ["G1", "G2"]
+
+
+def test_trailing_mean_continues_across_chunks():
+    from jsph.runner import trailing_mean
+
+    raw = np.arange(20.0)[:, None] ** 2
+    whole, _ = trailing_mean(raw, np.zeros((0, 1)), 5)
+    a, tail = trailing_mean(raw[:7], np.zeros((0, 1)), 5)
+    b, _ = trailing_mean(raw[7:], tail, 5)
+    np.testing.assert_allclose(np.concatenate([a, b]), whole)
+    np.testing.assert_allclose(whole[10, 0], np.mean(raw[6:11, 0]))
+    np.testing.assert_allclose(whole[1, 0], np.mean(raw[:2, 0]))
