@@ -129,7 +129,10 @@ def project_to_domain(points: Array, normals: Array, x: Array) -> Array:
     The candidates are x itself, its projection on each wall line, and each vertex where
     two lines meet; the nearest feasible one wins.
     """
-    tol = 1e-9
+    # A candidate on a wall line may miss it by round-off (float32: ~1e-7 of the coordinates);
+    # judging feasibility with a tolerance of that size keeps it from being rejected in
+    # favour of a corner, which would mirror the point to the wrong place.
+    tol = 16.0 * jnp.finfo(x.dtype).eps * (1.0 + jnp.max(jnp.abs(x), axis=-1))[:, None, None]
     cands = [x]
     sd = x @ normals.T - jnp.sum(points * normals, axis=-1)[None, :]
     for w in range(points.shape[0]):

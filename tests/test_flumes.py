@@ -4,7 +4,8 @@ import h5py
 import numpy as np
 import pytest
 
-from jsph import runner, scenes
+from jsph import analysis, runner, scenes
+from jsph import wavemaker as wm
 from jsph.io import read_series
 
 
@@ -82,3 +83,27 @@ def test_resume_gives_the_same_records(tmp_path):
         assert sorted(a["snapshots"]) == sorted(b["snapshots"])
         last = sorted(a["snapshots"])[-1]
         np.testing.assert_allclose(b[f"snapshots/{last}/x"][()], a[f"snapshots/{last}/x"][()], rtol=1e-9)
+
+
+def test_regular_waves_wavelength_and_damping_zone():
+    """f = 1.25 Hz in H = 0.3 m at 10 particles over the depth (dx = 0.03 m), 6 s."""
+    f = 1.25
+    gauges = [0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 2.8]
+    s = scenes.build("regular-waves", {"dx": 0.03, "t_end": 6.0, "cfl": 1.0, "snapshot_every": 3.0, "gauges": gauges})
+    zone_start = s.model.damping[0] - s.model.damping[1]
+    assert abs(s.model.damping[1] - wm.linear_wavelength(1 / f, 0.3)) < 1e-12  # L_t defaults to the wavelength
+    res = runner.run(s)
+    assert res.status == "completed"
+    assert np.all(np.isfinite(np.asarray(res.state.u)))
+    o = res.observables
+    window = o["t"] > 6.0 - 2.0 / f  # the last two periods: the wave train has passed 1.4 m by 4 s
+    fits = [analysis.harmonic_fit(o["t"][window], o["eta"][window, k], f) for k in range(len(gauges))]
+    measured = analysis.wavelength(np.array(gauges[:-1]), np.array([p for _, p in fits[:-1]]))
+    linear = wm.linear_wavelength(1 / f, 0.3)
+    assert abs(measured - linear) / linear < 0.05
+    incident = np.mean([a for a, _ in fits[:-1]])
+    assert incident > 0.01  # a real wave: the piston theory gives H/2 = 1.66 a = 0.0166 m
+    # nothing blows up in the damping zone, and the wave dies there
+    assert gauges[-1] > zone_start
+    assert fits[-1][0] < 0.2 * incident
+    assert res.diagnostics["max_speed"].max() < 0.5

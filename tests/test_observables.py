@@ -112,3 +112,18 @@ def test_trailing_mean_continues_across_chunks():
     np.testing.assert_allclose(np.concatenate([a, b]), whole)
     np.testing.assert_allclose(whole[10, 0], np.mean(raw[6:11, 0]))
     np.testing.assert_allclose(whole[1, 0], np.mean(raw[:2, 0]))
+
+
+def test_analysis_recovers_known_waves():
+    from jsph import analysis
+
+    t = np.linspace(0.0, 4.0, 2001)
+    f, k = 1.25, 2 * np.pi / 0.96
+    xs = np.array([0.4, 0.6, 0.8, 1.0])
+    fits = [analysis.harmonic_fit(t, 0.015 * np.cos(2 * np.pi * f * t - k * x) + 0.001, f) for x in xs]
+    assert all(abs(a - 0.015) < 1e-12 for a, _ in fits)
+    assert abs(analysis.wavelength(xs, np.array([p for _, p in fits])) - 0.96) < 1e-9
+    c = 1.1
+    arrivals = [analysis.crest(t, 0.02 / np.cosh(4.0 * (x - c * t)) ** 2)[0] for x in (1.0, 2.0, 3.0)]
+    assert abs(analysis.celerity(np.array([1.0, 2.0, 3.0]), np.array(arrivals)) - c) < 1e-4
+    assert abs(analysis.crest(t, 0.02 / np.cosh(4.0 * (2.0 - c * t)) ** 2)[1] - 0.02) < 1e-6

@@ -81,3 +81,13 @@ def test_reflection_puts_particles_back():
     np.testing.assert_allclose(x2, [[1.0, 0.01], [0.02, 0.03], [1.0, 0.5]], atol=1e-12)
     np.testing.assert_allclose(u2, [[1.0, 2.0], [1.0, 1.0], [0.0, -1.0]], atol=1e-12)
     assert list(np.asarray(hit)) == [True, True, False]
+
+
+def test_projection_of_a_moved_wall_survives_float32_round_off():
+    """A ghost behind a piston that has moved a little mirrors across the piston, not
+    through the corner with the bottom (a float32 round-off once sent it there)."""
+    points = jnp.asarray([[0.0, 0.0], [3.0713865e-05, 0.0]], jnp.float32)
+    normals = jnp.asarray([[0.0, 1.0], [1.0, 0.0]], jnp.float32)
+    x = jnp.asarray([[-0.105 + 3.0713865e-05, 0.015], [-0.015 + 3.0713865e-05, 0.255]], jnp.float32)
+    proj = wl.project_to_domain(points, normals, x)
+    np.testing.assert_allclose(np.asarray(proj), [[3.0713865e-05, 0.015], [3.0713865e-05, 0.255]], atol=1e-7)
