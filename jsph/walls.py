@@ -177,7 +177,9 @@ class WallState(NamedTuple):
       x_ghost: [G, 2] ghost positions (m).
       x_mirror: [G, 2] their mirror points in the fluid (m).
       normal: [G, 2] unit vector from each ghost to its mirror point.
-      u_wall: [G, 2] velocity of the wall each ghost belongs to (m/s).
+      u_wall: [G, 2] velocity of the wall point each ghost is mirrored across (m/s): its
+        owner's velocity, or at a corner the corner's own velocity (see
+        :func:`mirror_velocity`).
     """
 
     points: Array
@@ -221,7 +223,32 @@ def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
     d = x_m - x_g
     dn = jnp.sqrt(jnp.sum(d**2, axis=-1, keepdims=True))
     normal = d / jnp.where(dn > 0, dn, 1.0)
-    return WallState(points, normals, velocity, x_g, x_m, normal, velocity[owner])
+    u_wall = mirror_velocity(points, normals, velocity, proj, velocity[owner], ws.dx)
+    return WallState(points, normals, velocity, x_g, x_m, normal, u_wall)
+
+
+def mirror_velocity(points: Array, normals: Array, velocity: Array, proj: Array, u_owner: Array, dx: float) -> Array:
+    """[G, 2] velocity (m/s) of the wall points ``proj`` [G, 2] the ghosts are mirrored across.
+
+    A point on one wall moves, normal to it, with that wall; a corner where two walls meet
+    moves so that it stays on both: n_a·v = n_a·u_a and n_b·v = n_b·u_b. (A corner of a
+    moving piston and the fixed bottom slides along the bottom with the piston; taking the
+    bottom's velocity there would reflect the fluid's velocity against a wall at rest and
+    squeeze the corner.) v solves Σ_touched (n nᵀ) v = Σ_touched n (n·u_w), regularised
+    by 10⁻³ towards the owner's velocity, which only the tangential part of a single wall
+    takes.
+    """
+    tol = 1e-3 * dx
+    sd = proj @ normals.T - jnp.sum(points * normals, axis=-1)[None, :]  # [G, W]
+    on = (jnp.abs(sd) <= tol).astype(proj.dtype)
+    reg = 1e-3
+    a = on @ (normals[:, 0] ** 2) + reg
+    b = on @ (normals[:, 0] * normals[:, 1])
+    c = on @ (normals[:, 1] ** 2) + reg
+    un = jnp.sum(normals * velocity, axis=-1)  # [W]
+    r = on @ (normals * un[:, None]) + reg * u_owner  # [G, 2]
+    det = a * c - b * b
+    return jnp.stack([c * r[:, 0] - b * r[:, 1], a * r[:, 1] - b * r[:, 0]], axis=-1) / det[:, None]
 
 
 def reflect_into_domain(ws_t: WallState, x: Array, u: Array) -> tuple[Array, Array, Array]:
