@@ -1,4 +1,4 @@
-"""Command line: ``jsph run``, ``jsph plot``, ``jsph scenes``, ``jsph bench``."""
+"""Command line: ``jsph run``, ``jsph plot``, ``jsph export``, ``jsph scenes``, ``jsph bench``."""
 
 from __future__ import annotations
 
@@ -87,6 +87,13 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from jsph.export import write_xdmf
+
+    print(write_xdmf(args.file, args.out))
+    return 0
+
+
 def cmd_scenes(args) -> int:
     from jsph.scenes import SCENES
 
@@ -132,6 +139,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--times", type=float, nargs="+", help="times (s); default: four spread over the run")
     p.add_argument("--out-dir")
     p.set_defaults(func=cmd_plot)
+
+    e = sub.add_parser("export", help="an XDMF file beside FILE.h5, so ParaView opens the snapshots as a time series")
+    e.add_argument("file")
+    e.add_argument("--out", metavar="FILE.xdmf")
+    e.set_defaults(func=cmd_export)
 
     s = sub.add_parser("scenes", help="list scenes and their parameters")
     s.set_defaults(func=cmd_scenes)

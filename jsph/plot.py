@@ -85,6 +85,19 @@ def plot_series(path: str, out_dir: Optional[str] = None) -> list[str]:
             ax.set_title(f"{scene}: {group}")
             ax.legend(fontsize=8)
             save(fig, group)
+        if "gauges" in f and len(f["gauges"]) >= 3:
+            names = sorted(f["gauges"], key=lambda k: f["gauges"][k].attrs["x"])
+            xs = np.array([f["gauges"][k].attrs["x"] for k in names])
+            t = f["gauges"][names[0]]["t"][()]
+            eta = np.stack([f["gauges"][k]["eta"][()] for k in names], axis=1)
+            fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
+            lim = float(np.max(np.abs(eta))) or 1.0
+            mesh = ax.pcolormesh(xs, t, eta, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="nearest")
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel("t (s)")
+            ax.set_title(f"{scene}: η over x and t")
+            fig.colorbar(mesh, ax=ax, label="η (m)")
+            save(fig, "space_time")
         if "runup" in f or "wall" in f:
             rows = [k for k in ("runup", "wall") if k in f]
             fig, axes = plt.subplots(len(rows), 1, figsize=(8, 3 * len(rows)), dpi=110, squeeze=False)

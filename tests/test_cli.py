@@ -2,6 +2,8 @@ import os
 import subprocess
 import sys
 
+import numpy as np
+
 from jsph import io
 from jsph.cli import main
 
@@ -26,3 +28,32 @@ def test_scenes_lists_parameters():
     p = subprocess.run([sys.executable, "-m", "jsph.cli", "scenes"], capture_output=True, text=True)
     assert p.returncode == 0
     assert "dam-break" in p.stdout and "still-water" in p.stdout and "dx (m)" in p.stdout
+
+
+def test_flume_run_plot_export_resume(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    import h5py
+
+    out = str(tmp_path / "sol.h5")
+    rc = main(["run", "soliton", "--dx", "0.0125", "--t-end", "0.02", "--snapshot-every", "0.01",
+               "--set", "length=0.8", "--set", "gauges=0.3,0.5", "--set", "probes=0.01", "--out", out])  # fmt: skip
+    assert rc == 0
+    assert main(["plot", out]) == 0
+    pngs = sorted(f for f in os.listdir(tmp_path) if f.endswith(".png"))
+    assert "sol_gauges.png" in pngs and "sol_probes.png" in pngs and "sol_wall.png" in pngs
+    assert "sol_space_time.png" not in pngs  # drawn from three gauges on
+    assert main(["export", out]) == 0
+    root = ET.parse(tmp_path / "sol.xdmf").getroot()
+    items = [d.text for d in root.iter("DataItem")]
+    with h5py.File(out, "r") as f:
+        for item in items:
+            assert item.split(":", 1)[1] in f
+        n_snap = len(f["snapshots"])
+    assert len(items) == 4 * n_snap
+    assert main(["run", "--resume", out, "--t-end", "0.04"]) == 0
+    with h5py.File(out, "r") as f:
+        assert f.attrs["status"] == "completed"
+        t = f["gauges/G1/t"][()]
+        assert abs(t[-1] - 0.04) < f.attrs["dt"] and np.all(np.diff(t) > 0)
+    assert main(["run", "soliton", "--resume", out]) == 2  # a scene with --resume is refused

@@ -35,16 +35,50 @@ def test_impact_builds_runs_and_records(tmp_path):
     np.testing.assert_allclose(g["t"], res.diagnostics["t"])
 
 
-def test_piston_moves_the_water():
+@pytest.fixture(scope="module")
+def soliton():
+    """h = 0.1 m, a = 0.025 m at 10 particles over the depth (dx = 0.01 m); wall at 2.5 m."""
     s = scenes.build(
-        "soliton", {"dx": 0.0125, "length": 1.2, "t_end": 0.8, "cfl": 1.0, "snapshot_every": 0.8, "gauges": [0.3]}
+        "soliton",
+        {"dx": 0.01, "length": 2.5, "t_end": 3.2, "cfl": 1.0, "snapshot_every": 3.2, "gauges": [1.0, 1.5, 2.0, 2.49]},
     )
-    res = runner.run(s)
+    return s, runner.run(s)
+
+
+def test_soliton_piston_pushes_and_keeps_the_water(soliton):
+    s, res = soliton
     assert res.status == "completed"
-    x_b = float(np.asarray(s.model.walls.walls[1].motion(0.8, s.params.walls)[0])[0])
-    assert x_b > 0.03  # the piston has pushed (Goring: 0.048 m by 0.8 s)
-    assert float(np.min(np.asarray(res.state.x)[:, 0])) > x_b  # and no particle is behind it
+    x_b = float(np.asarray(s.model.walls.walls[1].motion(res.t, s.params.walls)[0])[0])
+    total = 2 * 0.025 / (np.sqrt(3 * 0.025 / (4 * 0.1**3)) * 0.1)  # Goring's total stroke 2a/(k_s h)
+    assert abs(x_b - total) / total < 0.01
+    assert float(np.min(np.asarray(res.state.x)[:, 0])) > x_b  # no particle behind the piston
     assert res.diagnostics["mass"][-1] == res.diagnostics["mass"][0]
+
+
+def test_soliton_amplitude_and_celerity(soliton):
+    s, res = soliton
+    o = res.observables
+    crests = [analysis.crest(o["t"], o["eta"][:, k]) for k in range(3)]  # before the wall
+    a = s.config["a"]
+    assert abs(crests[2][1] - a) / a < 0.10  # the crest 2 m from the piston
+    c = analysis.celerity(np.array([1.0, 1.5, 2.0]), np.array([t for t, _ in crests]))
+    c16 = float(wm.solitary_celerity(a, 0.1))
+    assert abs(c - c16) / c16 < 0.05
+
+
+def test_soliton_runup_at_the_wall(soliton):
+    s, res = soliton
+    o = res.observables
+    a_wall = analysis.crest(o["t"], o["eta"][:, 2])[1]  # the wave as it reaches the wall
+    runup = float(o["runup"].max())
+    # the run-up of the wave that arrives, to second order (Su & Mirie 1980): at 10
+    # particles over the depth that wave has lost about 5 % of a on the way (measured
+    # 1.98 a from the highest particle at the wall, 2 % under the theory for it)
+    theory = analysis.runup_theory(a_wall, 0.1)
+    assert abs(runup - theory) / theory < 0.05
+    assert runup > 1.9 * s.config["a"]
+    # the column at the wall (the gauge next to it, with the wall's image) peaks above 2a
+    assert o["eta"][:, 3].max() > 2 * s.config["a"]
 
 
 def test_resume_gives_the_same_records(tmp_path):

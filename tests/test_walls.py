@@ -91,3 +91,15 @@ def test_projection_of_a_moved_wall_survives_float32_round_off():
     x = jnp.asarray([[-0.105 + 3.0713865e-05, 0.015], [-0.015 + 3.0713865e-05, 0.255]], jnp.float32)
     proj = wl.project_to_domain(points, normals, x)
     np.testing.assert_allclose(np.asarray(proj), [[3.0713865e-05, 0.015], [3.0713865e-05, 0.255]], atol=1e-7)
+
+
+def test_corner_of_a_moving_piston_slides_with_it():
+    points = jnp.asarray([[0.0, 0.0], [0.05, 0.0]])
+    normals = jnp.asarray([[0.0, 1.0], [1.0, 0.0]])
+    velocity = jnp.asarray([[0.0, 0.0], [0.2, 0.0]])
+    proj = jnp.asarray([[0.05, 0.0], [0.3, 0.0], [0.05, 0.07]])  # the corner, the bottom, the piston
+    owner = jnp.asarray([[0.0, 0.0], [0.0, 0.0], [0.2, 0.0]])
+    v = wl.mirror_velocity(points, normals, velocity, proj, owner, 0.01)
+    np.testing.assert_allclose(np.asarray(v[0]), [0.2, 0.0], atol=1e-3 * 0.2)
+    np.testing.assert_allclose(np.asarray(v[1]), [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(np.asarray(v[2]), [0.2, 0.0], atol=1e-12)
