@@ -483,6 +483,10 @@ def _p(name, default, unit, doc, **kw):
     return Param(name, "float", default, unit, doc, **kw)
 
 
+def _positive(name, default, unit, doc, **kw):
+    return Param(name, "float", default, unit, doc, lo=0.0, lo_open=True, **kw)
+
+
 def _params(*ps: Param) -> dict[str, Param]:
     return {p.name: p for p in ps}
 
@@ -491,8 +495,8 @@ _FLUME_COMMON = (
     Param("gauges", "floats", [], "m", "free-surface gauge positions from the piston at rest", lo=0.0),
     Param("probes", "floats", [], "m", "pressure-probe heights above the bed at the end wall", lo=0.0),
     Param("probe_average", "int", 1, "-", "moving average of the probes over this many steps", lo=1, hi=1000),
-    _p("box_height", None, "m", "height of the domain (default 4 h)", lo=0.0, lo_open=True),
-    _p("wall_height", None, "m", "height of the walls' ghost layers (default 3 h)", lo=0.0, lo_open=True),
+    _positive("box_height", None, "m", "height of the domain (default 4 h)"),
+    _positive("wall_height", None, "m", "height of the walls' ghost layers (default 3 h)"),
 )
 
 
@@ -500,44 +504,24 @@ SCENES: dict[str, SceneDef] = {
     "still-water": SceneDef(
         "still-water",
         "a tank of water at rest (hydrostatics)",
-        {
-            p.name: p
-            for p in [
-                _p("length", 1.0, "m", "tank length", lo=0.0, lo_open=True),
-                _p("h", 0.5, "m", "water depth", lo=0.0, lo_open=True),
-                _p(
-                    "box_height",
-                    None,
-                    "m",
-                    "height of the walls and of the domain (default 1.5 h)",
-                    lo=0.0,
-                    lo_open=True,
-                ),
-            ]
-        },
+        _params(
+            _positive("length", 1.0, "m", "tank length"),
+            _positive("h", 0.5, "m", "water depth"),
+            _positive("box_height", None, "m", "height of the walls and of the domain (default 1.5 h)"),
+        ),
         {"dx": 0.025, "t_end": 2.0, "snapshot_every": 0.1},
         build_still_water,
     ),
     "dam-break": SceneDef(
         "dam-break",
         "collapse of a water column L wide and 2L high in a tank 4L long (Martin & Moyce 1952)",
-        {
-            p.name: p
-            for p in [
-                _p("L", 1.0, "m", "width of the water column", lo=0.0, lo_open=True),
-                _p("height", 2.0, "m", "height of the water column", lo=0.0, lo_open=True),
-                _p("length", 4.0, "m", "tank length", lo=0.0, lo_open=True),
-                _p("box_height", None, "m", "height of the domain (default 3 height)", lo=0.0, lo_open=True),
-                _p(
-                    "wall_height",
-                    None,
-                    "m",
-                    "height of the walls' ghost layers (default 1.5 height)",
-                    lo=0.0,
-                    lo_open=True,
-                ),
-            ]
-        },
+        _params(
+            _positive("L", 1.0, "m", "width of the water column"),
+            _positive("height", 2.0, "m", "height of the water column"),
+            _positive("length", 4.0, "m", "tank length"),
+            _positive("box_height", None, "m", "height of the domain (default 3 height)"),
+            _positive("wall_height", None, "m", "height of the walls' ghost layers (default 1.5 height)"),
+        ),
         {"dx": 0.05, "t_end": 1.4, "snapshot_every": 0.05},
         build_dam_break,
     ),
@@ -545,9 +529,9 @@ SCENES: dict[str, SceneDef] = {
         "regular-waves",
         "regular waves from a piston wave maker, absorbed by a damping zone (Lu et al. 2021, sec. 3.1)",
         _params(
-            _p("length", 3.0, "m", "flume length C", lo=0.0, lo_open=True),
-            _p("h", 0.3, "m", "water depth H", lo=0.0, lo_open=True),
-            _p("a", 0.01, "m", "piston amplitude", lo=0.0, lo_open=True),
+            _positive("length", 3.0, "m", "flume length C"),
+            _positive("h", 0.3, "m", "water depth H"),
+            _positive("a", 0.01, "m", "piston amplitude"),
             _p("f", 1.25, "Hz", "wave-maker frequency", lo=0.0, lo_open=True, hi=10.0),
             _p("ramp_periods", 2.0, "-", "periods of the start-up ramp", lo=0.0, lo_open=True, hi=100.0),
             _p(
@@ -567,9 +551,9 @@ SCENES: dict[str, SceneDef] = {
         "soliton",
         "a Goring solitary wave running down a flat flume and rebounding from its end wall (sec. 3.2)",
         _params(
-            _p("length", 5.0, "m", "flume length", lo=0.0, lo_open=True),
-            _p("h", 0.1, "m", "water depth", lo=0.0, lo_open=True),
-            _p("a", 0.025, "m", "soliton amplitude", lo=0.0, lo_open=True),
+            _positive("length", 5.0, "m", "flume length"),
+            _positive("h", 0.1, "m", "water depth"),
+            _positive("a", 0.025, "m", "soliton amplitude"),
             *_FLUME_COMMON,
         ),
         {"dx": 0.01, "t_end": 10.0, "snapshot_every": 0.1, "gauges": [1.0, 2.0, 3.0, 4.0], "probes": [0.0, 0.02, 0.04]},
@@ -579,11 +563,11 @@ SCENES: dict[str, SceneDef] = {
         "impact",
         "a solitary wave breaking on a 1:14.85 beach onto a vertical wall (sec. 3.3)",
         _params(
-            _p("length", 14.5, "m", "flume length", lo=0.0, lo_open=True),
-            _p("h", 0.713, "m", "water depth", lo=0.0, lo_open=True),
-            _p("a", 0.0864, "m", "soliton amplitude", lo=0.0, lo_open=True),
+            _positive("length", 14.5, "m", "flume length"),
+            _positive("h", 0.713, "m", "water depth"),
+            _positive("a", 0.0864, "m", "soliton amplitude"),
             _p("beach_slope", 14.85, "-", "beach slope 1 : beach_slope", lo=1.0, hi=1000.0),
-            _p("beach_length", 10.55, "m", "horizontal length of the beach, ending at the wall", lo=0.0, lo_open=True),
+            _positive("beach_length", 10.55, "m", "horizontal length of the beach, ending at the wall"),
             *_FLUME_COMMON,
         ),
         {

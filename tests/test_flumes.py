@@ -40,7 +40,14 @@ def soliton():
     """h = 0.1 m, a = 0.025 m at 10 particles over the depth (dx = 0.01 m); wall at 2.5 m."""
     s = scenes.build(
         "soliton",
-        {"dx": 0.01, "length": 2.5, "t_end": 3.2, "cfl": 1.0, "snapshot_every": 3.2, "gauges": [1.0, 1.5, 2.0, 2.49]},
+        {
+            "dx": 0.01,
+            "length": 2.5,
+            "t_end": 3.2,
+            "cfl": scenes.STABLE_CFL,
+            "snapshot_every": 3.2,
+            "gauges": [1.0, 1.5, 2.0, 2.49],
+        },
     )
     return s, runner.run(s)
 
@@ -72,10 +79,10 @@ def test_soliton_runup_at_the_wall(soliton):
     a_wall = analysis.crest(o["t"], o["eta"][:, 2])[1]  # the wave as it reaches the wall
     runup = float(o["runup"].max())
     # the run-up of the wave that arrives, to second order (Su & Mirie 1980): at 10
-    # particles over the depth that wave has lost about 5 % of a on the way (measured
-    # 1.98 a from the highest particle at the wall, 2 % under the theory for it)
+    # particles over the depth that wave has lost about 5 % of a on the way. The highest
+    # particle resolves the run-up to half a spacing (measured 1.98 a, 1 mm under theory)
     theory = analysis.runup_theory(a_wall, 0.1)
-    assert abs(runup - theory) / theory < 0.05
+    assert abs(runup - theory) < 0.5 * s.dx
     assert runup > 1.9 * s.config["a"]
     # the column at the wall (the gauge next to it, with the wall's image) peaks above 2a
     assert o["eta"][:, 3].max() > 2 * s.config["a"]
@@ -123,7 +130,9 @@ def test_regular_waves_wavelength_and_damping_zone():
     """f = 1.25 Hz in H = 0.3 m at 10 particles over the depth (dx = 0.03 m), 6 s."""
     f = 1.25
     gauges = [0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 2.8]
-    s = scenes.build("regular-waves", {"dx": 0.03, "t_end": 6.0, "cfl": 1.0, "snapshot_every": 3.0, "gauges": gauges})
+    s = scenes.build(
+        "regular-waves", {"dx": 0.03, "t_end": 6.0, "cfl": scenes.STABLE_CFL, "snapshot_every": 3.0, "gauges": gauges}
+    )
     zone_start = s.model.damping[0] - s.model.damping[1]
     assert abs(s.model.damping[1] - wm.linear_wavelength(1 / f, 0.3)) < 1e-12  # L_t defaults to the wavelength
     res = runner.run(s)
