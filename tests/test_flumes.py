@@ -44,7 +44,7 @@ def soliton():
             "dx": 0.01,
             "length": 2.5,
             "t_end": 3.2,
-            "cfl": scenes.STABLE_CFL,
+            "cfl": 1.0,
             "snapshot_every": 3.2,
             "gauges": [1.0, 1.5, 2.0, 2.49],
         },
