@@ -32,17 +32,18 @@ def cmd_run(args) -> int:
         if args.scene or set(over) - {"t_end"}:
             raise ConfigError("--resume FILE.h5 continues that run as it was configured; give only --t-end with it")
         attrs = read_attrs(args.resume)
-        over = {**attrs["config"], **over}
         args.scene = attrs["scene"]
+        if attrs["config"]["dtype"] == "float64":
+            jax.config.update("jax_enable_x64", True)
     elif not args.scene:
         raise ConfigError("jsph run needs a SCENE (see 'jsph scenes') or --resume FILE.h5")
-    if over.get("dtype") == "float64":
+    elif over.get("dtype") == "float64":
         jax.config.update("jax_enable_x64", True)
     from tqdm import tqdm
 
     from jsph import runner, scenes
 
-    setup = scenes.build(args.scene, over)
+    setup = runner.resume_setup(args.resume, over.get("t_end")) if args.resume else scenes.build(args.scene, over)
     out = args.resume or args.out or f"{args.scene}.h5"
     n_steps = int(round(setup.t_end / setup.dt))
     print(

@@ -45,23 +45,18 @@ class RunFile:
         a["wall_time_s"] = 0.0
         for k, v in attrs.items():
             a[k] = json.dumps(v) if isinstance(v, dict) else v
-        g = self.h5.create_group("diagnostics")
-        for name in ("t",) + NAMES:
-            g.create_dataset(name, shape=(0,), maxshape=(None,), dtype="f8", chunks=(4096,))
+        self._series("diagnostics", ("t",) + NAMES)
         self.h5.create_group("snapshots")
         self.n_snapshots = 0
         self.h5.flush()
 
     def append_diagnostics(self, values: dict[str, np.ndarray]) -> None:
         """Appends equal-length 1D arrays to ``/diagnostics``."""
-        g = self.h5["diagnostics"]
-        n = len(values["t"])
         for name in ("t",) + NAMES:
-            ds = g[name]
-            ds.resize((ds.shape[0] + n,))
-            ds[-n:] = np.asarray(values[name], dtype="f8")
+            self.append(f"diagnostics/{name}", values[name])
 
     def _series(self, group: str, names: tuple[str, ...], attrs: dict | None = None) -> None:
+        """Creates ``group`` with empty, growable 1D datasets ``names`` and attributes ``attrs``."""
         g = self.h5.require_group(group)
         for k, v in (attrs or {}).items():
             g.attrs[k] = v
@@ -106,9 +101,9 @@ class RunFile:
         out.update({k: (v.item() if hasattr(v, "item") else v) for k, v in g.attrs.items()})
         return out
 
-    def truncate(self, steps: int, t: float) -> None:
+    def truncate(self, steps: int) -> None:
         """Cuts every per-step series to its first ``steps`` records and drops the snapshots
-        after time ``t`` (s): what a run wrote after its last checkpoint."""
+        taken after the checkpoint: what a run wrote after its last checkpoint."""
 
         def cut(name, obj):
             if isinstance(obj, h5py.Dataset) and obj.maxshape and obj.maxshape[0] is None and obj.shape[0] > steps:

@@ -23,9 +23,9 @@ import numpy as np
 
 from jsph import eos as tait
 from jsph.diagnostics import NAMES
-from jsph.io import RunFile
+from jsph.io import RunFile, read_attrs
 from jsph.neighbours import allocate, neighbour_fns, to_box
-from jsph.scenes import Setup
+from jsph.scenes import Setup, build
 from jsph.solver import FAILURES, OK, Model, State, make_chunk, point_positions
 
 log = logging.getLogger(__name__)
@@ -149,7 +149,7 @@ def run(
         state = State(*(jax.numpy.asarray(ck[k], dtype) for k in ("x", "u", "rho")))
         step, next_snap, mult = ck["step"], ck["next_snapshot_step"], ck["capacity_multiplier"]
         probe_tail = ck["probe_tail"].reshape((-1, probe_tail.shape[1]))
-        f.truncate(step, step * dt)
+        f.truncate(step)
     elif out is not None:
         f = RunFile(
             out,
@@ -272,6 +272,16 @@ def run(
     )
 
 
+def resume_setup(path: str, t_end: Optional[float] = None) -> Setup:
+    """The :class:`Setup` of the run in ``path``, rebuilt from its configuration (optionally
+    to a later ``t_end``, s), ready for ``run(setup, out=path, resume=True)``."""
+    attrs = read_attrs(path)
+    cfg = dict(attrs["config"])
+    if t_end is not None:
+        cfg["t_end"] = t_end
+    return build(attrs["scene"], cfg)
+
+
 def resume(
     path: str,
     *,
@@ -281,17 +291,9 @@ def resume(
 ) -> RunResult:
     """Continues the run in ``path`` from its last checkpoint, in the same file.
 
-    The scene is rebuilt from the file's configuration (optionally to a later ``t_end``,
-    s); records written after the checkpoint are dropped and made again, so the file ends
-    as an uninterrupted run would (to round-off: the neighbour list is rebuilt, which may
+    Records written after the checkpoint are dropped and made again, so the file ends as
+    an uninterrupted run would (to round-off: the neighbour list is rebuilt, which may
     change the order of the sums).
     """
-    from jsph.io import read_attrs
-    from jsph.scenes import build
-
-    attrs = read_attrs(path)
-    cfg = dict(attrs["config"])
-    if t_end is not None:
-        cfg["t_end"] = t_end
-    setup = build(attrs["scene"], cfg)
+    setup = resume_setup(path, t_end)
     return run(setup, out=path, progress=progress, keep_snapshots=keep_snapshots, resume=True)

@@ -416,49 +416,39 @@ def _check_soliton(cfg: dict) -> None:
         )
 
 
-def _goring(t, params):
-    return wm.goring_stroke(t, params["a"], params["h"])
-
-
-def _goring_range(cfg: dict) -> tuple[float, float]:
-    a, h = cfg["a"], cfg["h"]
-    return 0.0, 2.0 * a / (math.sqrt(3.0 * a / (4.0 * h**3)) * h)
-
-
-def build_soliton(cfg: dict) -> Setup:
+def _solitary_flume(cfg: dict, beach_start=None, slope: float = 0.0) -> Setup:
+    """A flume whose piston makes a Goring solitary wave of ``a`` on ``h``; c0 from h + a."""
     _check_depth(cfg, "h", cfg["h"])
     _check_soliton(cfg)
-    c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * (cfg["a"] + cfg["h"]))
+    g = cfg["g"]
+    _, _, _, amp = wm.goring_constants(cfg["a"], cfg["h"], g)
+
+    def stroke(t, params):
+        return wm.goring_stroke(t, params["a"], params["h"], g)
+
     return _flume(
         cfg,
-        stroke=_goring,
+        stroke=stroke,
         wall_params={"a": cfg["a"], "h": cfg["h"]},
-        stroke_range=_goring_range(cfg),
-        c0=c0,
+        stroke_range=(0.0, 2.0 * float(amp)),  # Goring's total stroke 2a/(k_s h)
+        c0=cfg["c0_factor"] * math.sqrt(cfg["g"] * (cfg["a"] + cfg["h"])),
+        beach_start=beach_start,
+        slope=slope,
         probe_heights=cfg["probes"],
     )
 
 
+def build_soliton(cfg: dict) -> Setup:
+    return _solitary_flume(cfg)
+
+
 def build_impact(cfg: dict) -> Setup:
-    _check_depth(cfg, "h", cfg["h"])
-    _check_soliton(cfg)
-    slope = 1.0 / cfg["beach_slope"]
     start = cfg["length"] - cfg["beach_length"]
     if start <= 0.0:
         raise ConfigError(
             f"config key 'beach_length' = {cfg['beach_length']}: allowed (0, {cfg['length']}) m (the flume length)"
         )
-    c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * (cfg["a"] + cfg["h"]))
-    return _flume(
-        cfg,
-        stroke=_goring,
-        wall_params={"a": cfg["a"], "h": cfg["h"]},
-        stroke_range=_goring_range(cfg),
-        c0=c0,
-        beach_start=start,
-        slope=slope,
-        probe_heights=cfg["probes"],
-    )
+    return _solitary_flume(cfg, beach_start=start, slope=1.0 / cfg["beach_slope"])
 
 
 def build_regular_waves(cfg: dict) -> Setup:

@@ -208,13 +208,17 @@ def wall_motion(walls: tuple[Wall, ...], t: Array, params: Any, dtype) -> tuple[
 def wall_points(walls: tuple[Wall, ...], t: Array, params: Any, dtype) -> Array:
     """[W, 2] a point of each wall at time ``t`` (s) (m)."""
     offset, _ = wall_motion(walls, t, params, dtype)
-    return jnp.asarray(np.array([w.point for w in walls]), dtype) + offset
+    return _rest_points(walls, dtype) + offset
+
+
+def _rest_points(walls: tuple[Wall, ...], dtype) -> Array:
+    return jnp.asarray(np.array([w.point for w in walls]), dtype)
 
 
 def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
     """Positions of walls, ghosts and mirror points at time ``t`` (s)."""
     offset, velocity = wall_motion(ws.walls, t, params, dtype)
-    points = jnp.asarray(np.array([w.point for w in ws.walls]), dtype) + offset
+    points = _rest_points(ws.walls, dtype) + offset
     normals = jnp.asarray(np.array([w.normal for w in ws.walls]), dtype)
     owner = jnp.asarray(ws.ghost_owner)
     x_g = jnp.asarray(ws.ghost_base, dtype) + offset[owner]
