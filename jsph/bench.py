@@ -3,7 +3,14 @@
 Each case runs in a fresh subprocess so its peak memory is its own. Cases:
 
 - ``block``: a square block of still water, side 1 m, N ≈ n particles, in a walled tank;
-- ``dam-break``: the dam-break scene at spacing dx.
+- ``dam-break``: the dam-break scene at spacing dx (column 1 m × 2 m, tank 4 m, c0 = 20√(gH));
+- ``soliton``, ``impact``: the flume scenes at spacing dx, observables included.
+
+A chunk of steps from rest never rebuilds its neighbour list, so the rebuild is timed on
+its own (``rebuild_s``, a forced rebuild) and charged to every step as
+``rebuild_s / rebuild_every``, with ``rebuild_every`` = skin / (2 δt · 0.1 c0): a point
+moving at a tenth of the sound speed, the largest flow speed a weakly compressible run
+allows, crosses half the skin in that many steps. ``s_per_step`` includes that share.
 """
 
 from __future__ import annotations
@@ -29,7 +36,13 @@ KEYS = (
     "pair_interactions_per_s",
     "wall_s_per_sim_s",
     "peak_mem_mb",
+    "rebuild_s",
+    "rebuild_every",
+    "mem_per_particle_kb",
 )
+
+# A flow at a tenth of the sound speed: the bound of weak compressibility.
+MAX_MACH = 0.1
 
 
 def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dtype: str = "float32") -> dict:
@@ -38,20 +51,24 @@ def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dt
     import numpy as np
 
     from jsph import scenes
-    from jsph.neighbours import allocate, neighbour_fns, to_box
+    from jsph.neighbours import allocate, neighbour_fns, to_box, update
     from jsph.solver import make_chunk, point_positions
 
     common = {"neighbour_format": fmt, "dtype": dtype, "t_end": 1.0, "snapshot_every": 1.0}
     if case == "block":
         dx = 1.0 / math.sqrt(n)
         setup = scenes.build("still-water", {**common, "length": 1.0, "h": 1.0, "dx": dx})
-    else:
+    elif case == "dam-break":
         setup = scenes.build("dam-break", {**common, "dx": dx, "c0_factor": 20.0})
+    elif case in ("soliton", "impact"):
+        setup = scenes.build(case, {**common, "dx": dx})
+    else:
+        raise ValueError(f"bench case {case!r}: allowed block, dam-break, soliton, impact")
     m = setup.model
     fns = neighbour_fns(m.neighbours, m.n_fluid, m.n_ghosts)
     nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
     idx = np.asarray(nbrs.idx)
-    if fmt == "dense":
+    if fmt in ("dense", "cells"):
         pairs = int(np.sum(idx[: m.n_fluid] < m.n_fluid + m.n_ghosts))
     else:
         pairs = int(np.sum((idx[0] < m.n_fluid) & (idx[1] < m.n_fluid + m.n_ghosts)))
@@ -64,8 +81,18 @@ def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dt
     out = chunk(out.state, out.nbrs, steps * setup.dt, steps, setup.params)
     jax.block_until_ready(out.state)
     run = time.perf_counter() - t0
-    s_step = run / steps
+    x_box = to_box(m.neighbours, point_positions(m, 0.0, out.state.x, setup.params))
+    shift = jax.numpy.zeros_like(x_box).at[:, 0].add(0.6 * m.neighbours.skin)
+    rebuild = jax.jit(lambda nb, x: update(update(nb, x + shift), x))
+    jax.block_until_ready(rebuild(nbrs, x_box).idx)
+    t0 = time.perf_counter()
+    for _ in range(3):
+        jax.block_until_ready(rebuild(nbrs, x_box).idx)
+    rebuild_s = (time.perf_counter() - t0) / 6
+    rebuild_every = max(1.0, m.neighbours.skin / (2.0 * setup.dt * MAX_MACH * setup.c0))
+    s_step = run / steps + rebuild_s / rebuild_every
     n_fluid = m.n_fluid
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return {
         "case": case,
         "n_particles": n_fluid,
@@ -79,20 +106,28 @@ def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dt
         "particle_steps_per_s": n_fluid / s_step,
         "pair_interactions_per_s": 4 * pairs / s_step,
         "wall_s_per_sim_s": s_step / setup.dt,
-        "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "peak_mem_mb": peak,
+        "rebuild_s": rebuild_s,
+        "rebuild_every": rebuild_every,
+        "mem_per_particle_kb": None,
         "overflowed": bool(out.nbrs.did_buffer_overflow),
     }
 
 
-def main(cases, n=None, dx=None, steps=5, formats=("dense", "sparse")) -> list[dict]:
-    """Runs every case and format in a subprocess; prints a table; returns the records."""
+def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense")) -> list[dict]:
+    """Runs every case and format in a subprocess; prints a table; returns the records.
+
+    ``mem_per_particle_kb`` is the growth of peak memory per particle between the
+    smallest and the largest block of the same format (JAX's own footprint cancels).
+    """
     jobs = []
     for case in cases:
         if case == "block":
             for nn in n or [10_000, 100_000, 400_000]:
                 jobs += [(case, nn, None, f) for f in formats]
         else:
-            jobs += [(case, None, dx or 0.01, f) for f in formats]
+            default = {"dam-break": 0.01, "soliton": 0.01, "impact": 0.02}[case]
+            jobs += [(case, None, dx or default, f) for f in formats]
     records = []
     print(
         f"{'case':10s} {'format':6s} {'N':>8s} {'compile s':>9s} {'s/step':>9s} {'part-steps/s':>12s} "
@@ -115,4 +150,14 @@ def main(cases, n=None, dx=None, steps=5, formats=("dense", "sparse")) -> list[d
             f"{r['peak_mem_mb']:8.0f}",
             flush=True,
         )
+    for fmt in formats:
+        blocks = [r for r in records if r["case"] == "block" and r["format"] == fmt]
+        blocks.sort(key=lambda r: r["n_particles"])
+        if len(blocks) >= 2:
+            a, b = blocks[0], blocks[-1]
+            per = (b["peak_mem_mb"] - a["peak_mem_mb"]) * 1024.0 / (b["n_particles"] - a["n_particles"])
+            for r in blocks:
+                r["mem_per_particle_kb"] = per
+            slope = math.log(b["s_per_step"] / a["s_per_step"]) / math.log(b["n_particles"] / a["n_particles"])
+            print(f"{fmt}: memory {per:.2f} kB per particle; time per step ~ N^{slope:.2f}")
     return records

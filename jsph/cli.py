@@ -99,7 +99,13 @@ def cmd_scenes(args) -> int:
     from jsph.scenes import SCENES
 
     for sd in SCENES.values():
-        print(f"{sd.name}: {sd.doc}")
+        pieces = ", ".join(
+            [f"terms {'+'.join(sd.terms)}", f"walls {'/'.join(sd.walls)}"]
+            + ([f"wave maker {sd.wave_maker}"] if sd.wave_maker else [])
+            + (["damping zone"] if sd.damping else [])
+            + ([f"observables {'/'.join(sd.observables)}"] if sd.observables else [])
+        )
+        print(f"{sd.name}: {sd.description}\n  [{pieces}]")
         for p in sd.schema().values():
             unit = "" if p.unit in ("", "-") else f" ({p.unit})"
             print(f"  {p.name}{unit} = {p.default!r}: {p.doc}; {p.range_text()}")
@@ -150,11 +156,17 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_scenes)
 
     b = sub.add_parser("bench", help="throughput benchmark")
-    b.add_argument("cases", nargs="*", choices=["block", "dam-break"], metavar="CASE")
+    b.add_argument("cases", nargs="*", choices=["block", "dam-break", "soliton", "impact"], metavar="CASE")
     b.add_argument("--n", type=int, nargs="+", help="particle counts for the block")
-    b.add_argument("--dx", type=float, help="spacing for the dam break (m)")
+    b.add_argument("--dx", type=float, help="spacing for the scenes (m; dam break 0.01, soliton 0.01, impact 0.02)")
     b.add_argument("--steps", type=int, default=5)
-    b.add_argument("--format", nargs="+", choices=["dense", "sparse"], default=["dense", "sparse"])
+    b.add_argument(
+        "--format",
+        nargs="+",
+        choices=["cells", "dense", "sparse"],
+        default=["cells", "dense"],
+        help="neighbour lists: jsph's cell list, jax-md's Dense and Sparse (the reference)",
+    )
     b.add_argument("--json", metavar="FILE")
     b.set_defaults(func=cmd_bench)
     return ap

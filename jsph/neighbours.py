@@ -8,6 +8,8 @@ from its first state with a larger list (see :mod:`jsph.runner`).
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import jax
@@ -17,6 +19,7 @@ from jax_md import partition, space
 from jsph.pairs import Pairs, dense_pairs, sparse_pairs
 
 FORMATS = {"dense": partition.Dense, "sparse": partition.Sparse}
+# "cells": jsph's own dense table from senders sorted by cell (see :class:`CellList`).
 
 
 class NeighbourSpec(NamedTuple):
@@ -56,8 +59,11 @@ def pair_mask(n_fluid: int, n_ghosts: int):
     return mask
 
 
-def neighbour_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int) -> partition.NeighborListFns:
-    """jax-md allocate/update functions for positions shifted into the box (see :func:`to_box`)."""
+def neighbour_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int):
+    """Allocate/update functions for positions shifted into the box (see :func:`to_box`):
+    jsph's :class:`CellList` for format "cells", jax-md's lists for "dense" and "sparse"."""
+    if spec.format == "cells":
+        return cell_list_fns(spec, n_fluid, n_ghosts)
     displacement, _ = space.free()
     return partition.neighbor_list(
         displacement,
@@ -99,6 +105,140 @@ def outside_box(spec: NeighbourSpec, x):
 
 def pairs_of(spec: NeighbourSpec, idx, row_start: int, row_stop: int, n_senders: int) -> Pairs:
     """The :class:`Pairs` of receivers ``row_start:row_stop`` and senders below ``n_senders``."""
-    if spec.format == "dense":
+    if spec.format in ("dense", "cells"):
         return dense_pairs(idx, row_start, row_stop, n_senders)
     return sparse_pairs(idx, row_start, row_stop, n_senders)
+
+
+# ---------------------------------------------------------------------------------------
+# jsph's own list: senders sorted by cell, candidates read from three contiguous ranges.
+
+
+@jax.tree_util.register_pytree_node_class
+class CellList:
+    """A dense ``[M, K]`` neighbour table built from senders sorted by cell.
+
+    Rows are all M points (fluid, ghosts, mirror points; ghost rows are empty), entries the
+    senders (fluid and ghosts) within ``cutoff + skin``, empty slots hold M, as in jax-md's
+    ``Dense`` format. With cells at least ``cutoff + skin`` wide and numbered row by row,
+    the senders of the three cells left of, at and right of a point's cell are contiguous
+    in cell order, so a point's candidates are three ranges of the sorted senders, each at
+    most ``window`` long: no cell capacity, no per-cell padding.
+
+    Attributes:
+      idx: [M, K] sender indices (M where empty).
+      reference_position: [M, 2] positions at the last build (box frame, m).
+      did_buffer_overflow: True when some range exceeded ``window`` or some row ``K``
+        senders since the list was allocated: the results computed with it are wrong and
+        the caller must allocate a larger list and redo them.
+      spec: static :class:`_CellGrid`.
+    """
+
+    def __init__(self, idx, reference_position, did_buffer_overflow, spec):
+        self.idx = idx
+        self.reference_position = reference_position
+        self.did_buffer_overflow = did_buffer_overflow
+        self.spec = spec
+
+    def tree_flatten(self):
+        return (self.idx, self.reference_position, self.did_buffer_overflow), self.spec
+
+    @classmethod
+    def tree_unflatten(cls, spec, children):
+        return cls(*children, spec)
+
+    def update(self, x_box):
+        """The list for box positions ``x_box``, rebuilt only when a point moved past half the skin."""
+        moved = jnp.max(jnp.sum((x_box - self.reference_position) ** 2, axis=-1))
+        return jax.lax.cond(
+            moved > (0.5 * self.spec.skin) ** 2,
+            lambda: _cell_build(self.spec, x_box, self.did_buffer_overflow),
+            lambda: self,
+        )
+
+
+class _CellGrid(NamedTuple):
+    """Static shape of a :class:`CellList` (hashable)."""
+
+    n_fluid: int
+    n_ghosts: int
+    shape: tuple[int, int]
+    cell: tuple[float, float]
+    radius: float
+    skin: float
+    window: int
+    capacity: int
+
+
+def _cells_of(grid: _CellGrid, x_box):
+    nx, ny = grid.shape
+    cx = jnp.clip(jnp.floor(x_box[:, 0] / grid.cell[0]).astype(jnp.int32), 0, nx - 1)
+    cy = jnp.clip(jnp.floor(x_box[:, 1] / grid.cell[1]).astype(jnp.int32), 0, ny - 1)
+    return cx, cy
+
+
+def _candidate_ranges(grid: _CellGrid, x_box):
+    """Sender order by cell, and each receiver's three candidate ranges [start, stop) in it."""
+    n, g = grid.n_fluid, grid.n_ghosts
+    nx, ny = grid.shape
+    cx, cy = _cells_of(grid, x_box[: n + g])
+    order = jnp.argsort(cy * nx + cx).astype(jnp.int32)
+    cell_ids = (cy * nx + cx)[order]
+    starts = jnp.searchsorted(cell_ids, jnp.arange(nx * ny + 1, dtype=jnp.int32)).astype(jnp.int32)
+    recv = jnp.concatenate([x_box[:n], x_box[n + g :]])
+    rx, ry = _cells_of(grid, recv)
+    rows = ry[:, None] + jnp.arange(-1, 2, dtype=jnp.int32)[None, :]  # [R, 3]
+    inside = (rows >= 0) & (rows < ny)
+    rows = jnp.clip(rows, 0, ny - 1) * nx
+    start = starts[rows + jnp.maximum(rx - 1, 0)[:, None]]
+    stop = jnp.where(inside, starts[rows + jnp.minimum(rx + 2, nx)[:, None]], start)
+    return order, recv, start, stop
+
+
+def _cell_build(grid: _CellGrid, x_box, overflow_before):
+    n, g = grid.n_fluid, grid.n_ghosts
+    m = n + 2 * g
+    order, recv, start, stop = _candidate_ranges(grid, x_box)
+    slot = jnp.arange(grid.window, dtype=jnp.int32)
+    k = start[..., None] + slot[None, None, :]  # [R, 3, W]
+    cand = order[jnp.clip(k, 0, n + g - 1)]
+    recv_id = jnp.concatenate([jnp.arange(n, dtype=jnp.int32), jnp.arange(n + g, m, dtype=jnp.int32)])
+    d = x_box[cand] - recv[:, None, None, :]
+    near = (k < stop[..., None]) & (jnp.sum(d**2, axis=-1) < grid.radius**2) & (cand != recv_id[:, None, None])
+    near = near.reshape(near.shape[0], -1)
+    cand = cand.reshape(near.shape)
+    pos = jnp.cumsum(near, axis=1, dtype=jnp.int32) - 1
+    cap = grid.capacity
+    overflow = jnp.any(stop - start > grid.window) | jnp.any(pos[:, -1] >= cap)
+    rows = jnp.arange(near.shape[0], dtype=jnp.int32)[:, None]
+    table = jnp.full((near.shape[0], cap + 1), m, dtype=jnp.int32)
+    table = table.at[rows, jnp.where(near, jnp.minimum(pos, cap), cap)].set(jnp.where(near, cand, m))[:, :cap]
+    idx = jnp.concatenate([table[:n], jnp.full((g, cap), m, dtype=jnp.int32), table[n:]])
+    return CellList(idx, x_box, overflow_before | overflow, grid)
+
+
+class CellListFns(NamedTuple):
+    """``allocate(x_box) -> CellList`` (outside jit), like jax-md's ``NeighborListFns``."""
+
+    allocate: Callable
+
+
+def cell_list_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int) -> CellListFns:
+    """Allocate function of a :class:`CellList` for the points of ``spec``'s box."""
+    radius = spec.cutoff + spec.skin
+    nx = max(1, int(spec.size[0] // radius))
+    ny = max(1, int(spec.size[1] // radius))
+    cell = (spec.size[0] / nx, spec.size[1] / ny)
+
+    def allocate(x_box):
+        x_box = jnp.asarray(x_box)
+        probe = _CellGrid(n_fluid, n_ghosts, (nx, ny), cell, radius, spec.skin, 1, 1)
+        _, _, start, stop = _candidate_ranges(probe, x_box)
+        window = max(1, int(jnp.max(stop - start)))
+        full = _cell_build(probe._replace(window=window, capacity=3 * window), x_box, jnp.asarray(False))
+        occupancy = int(jnp.max(jnp.sum(full.idx < n_fluid + 2 * n_ghosts, axis=1)))
+        mult = spec.capacity_multiplier
+        grid = probe._replace(window=max(1, math.ceil(window * mult)), capacity=max(1, math.ceil(occupancy * mult)))
+        return _cell_build(grid, x_box, jnp.asarray(False))
+
+    return CellListFns(allocate)

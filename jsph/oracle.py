@@ -31,13 +31,19 @@ def continuity(kernel, eps, xi, ui, rhoi, xj, uj, volj):
     return -rhoi * jnp.einsum("nmd,nmd,m->n", uij, grad, volj)
 
 
-def rusanov(kernel, eps, xi, rhoi, ci, xj, rhoj, cj, volj, rho0=None, c0=None, g=None, gamma=7.0):
-    """Σ_j max(c_i, c_j) (ρ_j - ρ_i - Δρ_ij) n_ij·∇_i W_ij V_j -> [n]; Δρ only when g is given."""
+def rusanov(kernel, eps, xi, rhoi, ci, xj, rhoj, cj, volj, rho0=None, c0=None, g=None, gamma=7.0, level=0.0):
+    """Σ_j max(c_i, c_j) (ρ_j - ρ_i - Δρ_ij) n_ij·∇_i W_ij V_j -> [n]; Δρ only when g is given.
+
+    Δρ_ij = ρ_H(y_j) - ρ_H(y_i), ρ_H(y) the Tait density at pressure ρ0 g (level - y).
+    """
     d, r, grad, inside = _pairs(kernel, eps, xi, xj)
     jump = rhoj[None, :] - rhoi[:, None]
     if g is not None:
-        dy = d[..., 1]  # y_j - y_i
-        jump = jump - rho0 * ((1.0 - gamma * g * dy / c0**2) ** (1.0 / gamma) - 1.0)
+
+        def rho_h(y):
+            return rho0 * (1.0 + gamma * rho0 * g * (level - y) / (rho0 * c0**2)) ** (1.0 / gamma)
+
+        jump = jump - (rho_h(xj[:, 1])[None, :] - rho_h(xi[:, 1])[:, None])
     cij = jnp.maximum(ci[:, None], cj[None, :])
     ndotgrad = jnp.sum(d * grad, axis=-1) / r
     return jnp.sum(jnp.where(inside, cij * jump * ndotgrad * volj[None, :], 0.0), axis=1)

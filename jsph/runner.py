@@ -25,7 +25,7 @@ from jsph import eos as tait
 from jsph.diagnostics import NAMES
 from jsph.io import RunFile, read_attrs
 from jsph.neighbours import allocate, neighbour_fns, to_box
-from jsph.scenes import Setup, build
+from jsph.scenes import Setup, build, scene_from_toml
 from jsph.solver import FAILURES, OK, Model, State, make_chunk, point_positions
 
 log = logging.getLogger(__name__)
@@ -155,6 +155,7 @@ def run(
             out,
             {
                 "scene": setup.scene,
+                "scene_file": setup.scene_file,
                 "config": setup.config,
                 "dtype": setup.config["dtype"],
                 "dx": setup.dx,
@@ -279,7 +280,9 @@ def resume_setup(path: str, t_end: Optional[float] = None) -> Setup:
     cfg = dict(attrs["config"])
     if t_end is not None:
         cfg["t_end"] = t_end
-    return build(attrs["scene"], cfg)
+    # the scene file the run was built from, so a run of a user's scene file resumes too
+    scene = scene_from_toml(attrs["scene_file"], path) if attrs.get("scene_file") else attrs["scene"]
+    return build(scene, cfg)
 
 
 def resume(

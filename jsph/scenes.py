@@ -16,10 +16,13 @@ numerics keys of :data:`NUMERICS`; ``jsph scenes`` lists them all.
 
 from __future__ import annotations
 
+import json
 import math
+import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
 
 import jax
 import jax.numpy as jnp
@@ -83,7 +86,14 @@ NUMERICS: dict[str, Param] = {
         Param("g", "float", 9.81, "m/s^2", "gravity", lo=0.0, lo_open=True, hi=100.0),
         Param("rho0", "float", 1000.0, "kg/m^3", "reference density", lo=0.0, lo_open=True),
         Param("dtype", "str", "float32", "-", "floating-point precision", choices=("float32", "float64")),
-        Param("neighbour_format", "str", "dense", "-", "jax-md neighbour list format", choices=("dense", "sparse")),
+        Param(
+            "neighbour_format",
+            "str",
+            "cells",
+            "-",
+            "neighbour list: cells (jsph's sorted cell list), dense or sparse (jax-md)",
+            choices=("cells", "dense", "sparse"),
+        ),
         Param("capacity_multiplier", "float", 1.25, "-", "neighbour list head-room", lo=0.05, hi=10.0),
         Param("skin_over_dx", "float", 0.5, "-", "neighbour list skin over dx", lo=0.0, hi=5.0),
         Param("rho_band_low", "float", 0.8, "-", "lowest allowed rho/rho0", lo=0.0, lo_open=True, hi=1.0),
@@ -119,26 +129,20 @@ class Setup:
     c0: float
     t_end: float
     snapshot_every: float
-
-
-@dataclass(frozen=True)
-class SceneDef:
-    name: str
-    doc: str
-    params: dict[str, Param]
-    defaults: dict[str, Any]
-    build: Callable[[dict], Setup]
-
-    def schema(self) -> dict[str, Param]:
-        merged = {**NUMERICS, **self.params}
-        return {k: _with_default(p, self.defaults.get(k, p.default)) for k, p in merged.items()}
+    scene_file: str = ""
 
 
 def _with_default(p: Param, default: Any) -> Param:
     return Param(p.name, p.kind, default, p.unit, p.doc, p.lo, p.hi, p.lo_open, p.hi_open, p.choices)
 
 
+DIFFUSION_TERMS = ("rusanov", "rusanov-plain", "delta-sph")
+
+
 def _terms(cfg: dict) -> tuple:
+    """The term objects of a configuration: its ``diffusion`` and ``viscosity`` keys
+    (whose defaults are what the scene's ``terms`` name) on top of continuity, pressure
+    and gravity."""
     names = ["continuity"]
     if cfg["diffusion"] != "none":
         names.append(cfg["diffusion"])
@@ -221,6 +225,7 @@ def _assemble(
         eps=jnp.asarray(eps, dtype),
         alpha=jnp.asarray(cfg["alpha"], dtype),
         delta=jnp.asarray(cfg["delta"], dtype),
+        level=jnp.asarray(level, dtype),
     )
     wall_params = jax.tree_util.tree_map(lambda v: jnp.asarray(v, dtype), wall_params)
     params = Params(physics=physics, mass=jnp.asarray(mass, dtype), dt=jnp.asarray(dt, dtype), walls=wall_params)
@@ -291,7 +296,7 @@ def build_dam_break(cfg: dict) -> Setup:
     if cfg["length"] <= cfg["L"]:
         raise ConfigError(f"config key 'length' = {cfg['length']}: allowed float > L = {cfg['L']} m")
     water, hx, hy = _block(0.0, cfg["L"], cfg["height"], cfg["dx"])
-    box = cfg["box_height"] if cfg["box_height"] is not None else 3.0 * cfg["height"]
+    box = cfg["box_height"] if cfg["box_height"] is not None else 5.0 * cfg["height"]
     if box <= cfg["height"]:
         raise ConfigError(f"config key 'box_height' = {box}: allowed float > height = {cfg['height']} m")
     walls = cfg["wall_height"] if cfg["wall_height"] is not None else 1.5 * cfg["height"]
@@ -325,12 +330,12 @@ def _flume(
     beach_start=None,
     slope: float = 0.0,
     damping=None,
-    probe_heights=(),
+    observables=("gauges", "runup", "probes", "wall"),
 ) -> Setup:
     """A wave flume: piston at x = 0 driven by ``stroke(t, params) -> (x_b, u_b)``, flat bed,
     an optional plane beach of ``slope`` from ``beach_start`` (m), a vertical end wall at
-    ``length``; gauges at ``cfg["gauges"]``, run-up and wall load at the end wall, pressure
-    probes at ``probe_heights`` (m above the bed at the wall).
+    ``length``; of ``observables``: gauges at ``cfg["gauges"]``, run-up and wall load at
+    the end wall, pressure probes at ``cfg["probes"]`` (m above the bed at the wall).
 
     Walls are indexed bottom (0), piston (1), end wall (2), beach (3). The piston's ghosts
     (x < 0, y > 0) move with it; the bottom's ghosts reach under the piston's whole stroke
@@ -368,7 +373,9 @@ def _flume(
     bed_ghosts = wl.ghost_lattice(fixed, dx, support, lower, (upper[0], top))
     piston_ghosts = wl.ghost_lattice((walls[1],), dx, support, (-margin, 0.0), (0.0, top), owner=1)
 
-    for x in cfg["gauges"]:
+    gauges = cfg["gauges"] if "gauges" in observables else []
+    probe_heights = cfg["probes"] if "probes" in observables else []
+    for x in gauges:
         if not 0.0 < x < length:
             raise ConfigError(f"config key 'gauges': gauge at x = {x} m is outside the flume; allowed (0, {length}) m")
     bed_wall = float(bed_height(length, beach_start, slope))
@@ -381,15 +388,15 @@ def _flume(
         h=h,
         dx=dx,
         gauges=tuple(
-            Gauge(f"G{k + 1}", float(x), float(bed_height(x, beach_start, slope))) for k, x in enumerate(cfg["gauges"])
+            Gauge(f"G{k + 1}", float(x), float(bed_height(x, beach_start, slope))) for k, x in enumerate(gauges)
         ),
         mirror_walls=(1, 2),
-        runup_wall=2,
+        runup_wall=2 if "runup" in observables else None,
         runup_bed=bed_wall,
         probes=tuple(Probe(f"P{k + 1}", length, bed_wall + y) for k, y in enumerate(probe_heights)),
         probe_wall=2,
-        wall_line=(bed_wall, top),
-        probe_average=cfg["probe_average"],
+        wall_line=(bed_wall, top) if "wall" in observables else None,
+        probe_average=cfg["probe_average"] if "probes" in observables else 1,
     )
     water, hx, hy = _flume_water(length, h, dx, beach_start, slope)
     return _assemble(
@@ -416,61 +423,87 @@ def _check_soliton(cfg: dict) -> None:
         )
 
 
-def _solitary_flume(cfg: dict, beach_start=None, slope: float = 0.0) -> Setup:
-    """A flume whose piston makes a Goring solitary wave of ``a`` on ``h``; c0 from h + a."""
-    _check_depth(cfg, "h", cfg["h"])
-    _check_soliton(cfg)
+def read_stroke_file(path: str) -> tuple[np.ndarray, np.ndarray]:
+    """A paddle signal from a CSV file with a header and columns ``t`` (s) and ``x`` (m)."""
+    try:
+        data = np.genfromtxt(path, delimiter=",", names=True)
+    except OSError as e:
+        raise ConfigError(f"config key 'stroke_file' = {path!r}: cannot read it ({e})") from None
+    names = data.dtype.names or ()
+    if "t" not in names or "x" not in names:
+        raise ConfigError(f"config key 'stroke_file' = {path!r}: needs a header with columns t (s) and x (m)")
+    t, x = np.atleast_1d(data["t"]), np.atleast_1d(data["x"])
+    if len(t) < 2 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+        raise ConfigError(f"config key 'stroke_file' = {path!r}: needs at least two finite samples")
+    if not np.all(np.diff(t) > 0):
+        raise ConfigError(f"config key 'stroke_file' = {path!r}: times must be strictly increasing")
+    return t, x
+
+
+def _wave_maker(cfg: dict, kind: str):
+    """(stroke(t, params) -> (x_b, u_b), its traced parameters, stroke range (m), the depth
+    (m) the sound speed is scaled by) of the wave maker ``kind``."""
     g = cfg["g"]
-    _, _, _, amp = wm.goring_constants(cfg["a"], cfg["h"], g)
+    if kind == "goring":
+        _check_soliton(cfg)
+        _, _, _, amp = wm.goring_constants(cfg["a"], cfg["h"], g)
 
-    def stroke(t, params):
-        return wm.goring_stroke(t, params["a"], params["h"], g)
+        def goring(t, params):
+            return wm.goring_stroke(t, params["a"], params["h"], g)
 
+        # Goring's total stroke is 2a/(k_s h); c0 from the crest depth h + a
+        return goring, {"a": cfg["a"], "h": cfg["h"]}, (0.0, 2.0 * float(amp)), cfg["h"] + cfg["a"]
+    if kind == "regular":
+        ramp = cfg["ramp_periods"]
+
+        def regular(t, params):
+            return wm.regular_stroke(t, params["a"], params["f"], ramp)
+
+        return regular, {"a": cfg["a"], "f": cfg["f"]}, (-cfg["a"], cfg["a"]), cfg["h"]
+    t_s, x_s = read_stroke_file(cfg["stroke_file"])
+    series = wm.series_stroke(t_s, x_s)
+    x_rel = x_s - x_s[0]
+
+    def measured(t, params):
+        return series(t)
+
+    return measured, {}, (min(0.0, float(x_rel.min())), max(0.0, float(x_rel.max()))), cfg["h"]
+
+
+def build_flume(cfg: dict, scene: Scene) -> Setup:
+    """A flume as its scene file names it: wave maker, damping zone, beach, observables."""
+    _check_depth(cfg, "h", cfg["h"])
+    stroke, wall_params, stroke_range, depth = _wave_maker(cfg, scene.wave_maker)
+    beach_start, slope = None, 0.0
+    if scene.beach:
+        beach_start = cfg["length"] - cfg["beach_length"]
+        if beach_start <= 0.0:
+            raise ConfigError(
+                f"config key 'beach_length' = {cfg['beach_length']}: allowed (0, {cfg['length']}) m (the flume length)"
+            )
+        slope = 1.0 / cfg["beach_slope"]
+    damping = None
+    if scene.damping:
+        zone = cfg["damping_length"]
+        if zone is None:
+            if scene.wave_maker != "regular":
+                raise ConfigError("config key 'damping_length': needs a value (m) without a regular wave maker")
+            zone = wm.linear_wavelength(1.0 / cfg["f"], cfg["h"], cfg["g"])
+        if zone >= cfg["length"]:
+            raise ConfigError(
+                f"config key 'damping_length' = {zone}: allowed (0, {cfg['length']}) m (the flume length)"
+            )
+        damping = (cfg["length"], zone)
     return _flume(
         cfg,
         stroke=stroke,
-        wall_params={"a": cfg["a"], "h": cfg["h"]},
-        stroke_range=(0.0, 2.0 * float(amp)),  # Goring's total stroke 2a/(k_s h)
-        c0=cfg["c0_factor"] * math.sqrt(cfg["g"] * (cfg["a"] + cfg["h"])),
+        wall_params=wall_params,
+        stroke_range=stroke_range,
+        c0=cfg["c0_factor"] * math.sqrt(cfg["g"] * depth),
         beach_start=beach_start,
         slope=slope,
-        probe_heights=cfg["probes"],
-    )
-
-
-def build_soliton(cfg: dict) -> Setup:
-    return _solitary_flume(cfg)
-
-
-def build_impact(cfg: dict) -> Setup:
-    start = cfg["length"] - cfg["beach_length"]
-    if start <= 0.0:
-        raise ConfigError(
-            f"config key 'beach_length' = {cfg['beach_length']}: allowed (0, {cfg['length']}) m (the flume length)"
-        )
-    return _solitary_flume(cfg, beach_start=start, slope=1.0 / cfg["beach_slope"])
-
-
-def build_regular_waves(cfg: dict) -> Setup:
-    _check_depth(cfg, "h", cfg["h"])
-    period = 1.0 / cfg["f"]
-    wavelength = wm.linear_wavelength(period, cfg["h"], cfg["g"])
-    zone = cfg["damping_length"] if cfg["damping_length"] is not None else wavelength
-    if zone >= cfg["length"]:
-        raise ConfigError(f"config key 'damping_length' = {zone}: allowed (0, {cfg['length']}) m (the flume length)")
-    ramp = cfg["ramp_periods"]
-
-    def stroke(t, params):
-        return wm.regular_stroke(t, params["a"], params["f"], ramp)
-
-    c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * cfg["h"])
-    return _flume(
-        cfg,
-        stroke=stroke,
-        wall_params={"a": cfg["a"], "f": cfg["f"]},
-        stroke_range=(-cfg["a"], cfg["a"]),
-        c0=c0,
-        damping=(cfg["length"], zone),
+        damping=damping,
+        observables=scene.observables,
     )
 
 
@@ -489,108 +522,231 @@ def _params(*ps: Param) -> dict[str, Param]:
     return {p.name: p for p in ps}
 
 
-_FLUME_COMMON = (
-    Param("gauges", "floats", [], "m", "free-surface gauge positions from the piston at rest", lo=0.0),
-    Param("probes", "floats", [], "m", "pressure-probe heights above the bed at the end wall", lo=0.0),
-    Param("probe_average", "int", 1, "-", "moving average of the probes over this many steps", lo=1, hi=1000),
-    _positive("box_height", None, "m", "height of the domain (default 4 h)"),
-    _positive("wall_height", None, "m", "height of the walls' ghost layers (default 3 h)"),
+GEOMETRY_PARAMS: dict[str, dict[str, Param]] = {
+    "tank": _params(
+        _positive("length", 1.0, "m", "tank length"),
+        _positive("h", 0.5, "m", "water depth"),
+        _positive("box_height", None, "m", "height of the walls and of the domain (default 1.5 h)"),
+    ),
+    "dam-break": _params(
+        _positive("L", 1.0, "m", "width of the water column"),
+        _positive("height", 2.0, "m", "height of the water column"),
+        _positive("length", 4.0, "m", "tank length"),
+        _positive(
+            "box_height",
+            None,
+            "m",
+            "height of the domain (default 5 height: room for the jet up the far wall)",
+        ),
+        _positive("wall_height", None, "m", "height of the walls' ghost layers (default 1.5 height)"),
+    ),
+    "flume": _params(
+        _positive("length", 5.0, "m", "flume length C, from the piston at rest to the end wall"),
+        _positive("h", 0.1, "m", "still water depth at the piston"),
+        _positive("box_height", None, "m", "height of the domain (default 4 h)"),
+        _positive("wall_height", None, "m", "height of the walls' ghost layers (default 3 h)"),
+    ),
+}
+WAVE_MAKER_PARAMS: dict[str, dict[str, Param]] = {
+    "regular": _params(
+        _positive("a", 0.01, "m", "piston amplitude"),
+        _p("f", 1.25, "Hz", "wave-maker frequency", lo=0.0, lo_open=True, hi=10.0),
+        _p("ramp_periods", 2.0, "-", "periods of the start-up ramp", lo=0.0, lo_open=True, hi=100.0),
+    ),
+    "goring": _params(_positive("a", 0.025, "m", "soliton amplitude")),
+    "series": _params(Param("stroke_file", "str", None, "-", "CSV paddle signal with columns t (s), x (m)")),
+}
+DAMPING_PARAMS = _params(
+    _p("damping_length", None, "m", "damping-zone length L_t (default: linear wavelength)", lo=0.0, lo_open=True)
 )
+BEACH_PARAMS = _params(
+    _p("beach_slope", 14.85, "-", "beach slope 1 : beach_slope", lo=1.0, hi=1000.0),
+    _positive("beach_length", 10.55, "m", "horizontal length of the beach, ending at the wall"),
+)
+OBSERVABLE_PARAMS: dict[str, dict[str, Param]] = {
+    "gauges": _params(
+        Param("gauges", "floats", [], "m", "free-surface gauge positions from the piston at rest", lo=0.0)
+    ),
+    "runup": {},
+    "probes": _params(
+        Param("probes", "floats", [], "m", "pressure-probe heights above the bed at the end wall", lo=0.0),
+        Param("probe_average", "int", 1, "-", "moving average of the probes over this many steps", lo=1, hi=1000),
+    ),
+    "wall": {},
+}
+GEOMETRY_WALLS = {
+    "tank": ("bottom", "left", "right"),
+    "dam-break": ("bottom", "left", "right"),
+    "flume": ("bottom", "piston", "end"),
+}
+SCENE_KEYS = ("name", "description", "geometry", "terms", "walls", "wave_maker", "damping", "beach", "observables")
 
 
-SCENES: dict[str, SceneDef] = {
-    "still-water": SceneDef(
-        "still-water",
-        "a tank of water at rest (hydrostatics)",
-        _params(
-            _positive("length", 1.0, "m", "tank length"),
-            _positive("h", 0.5, "m", "water depth"),
-            _positive("box_height", None, "m", "height of the walls and of the domain (default 1.5 h)"),
-        ),
-        {"dx": 0.025, "t_end": 2.0, "snapshot_every": 0.1},
-        build_still_water,
-    ),
-    "dam-break": SceneDef(
-        "dam-break",
-        "collapse of a water column L wide and 2L high in a tank 4L long (Martin & Moyce 1952)",
-        _params(
-            _positive("L", 1.0, "m", "width of the water column"),
-            _positive("height", 2.0, "m", "height of the water column"),
-            _positive("length", 4.0, "m", "tank length"),
-            _positive("box_height", None, "m", "height of the domain (default 3 height)"),
-            _positive("wall_height", None, "m", "height of the walls' ghost layers (default 1.5 height)"),
-        ),
-        {"dx": 0.05, "t_end": 1.4, "snapshot_every": 0.05},
-        build_dam_break,
-    ),
-    "regular-waves": SceneDef(
-        "regular-waves",
-        "regular waves from a piston wave maker, absorbed by a damping zone (Lu et al. 2021, sec. 3.1)",
-        _params(
-            _positive("length", 3.0, "m", "flume length C"),
-            _positive("h", 0.3, "m", "water depth H"),
-            _positive("a", 0.01, "m", "piston amplitude"),
-            _p("f", 1.25, "Hz", "wave-maker frequency", lo=0.0, lo_open=True, hi=10.0),
-            _p("ramp_periods", 2.0, "-", "periods of the start-up ramp", lo=0.0, lo_open=True, hi=100.0),
-            _p(
-                "damping_length",
-                None,
-                "m",
-                "damping-zone length L_t (default: linear wavelength)",
-                lo=0.0,
-                lo_open=True,
-            ),
-            *_FLUME_COMMON,
-        ),
-        {"dx": 0.02, "t_end": 10.0, "snapshot_every": 0.1, "gauges": [0.5, 0.75, 1.0, 1.25, 1.5], "probes": []},
-        build_regular_waves,
-    ),
-    "soliton": SceneDef(
-        "soliton",
-        "a Goring solitary wave running down a flat flume and rebounding from its end wall (sec. 3.2)",
-        _params(
-            _positive("length", 5.0, "m", "flume length"),
-            _positive("h", 0.1, "m", "water depth"),
-            _positive("a", 0.025, "m", "soliton amplitude"),
-            *_FLUME_COMMON,
-        ),
-        {"dx": 0.01, "t_end": 10.0, "snapshot_every": 0.1, "gauges": [1.0, 2.0, 3.0, 4.0], "probes": [0.0, 0.02, 0.04]},
-        build_soliton,
-    ),
-    "impact": SceneDef(
-        "impact",
-        "a solitary wave breaking on a 1:14.85 beach onto a vertical wall (sec. 3.3)",
-        _params(
-            _positive("length", 14.5, "m", "flume length"),
-            _positive("h", 0.713, "m", "water depth"),
-            _positive("a", 0.0864, "m", "soliton amplitude"),
-            _p("beach_slope", 14.85, "-", "beach slope 1 : beach_slope", lo=1.0, hi=1000.0),
-            _positive("beach_length", 10.55, "m", "horizontal length of the beach, ending at the wall"),
-            *_FLUME_COMMON,
-        ),
-        {
-            "dx": 0.02,
-            "t_end": 12.0,
-            "snapshot_every": 0.1,
-            "gauges": [2.8],
-            "probes": [0.053, 0.073, 0.093],
-            "probe_average": 5,
-        },
-        build_impact,
-    ),
+@dataclass(frozen=True)
+class Scene:
+    """A scene: what its flume or tank is made of and the defaults of its parameters.
+
+    The same thing as a scene file (``jsph/scene_files/NAME.toml``; :func:`load`,
+    :meth:`to_toml`). Only what a scene names is built and compiled: its ``terms`` (the
+    ``diffusion`` and ``viscosity`` keys default to them), its walls, its wave maker, a
+    damping zone only with ``damping``, a beach only with ``beach``, and only the
+    ``observables`` it lists ("gauges", "runup", "probes", "wall").
+
+    Attributes:
+      name, description: as listed by ``jsph scenes``.
+      geometry: "tank", "dam-break" or "flume".
+      terms: right-hand-side terms (names of :data:`jsph.terms.TERMS`).
+      walls: wall names, as the geometry makes them (checked).
+      wave_maker: "regular", "goring" or "series" (flumes only).
+      damping, beach: flume pieces.
+      observables: what is recorded at every step.
+      defaults: default values of the scene's parameters.
+    """
+
+    name: str
+    description: str
+    geometry: str
+    terms: tuple[str, ...]
+    walls: tuple[str, ...]
+    wave_maker: Optional[str] = None
+    damping: bool = False
+    beach: bool = False
+    observables: tuple[str, ...] = ()
+    defaults: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        _check_scene(self)
+
+    @property
+    def doc(self) -> str:
+        return self.description
+
+    def params(self) -> dict[str, Param]:
+        """The scene's own parameters (without :data:`NUMERICS`), with the file's defaults."""
+        ps = dict(GEOMETRY_PARAMS[self.geometry])
+        if self.wave_maker is not None:
+            ps.update(WAVE_MAKER_PARAMS[self.wave_maker])
+        if self.damping:
+            ps.update(DAMPING_PARAMS)
+        if self.beach:
+            ps.update(BEACH_PARAMS)
+        for o in self.observables:
+            ps.update(OBSERVABLE_PARAMS[o])
+        return ps
+
+    def schema(self) -> dict[str, Param]:
+        """Every key ``jsph run`` accepts for this scene, with its default."""
+        diffusion = next((t for t in self.terms if t in DIFFUSION_TERMS), "none")
+        derived = {"diffusion": diffusion, "viscosity": "viscosity" in self.terms}
+        merged = {**NUMERICS, **self.params()}
+        return {k: _with_default(p, {**derived, **self.defaults}.get(k, p.default)) for k, p in merged.items()}
+
+    def to_toml(self) -> str:
+        """The scene file of this scene."""
+        lines = [f"{k} = {_toml(getattr(self, k))}" for k in SCENE_KEYS if getattr(self, k) is not None]
+        lines += ["", "[defaults]"] + [f"{k} = {_toml(v)}" for k, v in self.defaults.items() if v is not None]
+        return "\n".join(lines) + "\n"
+
+
+def _toml(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    return "[" + ", ".join(_toml(x) for x in v) + "]"
+
+
+def _check_scene(sc: Scene) -> None:
+    where = f"scene {sc.name!r}"
+    if sc.geometry not in GEOMETRY_PARAMS:
+        raise ConfigError(f"{where}: geometry {sc.geometry!r}; allowed {', '.join(GEOMETRY_PARAMS)}")
+    unknown = [t for t in sc.terms if t not in TERMS]
+    if unknown:
+        raise ConfigError(f"{where}: terms {unknown}; allowed {', '.join(TERMS)}")
+    for t in ("continuity", "pressure", "gravity"):
+        if t not in sc.terms:
+            raise ConfigError(f"{where}: terms must name {t!r}")
+    if sum(t in DIFFUSION_TERMS for t in sc.terms) > 1:
+        raise ConfigError(f"{where}: terms name more than one density diffusion of {DIFFUSION_TERMS}")
+    walls = GEOMETRY_WALLS[sc.geometry] + (("beach",) if sc.beach else ())
+    if tuple(sc.walls) != walls:
+        raise ConfigError(f"{where}: walls {list(sc.walls)}; a {sc.geometry} with these pieces has {list(walls)}")
+    if (sc.geometry == "flume") != (sc.wave_maker is not None):
+        raise ConfigError(f"{where}: a wave_maker is needed by a flume and only by a flume")
+    if sc.wave_maker is not None and sc.wave_maker not in WAVE_MAKER_PARAMS:
+        raise ConfigError(f"{where}: wave_maker {sc.wave_maker!r}; allowed {', '.join(WAVE_MAKER_PARAMS)}")
+    if (sc.damping or sc.beach or sc.observables) and sc.geometry != "flume":
+        raise ConfigError(f"{where}: damping, beach and observables are flume pieces")
+    bad = [o for o in sc.observables if o not in OBSERVABLE_PARAMS]
+    if bad:
+        raise ConfigError(f"{where}: observables {bad}; allowed {', '.join(OBSERVABLE_PARAMS)}")
+    schema = sc.schema()
+    extra = [k for k in sc.defaults if k not in schema]
+    if extra:
+        raise ConfigError(f"{where}: defaults for unknown keys {extra}")
+    for k, v in sc.defaults.items():
+        if v is not None:
+            schema[k].check(v)
+
+
+SCENE_DIR = Path(__file__).parent / "scene_files"
+
+
+def scene_from_toml(text: str, source: str = "<text>") -> Scene:
+    """A :class:`Scene` from the text of a scene file."""
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"scene file {source}: {e}") from None
+    extra = [k for k in raw if k not in SCENE_KEYS + ("defaults",)]
+    if extra:
+        raise ConfigError(f"scene file {source}: unknown keys {extra}; allowed {', '.join(SCENE_KEYS)}, [defaults]")
+    missing = [k for k in ("name", "description", "geometry", "terms", "walls") if k not in raw]
+    if missing:
+        raise ConfigError(f"scene file {source}: missing keys {missing}")
+    tuples = {k: tuple(raw[k]) for k in ("terms", "walls", "observables") if k in raw}
+    return Scene(**{**raw, **tuples, "defaults": dict(raw.get("defaults", {}))})
+
+
+def load(scene: str | Scene) -> Scene:
+    """A scene by name (a file shipped in ``jsph/scene_files``), by path to a TOML file, or as is."""
+    if isinstance(scene, Scene):
+        return scene
+    packaged = SCENE_DIR / f"{scene}.toml"
+    if packaged.is_file():
+        return scene_from_toml(packaged.read_text(), str(packaged))
+    if scene.endswith(".toml") and Path(scene).is_file():
+        return scene_from_toml(Path(scene).read_text(), scene)
+    raise ConfigError(f"unknown scene {scene!r}; scenes: {', '.join(SCENES)} (or a path to a scene .toml file)")
+
+
+BUILDERS: dict[str, Callable[[dict, Scene], Setup]] = {
+    "tank": lambda cfg, scene: build_still_water(cfg),
+    "dam-break": lambda cfg, scene: build_dam_break(cfg),
+    "flume": build_flume,
+}
+
+# The shipped scenes, simplest first (``jsph scenes`` lists them in this order).
+SCENE_ORDER = ("still-water", "dam-break", "regular-waves", "soliton", "impact")
+SCENES: dict[str, Scene] = {
+    name: load(name) for name in sorted((p.stem for p in SCENE_DIR.glob("*.toml")), key=(SCENE_ORDER + ("",)).index)
 }
 
 
-def scene_def(name: str) -> SceneDef:
-    if name not in SCENES:
-        raise ConfigError(f"unknown scene {name!r}; scenes: {', '.join(SCENES)}")
-    return SCENES[name]
+def scene_def(name: str) -> Scene:
+    return load(name)
 
 
-def build(name: str, overrides: dict | None = None) -> Setup:
-    """Validates ``overrides`` against scene ``name``'s schema and builds its :class:`Setup`."""
-    sd = scene_def(name)
-    cfg = validate(sd.schema(), dict(overrides or {}))
-    setup = sd.build(cfg)
-    setup.scene = name
+def build(scene: str | Scene, overrides: dict | None = None) -> Setup:
+    """Validates ``overrides`` against the scene's schema and builds its :class:`Setup`.
+
+    ``scene``: a name (see ``jsph scenes``), a path to a scene file, or a :class:`Scene`.
+    """
+    sc = load(scene)
+    cfg = validate(sc.schema(), dict(overrides or {}))
+    setup = BUILDERS[sc.geometry](cfg, sc)
+    setup.scene = sc.name
+    setup.scene_file = sc.to_toml()
     return setup

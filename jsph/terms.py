@@ -32,6 +32,7 @@ class Physics(NamedTuple):
       eps: smoothing length (m).
       alpha: artificial-viscosity coefficient (dimensionless).
       delta: δ-SPH diffusion coefficient (dimensionless).
+      level: still-water level (m), the reference height of the hydrostatic density.
     """
 
     rho0: float
@@ -41,6 +42,7 @@ class Physics(NamedTuple):
     eps: float
     alpha: float = 0.02
     delta: float = 0.1
+    level: float = 0.0
 
 
 class Fields(NamedTuple):
@@ -86,21 +88,24 @@ class Continuity:
         return Rates(-rho_i * s, None)
 
 
-def hydrostatic_density_difference(xij: Array, phys: Physics) -> Array:
-    """Δρ_ij: the Tait-law density difference of still water between heights y_j and y_i.
+def hydrostatic_density(y: Array, phys: Physics) -> Array:
+    """ρ_H(y): the Tait-law density of still water at height ``y`` (m) below the level.
 
-    Δρ_ij = ρ0 [(1 + γ g (y_i - y_j) / c0²)^(1/γ) - 1] (kg/m³); negative when j is higher.
+    ρ_H = ρ0 (1 + γ g (level - y) / c0²)^(1/γ) (kg/m³), the density whose pressure is
+    ρ0 g (level - y): the initial state of every scene at rest.
     """
-    base = 1.0 + phys.gamma * phys.g * (-xij[..., 1]) / phys.c0**2
-    return phys.rho0 * (jnp.clip(base, 1e-6, None) ** (1.0 / phys.gamma) - 1.0)
+    base = 1.0 + phys.gamma * phys.g * (phys.level - y) / phys.c0**2
+    return phys.rho0 * jnp.clip(base, 1e-6, None) ** (1.0 / phys.gamma)
 
 
 class RusanovDiffusion:
     """Rusanov density flux (Ferrari et al. 2009): D_i = Σ_j ψ_ij n_ij·∇_i W_ij V_j.
 
     ψ_ij = c_ij (ρ_j - ρ_i - Δρ_ij), c_ij = max(c_i, c_j). With ``hydrostatic=True`` the
-    hydrostatic difference Δρ_ij of :func:`hydrostatic_density_difference` is removed
-    from the jump; without gravity it must be off.
+    hydrostatic density difference between the two heights, Δρ_ij = ρ_H(y_j) - ρ_H(y_i)
+    (:func:`hydrostatic_density`), is removed from the jump, so still water has no flux
+    at all; it is computed per point, not per pair: ρ_j - ρ_i - Δρ_ij = ρ̃_j - ρ̃_i with
+    ρ̃ = ρ - ρ_H(y). Without gravity it must be off.
     """
 
     def __init__(self, hydrostatic: bool = True):
@@ -109,9 +114,8 @@ class RusanovDiffusion:
 
     def __call__(self, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
         c_ij = jnp.maximum(gather_i(geom, f.c), gather_j(geom, f.c))
-        jump = gather_j(geom, f.rho) - gather_i(geom, f.rho)
-        if self.hydrostatic:
-            jump = jump - hydrostatic_density_difference(geom.xij, phys)
+        rho = f.rho - hydrostatic_density(f.x[:, 1], phys) if self.hydrostatic else f.rho
+        jump = gather_j(geom, rho) - gather_i(geom, rho)
         n_dot_grad = _dot(geom.xij, geom.grad_w) / geom.r
         s = reduce(geom.pairs, c_ij * jump * n_dot_grad * gather_j(geom, f.vol))
         return Rates(s, None)

@@ -1,12 +1,14 @@
 import numpy as np
+import pytest
 from helpers import allocate, perturbed_tank
 
 from jsph import runner, scenes
 from jsph.neighbours import pairs_of
 
 
-def test_list_holds_every_pair_within_the_cut_off():
-    s = perturbed_tank("dense")
+@pytest.mark.parametrize("fmt", ["cells", "dense"])
+def test_list_holds_every_pair_within_the_cut_off(fmt):
+    s = perturbed_tank(fmt)
     m = s.model
     nbrs = allocate(s)
     from jsph.solver import point_positions
@@ -32,3 +34,20 @@ def test_overflow_is_redone_and_gives_the_same_answer():
     # the same pairs summed in another slot order: equal to round-off
     np.testing.assert_allclose(np.asarray(tiny.state.x), np.asarray(ref.state.x), rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(np.asarray(tiny.state.rho), np.asarray(ref.state.rho), rtol=1e-12)
+
+
+def test_cell_list_rebuilds_past_half_the_skin_and_flags_overflow():
+    s = perturbed_tank("cells")
+    m = s.model
+    nbrs = allocate(s)
+    from jsph.neighbours import to_box, update
+    from jsph.solver import point_positions
+
+    x = to_box(m.neighbours, point_positions(m, 0.0, s.state.x, s.params))
+    small = x.at[0, 0].add(0.4 * m.neighbours.skin)  # under half the skin: the list is kept
+    assert np.array_equal(np.asarray(update(nbrs, small).reference_position), np.asarray(x))
+    big = x.at[0, 0].add(0.6 * m.neighbours.skin)  # past it: rebuilt from the new positions
+    assert np.array_equal(np.asarray(update(nbrs, big).reference_position), np.asarray(big))
+    assert not bool(update(nbrs, big).did_buffer_overflow)
+    crowd = big.at[:40].set(big[0])  # 40 points on one spot: more senders than the capacity
+    assert bool(update(nbrs, crowd).did_buffer_overflow)

@@ -38,7 +38,7 @@ def test_terms_match_all_pairs(fmt):
         got = terms.RusanovDiffusion(hydro)(geom, f, ph).drho
         want = oracle.rusanov(
             k, eps, xi, f.rho[:n], f.c[:n], xj, f.rho, f.c, f.vol,
-            rho0=ph.rho0, c0=ph.c0, g=ph.g if hydro else None,
+            rho0=ph.rho0, c0=ph.c0, g=ph.g if hydro else None, level=ph.level,
         )  # fmt: skip
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
 
