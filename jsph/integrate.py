@@ -62,12 +62,42 @@ def rk_step(
     dt: Any,
     args: Any = None,
 ) -> PyTree:
-    """One explicit Runge–Kutta step of size ``dt`` from ``(t, y)``."""
+    """One explicit Runge–Kutta step of size ``dt`` from ``(t, y)``.
+
+    A tableau whose stages each use only the one before (RK4, Euler) runs its stages in a
+    ``lax.scan``, so the right-hand side is compiled once, not once per stage.
+    """
+    if _chained(tableau):
+        return _chained_step(tableau, rhs, t, y, dt, args)
     ks: list[PyTree] = []
     for a_s, c_s in zip(tableau.a, tableau.c):
         y_s = _axpy(y, dt, a_s, ks)
         ks.append(rhs(t + c_s * dt, y_s, args))
     return _axpy(y, dt, tableau.b, ks)
+
+
+def _chained(tableau: ButcherTableau) -> bool:
+    return len(tableau.b) > 1 and all(all(c == 0.0 for c in a_s[:-1]) for a_s in tableau.a)
+
+
+def _chained_step(tableau: ButcherTableau, rhs, t, y, dt, args) -> PyTree:
+    """The step of a tableau where stage s reads only stage s - 1: y_s = y + δt a_s k_{s-1}."""
+    dt = jnp.asarray(dt)
+    c = jnp.asarray(tableau.c, dt.dtype)
+    b = jnp.asarray(tableau.b, dt.dtype)
+    a_next = jnp.asarray([a_s[-1] for a_s in tableau.a[1:]] + [0.0], dt.dtype)
+    tmap = jax.tree_util.tree_map
+
+    def stage(carry, s):
+        y_s, acc = carry
+        k = rhs(t + c[s] * dt, y_s, args)
+        acc = tmap(lambda a, kk: a + b[s] * kk, acc, k)
+        y_next = tmap(lambda y0, kk: y0 + (dt * a_next[s] * kk).astype(y0.dtype), y, k)
+        return (y_next, acc), None
+
+    acc0 = tmap(lambda leaf: jnp.zeros(leaf.shape, jnp.result_type(leaf, dt)), y)
+    (_, acc), _ = jax.lax.scan(stage, (y, acc0), jnp.arange(len(tableau.b)))
+    return tmap(lambda y0, a: y0 + (dt * a).astype(y0.dtype), y, acc)
 
 
 def rk4_step(rhs, t, y, dt, args=None):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import partial
 from typing import NamedTuple
 
 import jax
@@ -217,6 +218,21 @@ def _cell_build(grid: _CellGrid, x_box, overflow_before):
     return CellList(idx, x_box, overflow_before | overflow, grid)
 
 
+@partial(jax.jit, static_argnums=0)
+def _widest_range(grid: _CellGrid, x_box):
+    _, _, start, stop = _candidate_ranges(grid, x_box)
+    return jnp.maximum(jnp.max(stop - start), 1)
+
+
+@partial(jax.jit, static_argnums=0)
+def _max_occupancy(grid: _CellGrid, x_box):
+    full = _cell_build(grid, x_box, jnp.asarray(False))
+    return jnp.max(jnp.sum(full.idx < grid.n_fluid + 2 * grid.n_ghosts, axis=1))
+
+
+_cell_build_jit = jax.jit(_cell_build, static_argnums=0)
+
+
 class CellListFns(NamedTuple):
     """``allocate(x_box) -> CellList`` (outside jit), like jax-md's ``NeighborListFns``."""
 
@@ -233,12 +249,10 @@ def cell_list_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int) -> CellListF
     def allocate(x_box):
         x_box = jnp.asarray(x_box)
         probe = _CellGrid(n_fluid, n_ghosts, (nx, ny), cell, radius, spec.skin, 1, 1)
-        _, _, start, stop = _candidate_ranges(probe, x_box)
-        window = max(1, int(jnp.max(stop - start)))
-        full = _cell_build(probe._replace(window=window, capacity=3 * window), x_box, jnp.asarray(False))
-        occupancy = int(jnp.max(jnp.sum(full.idx < n_fluid + 2 * n_ghosts, axis=1)))
+        window = int(_widest_range(probe, x_box))
+        occupancy = int(_max_occupancy(probe._replace(window=window, capacity=3 * window), x_box))
         mult = spec.capacity_multiplier
         grid = probe._replace(window=max(1, math.ceil(window * mult)), capacity=max(1, math.ceil(occupancy * mult)))
-        return _cell_build(grid, x_box, jnp.asarray(False))
+        return _cell_build_jit(grid, x_box, jnp.asarray(False))
 
     return CellListFns(allocate)

@@ -28,6 +28,7 @@ import itertools
 from collections.abc import Callable
 from typing import Any, NamedTuple, Optional
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -156,11 +157,14 @@ def project_to_domain(points: Array, normals: Array, x: Array) -> Array:
     return jnp.take_along_axis(c, best[:, None, None], axis=1)[:, 0, :]
 
 
+_project_jit = jax.jit(project_to_domain)
+
+
 def project_to_domain_np(walls: tuple[Wall, ...], x: np.ndarray) -> np.ndarray:
     """Host-side :func:`project_to_domain` for walls at rest."""
     p = jnp.asarray(np.array([w.point for w in walls]))
     n = jnp.asarray(np.array([w.normal for w in walls]))
-    return np.asarray(project_to_domain(p, n, jnp.asarray(x, dtype=p.dtype)))
+    return np.asarray(_project_jit(p, n, jnp.asarray(x, dtype=p.dtype)))
 
 
 # Fluid presence at a mirror point below which its ghost is dry, above which it is wet.
