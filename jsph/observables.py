@@ -38,7 +38,7 @@ from jsph.kernels import Kernel
 Array = jnp.ndarray
 
 _CUT = 3.0
-_NORM_1D = 1.0 / (math.sqrt(math.pi) * math.erf(_CUT) - 2.0 * _CUT * math.exp(-(_CUT**2)))
+_NORM_1D = 1.0 / (math.sqrt(math.pi) * math.erf(_CUT) - 42.0 * math.exp(-(_CUT**2)))  # ∫ of the bracket, -3..3
 DRY_S, WET_S = 0.1, 0.25
 
 
@@ -100,9 +100,11 @@ class Observers:
 
 
 def column_kernel(r: Array, eps: Array) -> Array:
-    """1D truncated Gaussian w₁(r) = [exp(-(r/ε)²) - exp(-9)] / (ε (√π erf 3 - 6 e⁻⁹)) (1/m)."""
+    """1D truncated Gaussian w₁ = [exp(-q²) - e⁻⁹ (10 - q²)] / (ε (√π erf 3 - 42 e⁻⁹)) (1/m), q = r/ε < 3:
+    zero with its slope at the cut, so a particle entering the gauge's column adds smoothly."""
     q2 = (r / eps) ** 2
-    return jnp.where(q2 < _CUT**2, _NORM_1D / eps * (jnp.exp(-q2) - math.exp(-(_CUT**2))), 0.0)
+    cut = math.exp(-(_CUT**2))
+    return jnp.where(q2 < _CUT**2, _NORM_1D / eps * (jnp.exp(-q2) - cut * (1.0 + _CUT**2 - q2)), 0.0)
 
 
 def column_height(x_gauge: Array, x: Array, vol: Array, eps: Array, mirrors: Array) -> Array:

@@ -26,7 +26,7 @@ def test_list_holds_every_pair_within_the_cut_off(fmt):
 def test_overflow_is_redone_and_gives_the_same_answer():
     base = {"dtype": "float64", "length": 0.3, "h": 0.2, "dx": 0.025, "t_end": 0.05, "snapshot_every": 0.025}
     ref = runner.run(scenes.build("still-water", base))
-    tiny = runner.run(scenes.build("still-water", {**base, "capacity_multiplier": 0.3}))
+    tiny = runner.run(scenes.build("still-water", {**base, "capacity_multiplier": 0.7}))
     assert ref.redone_chunks == 0
     assert tiny.redone_chunks >= 1
     assert tiny.capacity >= ref.capacity * 0.8

@@ -1,0 +1,511 @@
+"""Differentiable calibration: fit a solitary wave's (a, h) to a measured gauge trace.
+
+The forward model is the whole simulation, (a, h, t0, offset) → Goring stroke → SPH flume
+→ η at one gauge, as a pure JAX function of traced values:
+
+- the flume is built once, at the initial guess (a₀, h₀); its sound speed, time step, step
+  count, particle count and neighbour-list capacity are fixed for the whole fit, so every
+  candidate runs the same compiled program;
+- h enters the initial layout by scaling the particle lattice vertically (y → y h/h₀, the
+  masses with it, the densities hydrostatic below h), and the piston law and the
+  hydrostatic reference of the density diffusion;
+- a enters the piston law (Goring's stroke is differentiable in a and h);
+- t0 shifts the simulated trace in time and ``offset`` adds a constant to it.
+
+Derivatives: forward mode (``jax.jacfwd``: a few tangents, no stored tape) by default;
+reverse mode (``jax.jacrev``) through chunks of steps each wrapped in ``jax.checkpoint``,
+so only the chunk boundaries are stored.
+
+The fit minimises ½ Σ (η_sim(t_k) − η_meas(t_k))² over a time window, by Gauss–Newton /
+Levenberg–Marquardt on the Jacobian (default), or with optax's Adam or L-BFGS. Bounds are
+kept by a transform: h = exp(z_h), a = 0.78 h σ(z_a) (0 < a/h < 0.78).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from jsph import eos as tait
+from jsph import scenes
+from jsph import wavemaker as wm
+from jsph.config import ConfigError
+from jsph.neighbours import allocate, neighbour_fns, to_box
+from jsph.solver import State, make_chunk, point_positions
+
+FITTABLE = ("a", "h", "t0", "offset")
+A_OVER_H_MAX = scenes.SOLITARY_LIMIT
+
+
+# --------------------------------------------------------------------------------------
+# Traces
+
+
+@dataclass
+class Trace:
+    """A measured free-surface record: times ``t`` (s), elevations ``eta`` (m)."""
+
+    t: np.ndarray
+    eta: np.ndarray
+    source: str = ""
+
+    def __post_init__(self):
+        self.t = np.asarray(self.t, dtype=float)
+        self.eta = np.asarray(self.eta, dtype=float)
+        where = f"trace {self.source}" if self.source else "trace"
+        if self.t.ndim != 1 or self.t.shape != self.eta.shape or len(self.t) < 3:
+            raise ConfigError(f"{where}: t and eta must be 1D, of the same length, at least 3 samples")
+        if not (np.all(np.isfinite(self.t)) and np.all(np.isfinite(self.eta))):
+            raise ConfigError(f"{where}: NaN or infinite values")
+        if not np.all(np.diff(self.t) > 0):
+            raise ConfigError(f"{where}: times must be strictly increasing (unsorted or repeated times)")
+
+    def window(self, t0: Optional[float], t1: Optional[float]) -> Trace:
+        """The samples with t0 ≤ t ≤ t1 (s)."""
+        lo = -np.inf if t0 is None else t0
+        hi = np.inf if t1 is None else t1
+        keep = (self.t >= lo) & (self.t <= hi)
+        if keep.sum() < 3:
+            raise ConfigError(f"--window {t0} {t1}: holds {int(keep.sum())} samples of the trace; needs at least 3")
+        return Trace(self.t[keep], self.eta[keep], self.source)
+
+
+def read_trace(path: str, gauge: Optional[str] = None) -> Trace:
+    """A trace from a CSV file (header, columns ``t`` in s and ``eta`` in m) or from a jsph
+    HDF5 file and a gauge name (``gauge``, e.g. "G1")."""
+    if path.endswith((".h5", ".hdf5")):
+        from jsph.io import read_series
+
+        try:
+            gauges = read_series(path, "gauges")
+        except (OSError, KeyError) as e:
+            raise ConfigError(f"--trace {path}: {e}") from None
+        if gauge is None or gauge not in gauges:
+            raise ConfigError(f"--trace {path}: name a gauge with --trace-gauge; it has {sorted(gauges)}")
+        return Trace(gauges[gauge]["t"], gauges[gauge]["eta"], f"{path}:{gauge}")
+    try:
+        data = np.genfromtxt(path, delimiter=",", names=True)
+    except OSError as e:
+        raise ConfigError(f"--trace {path}: cannot read it ({e})") from None
+    names = data.dtype.names or ()
+    if "t" not in names or "eta" not in names:
+        raise ConfigError(f"--trace {path}: needs a CSV header with columns t (s) and eta (m); it has {names}")
+    return Trace(np.atleast_1d(data["t"]), np.atleast_1d(data["eta"]), path)
+
+
+# --------------------------------------------------------------------------------------
+# Analytic first guess
+
+
+def sech2_fit(trace: Trace) -> tuple[float, float, float]:
+    """(a (m), t_c (s), τ (s)) of η ≈ a sech²((t - t_c)/τ) fitted to the trace's main crest."""
+    t, eta = trace.t, trace.eta
+    k = int(np.argmax(eta))
+    a, tc = float(eta[k]), float(t[k])
+    above = eta > 0.42 * a  # sech²(1) = 0.42: the crest's half-width τ is where η falls to it
+    lo, hi = k, k
+    while lo > 0 and above[lo - 1]:
+        lo -= 1
+    while hi < len(t) - 1 and above[hi + 1]:
+        hi += 1
+    tau = max(0.5 * (t[hi] - t[lo]), 1e-6)
+    p = np.array([a, tc, tau])
+    sel = (t > tc - 4 * tau) & (t < tc + 4 * tau)
+    for _ in range(20):  # Gauss–Newton on the three shape parameters
+        s = 1.0 / np.cosh((t[sel] - p[1]) / p[2]) ** 2
+        th = np.tanh((t[sel] - p[1]) / p[2])
+        r = p[0] * s - eta[sel]
+        jac = np.stack([s, 2 * p[0] * s * th / p[2], 2 * p[0] * s * th * (t[sel] - p[1]) / p[2] ** 2], axis=1)
+        step = np.linalg.lstsq(jac, -r, rcond=None)[0]
+        p = p + step
+        p[2] = max(p[2], 1e-6)
+        if np.all(np.abs(step) < 1e-10 * (1 + np.abs(p))):
+            break
+    return float(p[0]), float(p[1]), float(p[2])
+
+
+def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G) -> dict:
+    """(a, h, t0) of the solitary wave whose sech² crest matches the trace, before any SPH run.
+
+    At a fixed gauge η(t) = a sech²(κ c (t - t_c)) with κ = √(3a/(4h³)), c = √(g(h + a)),
+    so the crest's duration τ = 1/(κc) gives h for the fitted a (bisection: κc falls
+    monotonically with h). The crest of Goring's wave reaches x at (x + λ)/c, λ = 3.8/κ;
+    t0 is the measured arrival minus that.
+    """
+    a, tc, tau = sech2_fit(trace)
+    if a <= 0:
+        raise ConfigError("trace: its highest crest is not above the still-water level")
+
+    def rate(h):
+        return math.sqrt(3 * a / (4 * h**3)) * math.sqrt(g * (h + a))
+
+    lo, hi = a / A_OVER_H_MAX, 1e3 * a
+    target = 1.0 / tau
+    if rate(lo) < target:
+        h = lo
+    else:
+        for _ in range(200):
+            mid = math.sqrt(lo * hi)
+            lo, hi = (mid, hi) if rate(mid) > target else (lo, mid)
+        h = math.sqrt(lo * hi)
+    kappa = math.sqrt(3 * a / (4 * h**3))
+    c = math.sqrt(g * (h + a))
+    return {"a": a, "h": h, "t0": tc - (gauge_x + 3.8 / kappa) / c}
+
+
+# --------------------------------------------------------------------------------------
+# The forward model
+
+
+@dataclass
+class ForwardModel:
+    """A flume compiled once, at the initial guess, for every candidate (a, h).
+
+    Attributes:
+      setup: the scene's :class:`jsph.scenes.Setup` at (a₀, h₀) with the one gauge.
+      a0, h0: the guess it was built at (m).
+      n_steps: steps per evaluation (fixed).
+      chunk_steps: steps per checkpointed chunk (reverse mode).
+      nbrs: the neighbour list allocated at h₀ (its capacity is fixed).
+    """
+
+    setup: scenes.Setup
+    a0: float
+    h0: float
+    n_steps: int
+    chunk_steps: int
+    nbrs: Any
+    _chunk: Callable = field(repr=False, default=None)
+
+    @property
+    def t(self) -> np.ndarray:
+        """Times of the simulated samples (s): after each step."""
+        return (np.arange(self.n_steps) + 1) * self.setup.dt
+
+
+def forward_model(
+    scene: str,
+    gauge_x: float,
+    t_end: float,
+    init: dict,
+    overrides: Optional[dict] = None,
+    *,
+    chunk_steps: int = 100,
+    capacity_multiplier: float = 1.6,
+) -> ForwardModel:
+    """Builds the :class:`ForwardModel` of ``scene`` (a flat flume with a Goring piston)
+    with one gauge at ``gauge_x`` (m), run to ``t_end`` (s), at ``init`` = {a, h} (m)."""
+    sc = scenes.load(scene)
+    if sc.geometry != "flume" or sc.wave_maker != "goring" or sc.beach:
+        raise ConfigError(f"calibrate: scene {sc.name!r} must be a flat flume with a Goring wave maker")
+    defaults = {k: v for k, v in sc.defaults.items() if k not in ("probes", "probe_average")}
+    only_gauge = scenes.Scene(**{**sc.__dict__, "observables": ("gauges",), "defaults": defaults})
+    cfg = {
+        **(overrides or {}),
+        "a": init["a"],
+        "h": init["h"],
+        "gauges": [gauge_x],
+        "t_end": t_end,
+        "snapshot_every": t_end,
+        "capacity_multiplier": capacity_multiplier,
+    }
+    setup = scenes.build(only_gauge, cfg)
+    if not 0.0 < gauge_x < setup.config["length"]:
+        raise ConfigError(f"--gauge-x {gauge_x}: outside the flume; allowed (0, {setup.config['length']}) m")
+    m = setup.model
+    fns = neighbour_fns(m.neighbours, m.n_fluid, m.n_ghosts)
+    nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
+    n_steps = int(round(t_end / setup.dt))
+    chunk_steps = max(1, min(chunk_steps, n_steps))
+    fm = ForwardModel(setup, float(init["a"]), float(init["h"]), n_steps, chunk_steps, nbrs)
+    fm._chunk = make_chunk(m, chunk_steps)
+    return fm
+
+
+def initial_state(fm: ForwardModel, h: Any) -> tuple[State, Any]:
+    """The still flume at depth ``h`` (m): the h₀ lattice scaled vertically; (state, masses)."""
+    s = fm.setup
+    x0 = s.state.x
+    scale = h / fm.h0
+    x = jnp.stack([x0[:, 0], x0[:, 1] * scale], axis=1)
+    phys = s.params.physics
+    eos = tait.Tait(phys.rho0, phys.c0, phys.gamma)
+    rho = tait.hydrostatic_density(eos, phys.g, h - x[:, 1])
+    mass = s.params.mass / s.state.rho * rho * scale  # cell area scales with h
+    return State(x, jnp.zeros_like(s.state.u), rho), mass
+
+
+def simulate(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False) -> tuple[Any, Any]:
+    """η (m) at the gauge after each step, and the neighbour-overflow/failure flag.
+
+    Pure in (a, h): differentiable in both, forward or reverse mode (``checkpoint=True``
+    wraps each chunk of steps in ``jax.checkpoint`` so reverse mode stores only their ends).
+    """
+    s = fm.setup
+    dtype = s.state.x.dtype
+    a, h = jnp.asarray(a, dtype), jnp.asarray(h, dtype)
+    state, mass = initial_state(fm, h)
+    params = s.params._replace(
+        mass=mass,
+        walls={"a": a, "h": h},
+        physics=s.params.physics._replace(level=h),
+    )
+    n_chunks = -(-fm.n_steps // fm.chunk_steps)
+    k = jnp.arange(n_chunks)
+    n_active = jnp.minimum(fm.chunk_steps, fm.n_steps - k * fm.chunk_steps)
+
+    def one_chunk(carry, xs):
+        state, nbrs, bad = carry
+        k, n = xs
+        out = fm._chunk(state, nbrs, k * fm.chunk_steps * jnp.asarray(s.dt, dtype), n, params)
+        bad = bad | out.nbrs.did_buffer_overflow | (out.failure.code != 0)
+        return (out.state, out.nbrs, bad), out.obs["eta"][:, 0]
+
+    body = jax.checkpoint(one_chunk) if checkpoint else one_chunk
+    (_, _, bad), etas = jax.lax.scan(body, (state, fm.nbrs, jnp.asarray(False)), (k, n_active))
+    # the gauge measures from the h₀ level the model was built at; η is from h
+    return etas.reshape(-1)[: fm.n_steps] + (fm.h0 - h), bad
+
+
+def predict(fm: ForwardModel, theta: dict, t_meas: Any, *, checkpoint: bool = False) -> tuple[Any, Any]:
+    """η_sim(t_meas - t0) + offset (m) for parameters ``theta`` (a, h and optionally t0, offset)."""
+    eta, bad = simulate(fm, theta["a"], theta["h"], checkpoint=checkpoint)
+    t_sim = jnp.concatenate([jnp.zeros(1, eta.dtype), jnp.asarray(fm.t, eta.dtype)])
+    eta = jnp.concatenate([jnp.zeros(1, eta.dtype), eta])
+    t0 = theta.get("t0", 0.0)
+    offset = theta.get("offset", 0.0)
+    return jnp.interp(jnp.asarray(t_meas, eta.dtype) - t0, t_sim, eta) + offset, bad
+
+
+# --------------------------------------------------------------------------------------
+# Bounds by transform
+
+
+def to_free(theta: dict) -> dict:
+    """Unbounded coordinates z of θ: z_h = log h, z_a = logit(a / (0.78 h))."""
+    z = dict(theta)
+    r = theta["a"] / (A_OVER_H_MAX * theta["h"])
+    z["a"] = jnp.log(r) - jnp.log1p(-r)
+    z["h"] = jnp.log(theta["h"])
+    return z
+
+
+def from_free(z: dict) -> dict:
+    """θ of the unbounded coordinates z (see :func:`to_free`): h > 0, 0 < a/h < 0.78."""
+    theta = dict(z)
+    theta["h"] = jnp.exp(z["h"])
+    theta["a"] = A_OVER_H_MAX * theta["h"] * jax.nn.sigmoid(z["a"])
+    return theta
+
+
+# --------------------------------------------------------------------------------------
+# The fit
+
+
+@dataclass
+class FitResult:
+    """Outcome of :func:`fit`.
+
+    Attributes:
+      params: fitted values (m for a, h and offset; s for t0).
+      stderr: their standard errors from the Gauss–Newton Hessian and the residual noise.
+      rms_residual: root-mean-square misfit in the window (m).
+      iterations: iterations taken.
+      loss_history: ½ Σ r² after each iteration, the first entry at the start (m²).
+      wall_time_s: wall-clock time of the fit (s).
+      t, eta_measured, eta_fitted: the window's samples and the fitted trace (m).
+      init: the starting values.
+    """
+
+    params: dict
+    stderr: dict
+    rms_residual: float
+    iterations: int
+    loss_history: list
+    wall_time_s: float
+    t: np.ndarray
+    eta_measured: np.ndarray
+    eta_fitted: np.ndarray
+    init: dict
+
+    def to_json(self) -> dict:
+        return {
+            "params": self.params,
+            "stderr": self.stderr,
+            "rms_residual": self.rms_residual,
+            "iterations": self.iterations,
+            "wall_time_s": self.wall_time_s,
+            "loss_history": self.loss_history,
+            "init": self.init,
+        }
+
+
+def residual_fn(fm: ForwardModel, trace: Trace, names: Sequence[str], fixed: dict, *, checkpoint=False):
+    """r(z) = η_sim − η_meas on the trace's samples, as a function of the free coordinates of
+    the fitted ``names`` (the others held at ``fixed``)."""
+    t_meas = jnp.asarray(trace.t, fm.setup.state.x.dtype)
+    eta_meas = jnp.asarray(trace.eta, fm.setup.state.x.dtype)
+
+    def residual(zv):
+        z = {**to_free({**fixed}), **dict(zip(names, zv))}
+        theta = from_free(z)
+        eta, bad = predict(fm, theta, t_meas, checkpoint=checkpoint)
+        return eta - eta_meas, bad
+
+    return residual
+
+
+def jacobian(residual, zv, mode: str = "forward"):
+    """(r, ∂r/∂z, bad flag) at ``zv``: forward (``jax.jacfwd``) or reverse (``jax.jacrev``) mode."""
+    jac = jax.jacfwd if mode == "forward" else jax.jacrev
+    J, (r, bad) = jac(residual, has_aux=True)(zv)
+    return r, J, bad
+
+
+def fit(
+    trace: Trace,
+    scene: str = "soliton",
+    *,
+    gauge_x: float,
+    init: Optional[dict] = None,
+    fit_params: Sequence[str] = ("a", "h"),
+    overrides: Optional[dict] = None,
+    window: tuple[Optional[float], Optional[float]] = (None, None),
+    method: str = "gauss-newton",
+    mode: str = "forward",
+    max_iterations: int = 15,
+    tol: float = 1e-6,
+    learning_rate: float = 0.05,
+    progress: Optional[Callable[[int, float, dict], None]] = None,
+) -> FitResult:
+    """Fits ``fit_params`` (of a, h, t0, offset) so the simulated gauge at ``gauge_x`` matches
+    ``trace`` in ``window`` (s).
+
+    Args:
+      trace: the measured record.
+      scene: a flat Goring flume (``soliton`` or a scene file like it).
+      gauge_x: where the trace was measured (m from the piston at rest).
+      init: starting values; missing ones from :func:`analytic_guess` (a, h; t0 only when
+        fitted), offset 0.
+      overrides: the scene's own parameters (``length``, ``dx``, ...), as in ``jsph run``.
+      method: "gauss-newton" (Levenberg–Marquardt on the Jacobian), "adam" or "lbfgs" (optax).
+      mode: "forward" (default) or "reverse" (checkpointed) derivatives.
+      max_iterations, tol: stop after that many iterations or when the relative change of
+        the loss falls below ``tol``.
+    """
+    bad_names = [p for p in fit_params if p not in FITTABLE]
+    if bad_names:
+        raise ConfigError(f"--fit {','.join(fit_params)}: unknown {bad_names}; allowed {', '.join(FITTABLE)}")
+    if method not in ("gauss-newton", "adam", "lbfgs"):
+        raise ConfigError(f"method {method!r}: allowed gauss-newton, adam, lbfgs")
+    if mode not in ("forward", "reverse"):
+        raise ConfigError(f"mode {mode!r}: allowed forward, reverse")
+    start = time.perf_counter()
+    win = trace.window(*window)
+    guess = analytic_guess(win, gauge_x)
+    theta0 = {"a": guess["a"], "h": guess["h"], "t0": 0.0, "offset": 0.0}
+    if "t0" in fit_params:
+        theta0["t0"] = guess["t0"]
+    theta0.update(init or {})
+    if not (theta0["a"] > 0 and theta0["h"] > 0 and theta0["a"] / theta0["h"] < A_OVER_H_MAX):
+        raise ConfigError(f"--init a={theta0['a']}, h={theta0['h']}: needs a > 0, h > 0, a/h < {A_OVER_H_MAX}")
+    t_end = float(win.t[-1] - min(theta0["t0"], 0.0)) + 0.05
+    fm = forward_model(scene, gauge_x, t_end, theta0, overrides)
+    names = tuple(fit_params)
+    residual = residual_fn(fm, win, names, theta0, checkpoint=(mode == "reverse"))
+    z_all = to_free({k: jnp.asarray(v) for k, v in theta0.items()})
+    zv = jnp.asarray([z_all[k] for k in names], fm.setup.state.x.dtype)
+    step_fn = jax.jit(lambda zv: jacobian(residual, zv, mode))
+
+    def loss_of(r):
+        return 0.5 * float(jnp.sum(r**2))
+
+    history: list[float] = []
+    iterations = 0
+    if method == "gauss-newton":
+        lam = 1e-3
+        r, J, bad = step_fn(zv)
+        _check(bad)
+        history.append(loss_of(r))
+        for iterations in range(1, max_iterations + 1):
+            JtJ, g = J.T @ J, J.T @ r
+            while True:
+                dz = -jnp.linalg.solve(JtJ + lam * jnp.diag(jnp.diag(JtJ) + 1e-12), g)
+                r_new, J_new, bad = step_fn(zv + dz)
+                if not bool(bad) and loss_of(r_new) <= history[-1]:
+                    zv, r, J, lam = zv + dz, r_new, J_new, max(lam / 3.0, 1e-9)
+                    break
+                lam *= 10.0
+                if lam > 1e8:
+                    break
+            history.append(loss_of(r))
+            if progress:
+                progress(iterations, history[-1], _theta_of(zv, names, theta0))
+            if lam > 1e8 or abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
+                break
+    else:
+        import optax
+
+        opt = optax.adam(learning_rate) if method == "adam" else optax.lbfgs()
+        state = opt.init(zv)
+        r, J, bad = step_fn(zv)
+        history.append(loss_of(r))
+        for iterations in range(1, max_iterations + 1):
+            grad = J.T @ r
+            value = 0.5 * jnp.sum(r**2)
+            if method == "lbfgs":
+                updates, state = opt.update(
+                    grad, state, zv, value=value, grad=grad, value_fn=lambda z: 0.5 * jnp.sum(residual(z)[0] ** 2)
+                )
+            else:
+                updates, state = opt.update(grad, state, zv)
+            zv = optax.apply_updates(zv, updates)
+            r, J, bad = step_fn(zv)
+            _check(bad)
+            history.append(loss_of(r))
+            if progress:
+                progress(iterations, history[-1], _theta_of(zv, names, theta0))
+            if abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
+                break
+    theta = _theta_of(zv, names, theta0)
+    # standard errors in θ: σ² (J_θᵀ J_θ)⁻¹, J_θ = J_z ∂z/∂θ
+    dz_dtheta = jax.jacfwd(lambda tv: jnp.stack([to_free({**theta0, **dict(zip(names, tv))})[k] for k in names]))(
+        jnp.asarray([theta[k] for k in names])
+    )
+    J_theta = J @ dz_dtheta
+    dof = max(len(r) - len(names), 1)
+    sigma2 = float(jnp.sum(r**2)) / dof
+    cov = sigma2 * np.linalg.pinv(np.asarray(J_theta.T @ J_theta))
+    stderr = {k: float(np.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(names)}
+    return FitResult(
+        params={k: float(v) for k, v in theta.items() if k in names or k in ("a", "h")},
+        stderr=stderr,
+        rms_residual=float(np.sqrt(np.mean(np.asarray(r) ** 2))),
+        iterations=iterations,
+        loss_history=history,
+        wall_time_s=time.perf_counter() - start,
+        t=win.t,
+        eta_measured=win.eta,
+        eta_fitted=np.asarray(r) + win.eta,
+        init={k: float(v) for k, v in theta0.items()},
+    )
+
+
+def _theta_of(zv, names, theta0) -> dict:
+    z = {**to_free({k: jnp.asarray(v) for k, v in theta0.items()}), **dict(zip(names, zv))}
+    return {k: float(v) for k, v in from_free(z).items()}
+
+
+def _check(bad) -> None:
+    if bool(bad):
+        raise RuntimeError(
+            "calibrate: the forward run overflowed its neighbour list or went unstable at this (a, h); "
+            "start closer or raise capacity_multiplier"
+        )
