@@ -1,4 +1,4 @@
-"""Command line: ``jsph run``, ``jsph plot``, ``jsph export``, ``jsph scenes``, ``jsph bench``."""
+"""Command line: ``jsph run``, ``plot``, ``export``, ``scenes``, ``bench``, ``calibrate``."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ import argparse
 import json
 import logging
 import sys
+
+import numpy as np
 
 from jsph.config import ConfigError, parse_assignment
 
@@ -123,6 +125,70 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def _pairs(text: str | None, what: str) -> dict:
+    out = {}
+    for item in (text or "").split(","):
+        if item.strip():
+            if "=" not in item:
+                raise ConfigError(f"{what} {text!r}: expected KEY=VALUE[,KEY=VALUE ...]")
+            k, v = item.split("=", 1)
+            try:
+                out[k.strip()] = float(v)
+            except ValueError:
+                raise ConfigError(f"{what} {text!r}: {v!r} is not a number") from None
+    return out
+
+
+def cmd_calibrate(args) -> int:
+    import jax
+
+    over = _overrides(args)
+    if over.get("dtype") == "float64":
+        jax.config.update("jax_enable_x64", True)
+    from tqdm import tqdm
+
+    from jsph import calibrate as cal
+
+    trace = cal.read_trace(args.trace, args.trace_gauge)
+    fit_params = tuple(p.strip() for p in args.fit.split(",") if p.strip())
+    bar = tqdm(total=args.max_iterations, unit="it", file=sys.stderr, dynamic_ncols=True)
+
+    def progress(k, loss, theta):
+        bar.update(1)
+        bar.set_postfix_str(f"loss = {loss:.3g} m², " + ", ".join(f"{n} = {theta[n]:.5g}" for n in fit_params))
+
+    result = cal.fit(
+        trace,
+        args.scene,
+        gauge_x=args.gauge_x,
+        init=_pairs(args.init, "--init"),
+        fit_params=fit_params,
+        overrides=over,
+        window=tuple(args.window) if args.window else (None, None),
+        method=args.method,
+        mode=args.mode,
+        max_iterations=args.max_iterations,
+        progress=progress,
+    )
+    bar.close()
+    summary = result.to_json()
+    print(json.dumps({k: summary[k] for k in ("params", "stderr", "rms_residual", "iterations", "wall_time_s")}))
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(summary, fh, indent=1)
+    if args.out:
+        import h5py
+
+        with h5py.File(args.out, "w") as f:
+            for k in ("t", "eta_measured", "eta_fitted"):
+                f[k] = getattr(result, k)
+            f["loss_history"] = np.asarray(result.loss_history)
+            f.attrs["result"] = json.dumps(summary)
+            f.attrs["trace"] = args.trace
+            f.attrs["scene"] = args.scene
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="jsph", description="JAX weakly compressible SPH for water waves")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -169,6 +235,24 @@ def parser() -> argparse.ArgumentParser:
     )
     b.add_argument("--json", metavar="FILE")
     b.set_defaults(func=cmd_bench)
+
+    c = sub.add_parser("calibrate", help="fit a solitary wave's (a, h) to a gauge trace by gradients through SPH")
+    c.add_argument("--trace", required=True, metavar="FILE", help="CSV (columns t, eta) or a jsph HDF5 file")
+    c.add_argument("--trace-gauge", metavar="NAME", help="the gauge of an HDF5 trace (e.g. G1)")
+    c.add_argument("--scene", default="soliton", help="a flat Goring flume (default soliton)")
+    c.add_argument("--gauge-x", dest="gauge_x", type=float, required=True, help="gauge position (m from the piston)")
+    c.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"), help="time window of the fit (s)")
+    c.add_argument("--init", metavar="a=...,h=...", help="starting values (default: sech² fit of the trace)")
+    c.add_argument("--fit", default="a,h", help="parameters to fit, of a, h, t0, offset (default a,h)")
+    c.add_argument("--method", choices=("gauss-newton", "adam", "lbfgs"), default="gauss-newton")
+    c.add_argument("--mode", choices=("forward", "reverse"), default="forward", help="derivatives")
+    c.add_argument("--max-iterations", dest="max_iterations", type=int, default=15)
+    c.add_argument("--dx", type=float, help="particle spacing (m)")
+    c.add_argument("--dtype", choices=("float32", "float64"))
+    c.add_argument("--set", action="append", metavar="KEY=VALUE", help="any scene or numerics key")
+    c.add_argument("--out", metavar="FILE.h5", help="measured and fitted traces, loss history")
+    c.add_argument("--json", metavar="FILE", help="params, stderr, rms_residual, iterations, wall_time_s")
+    c.set_defaults(func=cmd_calibrate)
     return ap
 
 
