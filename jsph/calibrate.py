@@ -365,7 +365,12 @@ def residual_fn(fm: ForwardModel, trace: Trace, names: Sequence[str], fixed: dic
 def jacobian(residual, zv, mode: str = "forward"):
     """(r, ∂r/∂z, bad flag) at ``zv``: forward (``jax.jacfwd``) or reverse (``jax.jacrev``) mode."""
     jac = jax.jacfwd if mode == "forward" else jax.jacrev
-    J, (r, bad) = jac(residual, has_aux=True)(zv)
+
+    def with_value(z):
+        r, bad = residual(z)
+        return r, (r, bad)
+
+    J, (r, bad) = jac(with_value, has_aux=True)(zv)
     return r, J, bad
 
 

@@ -57,3 +57,10 @@ def test_flume_run_plot_export_resume(tmp_path):
         t = f["gauges/G1/t"][()]
         assert abs(t[-1] - 0.04) < f.attrs["dt"] and np.all(np.diff(t) > 0)
     assert main(["run", "soliton", "--resume", out]) == 2  # a scene with --resume is refused
+
+
+def test_calibrate_rejects_a_bad_trace(tmp_path, capsys):
+    csv = tmp_path / "trace.csv"
+    csv.write_text("t,eta\n0.0,0.0\n0.1,0.01\n0.1,0.02\n0.3,0.0\n")
+    assert main(["calibrate", "--trace", str(csv), "--gauge-x", "1.0"]) == 2
+    assert "strictly increasing" in capsys.readouterr().err

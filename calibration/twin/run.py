@@ -17,7 +17,7 @@ from jsph import runner, scenes
 HERE = Path(__file__).parent
 TRUTH = {"a": 0.03, "h": 0.1}
 START = {"a": 0.033, "h": 0.097}  # 10 % off in a, 3 % off in h
-SCENE = {"dx": 0.0125, "length": 2.0, "cfl": 1.0}
+SCENE = {"dx": 0.012, "length": 2.0, "cfl": 1.0}
 GAUGE_X, T_END, NOISE = 1.0, 2.0, 0.02  # m, s, fraction of a
 
 
@@ -37,7 +37,7 @@ def main():
     def progress(k, loss, theta):
         print(f"iteration {k}: loss {loss:.4g} m², a = {theta['a']:.5f}, h = {theta['h']:.5f}", flush=True)
 
-    res = cal.fit(trace, "soliton", gauge_x=GAUGE_X, init=START, overrides=SCENE, progress=progress)
+    res = cal.fit(trace, "soliton", gauge_x=GAUGE_X, init=START, overrides=SCENE, progress=progress, max_iterations=4)
     out = {
         "scene": "soliton",
         "config": SCENE,
