@@ -36,7 +36,7 @@ import numpy as np
 from jsph import eos as tait
 from jsph import scenes
 from jsph import wavemaker as wm
-from jsph.config import ConfigError
+from jsph.config import ConfigError, read_csv_columns
 from jsph.neighbours import allocate, neighbour_fns, to_box
 from jsph.solver import State, make_chunk, point_positions
 
@@ -90,14 +90,8 @@ def read_trace(path: str, gauge: Optional[str] = None) -> Trace:
         if gauge is None or gauge not in gauges:
             raise ConfigError(f"--trace {path}: name a gauge with --trace-gauge; it has {sorted(gauges)}")
         return Trace(gauges[gauge]["t"], gauges[gauge]["eta"], f"{path}:{gauge}")
-    try:
-        data = np.genfromtxt(path, delimiter=",", names=True)
-    except OSError as e:
-        raise ConfigError(f"--trace {path}: cannot read it ({e})") from None
-    names = data.dtype.names or ()
-    if "t" not in names or "eta" not in names:
-        raise ConfigError(f"--trace {path}: needs a CSV header with columns t (s) and eta (m); it has {names}")
-    return Trace(np.atleast_1d(data["t"]), np.atleast_1d(data["eta"]), path)
+    t, eta = read_csv_columns(path, ("t", "eta"), f"--trace {path}")
+    return Trace(t, eta, path)
 
 
 # --------------------------------------------------------------------------------------

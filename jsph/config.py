@@ -119,3 +119,18 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     except json.JSONDecodeError:
         value = raw
     return key.strip(), value
+
+
+def read_csv_columns(path: str, columns: tuple[str, ...], what: str) -> list:
+    """The named ``columns`` of a CSV file with a header, as 1D float arrays; ``what`` names
+    the setting the file came from in the error a missing file or column gets."""
+    import numpy as np
+
+    try:
+        data = np.genfromtxt(path, delimiter=",", names=True)
+    except OSError as e:
+        raise ConfigError(f"{what}: cannot read it ({e})") from None
+    names = data.dtype.names or ()
+    if any(c not in names for c in columns):
+        raise ConfigError(f"{what}: needs a CSV header with columns {', '.join(columns)}; it has {names}")
+    return [np.atleast_1d(data[c]).astype(float) for c in columns]

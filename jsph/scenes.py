@@ -31,7 +31,7 @@ import numpy as np
 from jsph import eos as tait
 from jsph import walls as wl
 from jsph import wavemaker as wm
-from jsph.config import ConfigError, Param, validate
+from jsph.config import ConfigError, Param, read_csv_columns, validate
 from jsph.integrate import time_step
 from jsph.kernels import KERNELS
 from jsph.neighbours import NeighbourSpec
@@ -425,14 +425,7 @@ def _check_soliton(cfg: dict) -> None:
 
 def read_stroke_file(path: str) -> tuple[np.ndarray, np.ndarray]:
     """A paddle signal from a CSV file with a header and columns ``t`` (s) and ``x`` (m)."""
-    try:
-        data = np.genfromtxt(path, delimiter=",", names=True)
-    except OSError as e:
-        raise ConfigError(f"config key 'stroke_file' = {path!r}: cannot read it ({e})") from None
-    names = data.dtype.names or ()
-    if "t" not in names or "x" not in names:
-        raise ConfigError(f"config key 'stroke_file' = {path!r}: needs a header with columns t (s) and x (m)")
-    t, x = np.atleast_1d(data["t"]), np.atleast_1d(data["x"])
+    t, x = read_csv_columns(path, ("t", "x"), f"config key 'stroke_file' = {path!r}")
     if len(t) < 2 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
         raise ConfigError(f"config key 'stroke_file' = {path!r}: needs at least two finite samples")
     if not np.all(np.diff(t) > 0):
