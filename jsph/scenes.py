@@ -610,10 +610,6 @@ class Scene:
     def __post_init__(self):
         _check_scene(self)
 
-    @property
-    def doc(self) -> str:
-        return self.description
-
     def params(self) -> dict[str, Param]:
         """The scene's own parameters (without :data:`NUMERICS`), with the file's defaults."""
         ps = dict(GEOMETRY_PARAMS[self.geometry])
@@ -726,10 +722,6 @@ SCENE_ORDER = ("still-water", "dam-break", "regular-waves", "soliton", "impact")
 SCENES: dict[str, Scene] = {
     name: load(name) for name in sorted((p.stem for p in SCENE_DIR.glob("*.toml")), key=(SCENE_ORDER + ("",)).index)
 }
-
-
-def scene_def(name: str) -> Scene:
-    return load(name)
 
 
 def build(scene: str | Scene, overrides: dict | None = None) -> Setup:
