@@ -40,32 +40,39 @@ class Kernel(NamedTuple):
 
 _GAUSS_CUT = 3.0
 _EXP_CUT = math.exp(-(_GAUSS_CUT**2))
-# ∫_0^{3ε} 2πr (exp(-q²) - exp(-9) (10 - q²)) dr = π ε² (1 - 50.5 exp(-9)), q = r/ε
-_GAUSS_NORM = 1.0 / (math.pi * (1.0 - 50.5 * _EXP_CUT))
+# W ∝ exp(-s) - exp(-9) (50.5 - 10 s + s²/2), s = q² = (r/ε)²: zero at s = 9 with its first
+# and second derivatives. ∫_0^{3ε} 2πr W dr = π ε² ∫_0^9 (...) ds = π ε² (1 - 172 exp(-9)).
+_GAUSS_NORM = 1.0 / (math.pi * (1.0 - 172.0 * _EXP_CUT))
 
 
 def _gaussian_w(r: Array, eps: float) -> Array:
     q2 = (r / eps) ** 2
     inside = q2 < _GAUSS_CUT**2
-    return jnp.where(inside, _GAUSS_NORM / eps**2 * (jnp.exp(-q2) - _EXP_CUT * (1.0 + _GAUSS_CUT**2 - q2)), 0.0)
+    return jnp.where(inside, _GAUSS_NORM / eps**2 * (jnp.exp(-q2) - _EXP_CUT * (50.5 - 10.0 * q2 + 0.5 * q2**2)), 0.0)
 
 
 def _gaussian_grad_factor(r: Array, eps: float) -> Array:
     q2 = (r / eps) ** 2
     inside = q2 < _GAUSS_CUT**2
-    return jnp.where(inside, 2.0 * _GAUSS_NORM / eps**4 * (jnp.exp(-q2) - _EXP_CUT), 0.0)
+    return jnp.where(inside, 2.0 * _GAUSS_NORM / eps**4 * (jnp.exp(-q2) - _EXP_CUT * (10.0 - q2)), 0.0)
 
 
 def truncated_gaussian() -> Kernel:
-    """Gaussian cut at 3 eps, corrected to vanish there with its slope (after Colagrossi &
-    Landrini 2003, whose shifted form leaves a jump of 9·10⁻⁴ of the peak in ∇W at the cut).
+    """Gaussian cut at 3 eps, corrected to vanish there with its first two derivatives
+    (after Colagrossi & Landrini 2003, whose shifted form leaves a jump of 9·10⁻⁴ of the
+    peak in ∇W at the cut).
 
-    W(r) = [exp(-q²) - exp(-9) (10 - q²)] / (π eps² (1 - 50.5 exp(-9))),  q = r/eps < 3.
+    W(r) = [exp(-s) - exp(-9) (50.5 - 10 s + s²/2)] / (π eps² (1 - 172 exp(-9))),
+    s = q² = (r/eps)² < 9.
 
-    W and ∇W are continuous at 3 eps, so a pair entering or leaving the support changes
-    no force abruptly: the simulation is a smooth function of its inputs (positions,
-    a, h), which the gradient checks of the calibration rely on. The correction is
-    exp(-9) (9 - q²) ≤ 1.1·10⁻³ of the peak.
+    W, ∇W and the derivative of ∇W are continuous at 3 eps, so a pair entering or leaving
+    the support changes neither a force nor the force's derivative abruptly: the simulation
+    is a continuously differentiable map of its inputs (positions, a, h), and the tangent
+    dynamics that forward-mode derivatives integrate are continuous too. (With only W and
+    ∇W continuous, every pair crossing the cut put a kink in the step map; in still water,
+    where pairs creep across the cut by 10⁻⁸ m a step, the kinks lie 10⁻⁸ m apart in h and
+    central differences in h never converged to the derivative.) The correction is
+    exp(-9) (50.5 - 10 s + s²/2) ≤ 6.2·10⁻³ of the peak.
     """
     return Kernel("gaussian", _GAUSS_CUT, _gaussian_w, _gaussian_grad_factor)
 
