@@ -278,6 +278,54 @@ def predict(fm: ForwardModel, theta: dict, t_meas: Any, *, checkpoint: bool = Fa
     return jnp.interp(jnp.asarray(t_meas, eta.dtype) - t0, t_sim, eta) + offset, bad
 
 
+def simulate_batch(fm: ForwardModel, a: Any, h: Any, *, devices: Optional[Sequence] = None) -> tuple[Any, Any]:
+    """η (m) at the gauge for a batch of candidates: ``a``, ``h`` of shape [B] give [B, n_steps]
+    and the [B] failure flags; :func:`simulate` vmapped over the batch.
+
+    With more than one device (``devices``, default all of ``jax.devices()``), the batch is
+    sharded over them along its axis (padded by repeating the last candidate to a multiple
+    of the device count); the compiled flume (lattice, list, parameters) is replicated.
+    """
+    dtype = fm.setup.state.x.dtype
+    a = jnp.atleast_1d(jnp.asarray(a, dtype))
+    h = jnp.atleast_1d(jnp.asarray(h, dtype))
+    if a.shape != h.shape or a.ndim != 1:
+        raise ConfigError(f"simulate_batch: a and h must be 1D of the same length, got {a.shape} and {h.shape}")
+    batched = jax.vmap(lambda a, h: simulate(fm, a, h))
+    devices = list(jax.devices() if devices is None else devices)
+    if len(devices) == 1:
+        return jax.jit(batched)(a, h)
+    from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+    n, d = a.shape[0], len(devices)
+    pad = -n % d
+    a = jnp.concatenate([a, jnp.repeat(a[-1:], pad)])
+    h = jnp.concatenate([h, jnp.repeat(h[-1:], pad)])
+    mesh = Mesh(np.asarray(devices), ("batch",))
+    along = NamedSharding(mesh, PartitionSpec("batch"))
+    rows = NamedSharding(mesh, PartitionSpec("batch", None))
+    eta, bad = jax.jit(batched, in_shardings=(along, along), out_shardings=(rows, along))(a, h)
+    return eta[:n], bad[:n]
+
+
+def grid_search(fm: ForwardModel, trace: Trace, a_values: Sequence, h_values: Sequence, **theta) -> dict:
+    """Least-squares loss ½ Σ (η_sim − η_meas)² (m²) of every (a, h) of a grid, in one batch.
+
+    ``theta`` may hold ``t0`` (s) and ``offset`` (m). Returns {"a": [A], "h": [H],
+    "loss": [A, H], "best": {a, h}}; a candidate whose run failed has loss inf.
+    """
+    aa, hh = np.meshgrid(np.asarray(a_values, float), np.asarray(h_values, float), indexing="ij")
+    eta, bad = simulate_batch(fm, aa.ravel(), hh.ravel())
+    dtype = eta.dtype
+    t_sim = jnp.concatenate([jnp.zeros(1, dtype), jnp.asarray(fm.t, dtype)])
+    t_q = jnp.asarray(trace.t, dtype) - theta.get("t0", 0.0)
+    pred = jax.vmap(lambda e: jnp.interp(t_q, t_sim, jnp.concatenate([jnp.zeros(1, dtype), e])))(eta)
+    loss = 0.5 * np.sum((np.asarray(pred) + theta.get("offset", 0.0) - trace.eta[None, :]) ** 2, axis=1)
+    loss = np.where(np.asarray(bad), np.inf, loss).reshape(aa.shape)
+    i, j = np.unravel_index(np.argmin(loss), loss.shape)
+    return {"a": aa[:, 0], "h": hh[0], "loss": loss, "best": {"a": float(aa[i, j]), "h": float(hh[i, j])}}
+
+
 # --------------------------------------------------------------------------------------
 # Bounds by transform
 
@@ -356,6 +404,45 @@ def residual_fn(fm: ForwardModel, trace: Trace, names: Sequence[str], fixed: dic
     return residual
 
 
+def forward_jacobian_fn(fm: ForwardModel, trace: Trace, names: Sequence[str], fixed: dict):
+    """``fn(z) -> (r, ∂r/∂z, bad)`` in forward mode, pushing tangents through the SPH run only
+    for the coordinates it depends on (z_a, z_h); t0 and offset act after the run (a time
+    shift and a constant), so their columns come from the cheap interpolation alone. Fitting
+    (a, h, t0) costs two tangents through the flume instead of three."""
+    dtype = fm.setup.state.x.dtype
+    t_meas = jnp.asarray(trace.t, dtype)
+    eta_meas = jnp.asarray(trace.eta, dtype)
+    t_sim = jnp.concatenate([jnp.zeros(1, dtype), jnp.asarray(fm.t, dtype)])
+    in_run = [i for i, k in enumerate(names) if k in ("a", "h")]
+
+    def theta_of(zv):
+        return from_free({**to_free({**fixed}), **dict(zip(names, zv))})
+
+    def run_of(zv):  # η after each step, as a function of all coordinates (only a, h matter)
+        theta = theta_of(zv)
+        return simulate(fm, theta["a"], theta["h"])
+
+    def after_run(eta, zv):
+        theta = theta_of(zv)
+        eta = jnp.concatenate([jnp.zeros(1, dtype), eta])
+        return jnp.interp(t_meas - theta.get("t0", 0.0), t_sim, eta) + theta.get("offset", 0.0) - eta_meas
+
+    def fn(zv):
+        basis = jnp.eye(len(names), dtype=dtype)[jnp.asarray(in_run, dtype=jnp.int32)] if in_run else None
+        if in_run:
+            (eta, bad), (d_eta, _) = jax.vmap(lambda v: jax.jvp(run_of, (zv,), (v,)), out_axes=(None, 0))(basis)
+        else:
+            eta, bad = run_of(zv)
+        r = after_run(eta, zv)
+        J = jax.jacfwd(lambda z: after_run(eta, z))(zv)  # direct: t0, offset (a, h columns are 0 here)
+        if in_run:
+            through = jax.vmap(lambda de: jax.jvp(lambda e: after_run(e, zv), (eta,), (de,))[1])(d_eta)
+            J = J.at[:, jnp.asarray(in_run)].add(through.T)
+        return r, J, bad
+
+    return fn
+
+
 def jacobian(residual, zv, mode: str = "forward"):
     """(r, ∂r/∂z, bad flag) at ``zv``: forward (``jax.jacfwd``) or reverse (``jax.jacrev``) mode."""
     jac = jax.jacfwd if mode == "forward" else jax.jacrev
@@ -380,7 +467,8 @@ def fit(
     method: str = "gauss-newton",
     mode: str = "forward",
     max_iterations: int = 15,
-    tol: float = 1e-6,
+    tol: float = 1e-4,
+    step_tol: float = 0.1,
     learning_rate: float = 0.05,
     progress: Optional[Callable[[int, float, dict], None]] = None,
 ) -> FitResult:
@@ -398,6 +486,8 @@ def fit(
       mode: "forward" (default) or "reverse" (checkpointed) derivatives.
       max_iterations, tol: stop after that many iterations or when the relative change of
         the loss falls below ``tol``.
+      step_tol: Gauss–Newton also stops when a step moves every fitted parameter by less
+        than ``step_tol`` of its standard error (the data cannot tell the two apart).
     """
     bad_names = [p for p in fit_params if p not in FITTABLE]
     if bad_names:
@@ -421,7 +511,10 @@ def fit(
     residual = residual_fn(fm, win, names, theta0, checkpoint=(mode == "reverse"))
     z_all = to_free({k: jnp.asarray(v) for k, v in theta0.items()})
     zv = jnp.asarray([z_all[k] for k in names], fm.setup.state.x.dtype)
-    step_fn = jax.jit(lambda zv: jacobian(residual, zv, mode))
+    if mode == "forward":
+        step_fn = jax.jit(forward_jacobian_fn(fm, win, names, theta0))
+    else:
+        step_fn = jax.jit(lambda zv: jacobian(residual, zv, mode))
 
     def loss_of(r):
         return 0.5 * float(jnp.sum(r**2))
@@ -435,6 +528,7 @@ def fit(
         history.append(loss_of(r))
         for iterations in range(1, max_iterations + 1):
             JtJ, g = J.T @ J, J.T @ r
+            theta_old = _theta_of(zv, names, theta0)
             while True:
                 dz = -jnp.linalg.solve(JtJ + lam * jnp.diag(jnp.diag(JtJ) + 1e-12), g)
                 r_new, J_new, bad = step_fn(zv + dz)
@@ -445,9 +539,12 @@ def fit(
                 if lam > 1e8:
                     break
             history.append(loss_of(r))
+            theta_new = _theta_of(zv, names, theta0)
             if progress:
-                progress(iterations, history[-1], _theta_of(zv, names, theta0))
-            if lam > 1e8 or abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
+                progress(iterations, history[-1], theta_new)
+            se = _stderr(J, r, zv, names, theta0)
+            small_step = all(abs(theta_new[k] - theta_old[k]) < step_tol * se[k] for k in names)
+            if lam > 1e8 or small_step or abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
                 break
     else:
         import optax
@@ -474,18 +571,9 @@ def fit(
             if abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
                 break
     theta = _theta_of(zv, names, theta0)
-    # standard errors in θ: σ² (J_θᵀ J_θ)⁻¹, J_θ = J_z ∂z/∂θ
-    dz_dtheta = jax.jacfwd(lambda tv: jnp.stack([to_free({**theta0, **dict(zip(names, tv))})[k] for k in names]))(
-        jnp.asarray([theta[k] for k in names])
-    )
-    J_theta = J @ dz_dtheta
-    dof = max(len(r) - len(names), 1)
-    sigma2 = float(jnp.sum(r**2)) / dof
-    cov = sigma2 * np.linalg.pinv(np.asarray(J_theta.T @ J_theta))
-    stderr = {k: float(np.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(names)}
     return FitResult(
         params={k: float(v) for k, v in theta.items() if k in names or k in ("a", "h")},
-        stderr=stderr,
+        stderr=_stderr(J, r, zv, names, theta0),
         rms_residual=float(np.sqrt(np.mean(np.asarray(r) ** 2))),
         iterations=iterations,
         loss_history=history,
@@ -500,6 +588,20 @@ def fit(
 def _theta_of(zv, names, theta0) -> dict:
     z = {**to_free({k: jnp.asarray(v) for k, v in theta0.items()}), **dict(zip(names, zv))}
     return {k: float(v) for k, v in from_free(z).items()}
+
+
+def _stderr(J, r, zv, names, theta0) -> dict:
+    """Standard errors of the fitted θ: σ² (J_θᵀ J_θ)⁻¹ with J_θ = J_z ∂z/∂θ and σ² the
+    residual variance Σ r² / (n - p)."""
+    theta = _theta_of(zv, names, theta0)
+    dz_dtheta = jax.jacfwd(lambda tv: jnp.stack([to_free({**theta0, **dict(zip(names, tv))})[k] for k in names]))(
+        jnp.asarray([theta[k] for k in names])
+    )
+    J_theta = np.asarray(J) @ np.asarray(dz_dtheta)
+    dof = max(len(r) - len(names), 1)
+    sigma2 = float(np.sum(np.asarray(r) ** 2)) / dof
+    cov = sigma2 * np.linalg.pinv(J_theta.T @ J_theta)
+    return {k: float(np.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(names)}
 
 
 def _check(bad) -> None:

@@ -1,4 +1,4 @@
-"""Command line: ``jsph run``, ``plot``, ``export``, ``scenes``, ``bench``, ``calibrate``."""
+"""Command line: ``jsph run``, ``plot``, ``export``, ``scenes``, ``bench``, ``calibrate``, ``validate``."""
 
 from __future__ import annotations
 
@@ -123,6 +123,23 @@ def cmd_bench(args) -> int:
         with open(args.json, "w") as fh:
             json.dump(records, fh, indent=1)
     return 0
+
+
+def cmd_validate(args) -> int:
+    from jsph import validate as val
+
+    command = "jsph validate " + " ".join(args.cases + ["--tier", args.tier, "--out", args.out])
+
+    def progress(name, case, wall):
+        print(f"{name}: {'passed' if val.case_passed(case) else 'FAILED'} ({wall:.0f} s)", flush=True)
+
+    try:
+        cases = val.validate(args.cases, args.tier, args.out, command=command.strip(), progress=progress)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    failed = [c.name for c in cases if not val.case_passed(c)]
+    print(f"report: {args.out}/report.md; " + (f"failed: {', '.join(failed)}" if failed else "every case passed"))
+    return 1 if failed else 0
 
 
 def _pairs(text: str | None, what: str) -> dict:
@@ -253,6 +270,12 @@ def parser() -> argparse.ArgumentParser:
     c.add_argument("--out", metavar="FILE.h5", help="measured and fitted traces, loss history")
     c.add_argument("--json", metavar="FILE", help="params, stderr, rms_residual, iterations, wall_time_s")
     c.set_defaults(func=cmd_calibrate)
+
+    v = sub.add_parser("validate", help="run the validation catalogue and write a report of error against run time")
+    v.add_argument("cases", nargs="*", metavar="CASE", help="cases (default: all of the tier's)")
+    v.add_argument("--tier", choices=("quick", "standard", "paper"), default="quick")
+    v.add_argument("--out", default="validation", metavar="DIR", help="report.md, results.json, PNGs")
+    v.set_defaults(func=cmd_validate)
     return ap
 
 

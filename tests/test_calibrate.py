@@ -1,11 +1,17 @@
 """Calibration: the forward model's derivatives, traces, the analytic first guess."""
 
+import json
+import os
+import subprocess
+import sys
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 from jsph import calibrate as cal
+from jsph import runner, scenes
 from jsph.config import ConfigError
 
 SMALL = {"dx": 0.0125, "length": 1.0, "dtype": "float64", "cfl": 1.0}
@@ -22,13 +28,16 @@ def _derivatives(fm):
     four fitted coordinates (z_a, z_h, t0, offset) over the small run."""
     t = jnp.asarray(fm.t[::4])
     trace = cal.Trace(np.asarray(t), np.zeros(len(t)))
-    residual = cal.residual_fn(fm, trace, ("a", "h", "t0", "offset"), {"a": 0.03, "h": 0.1, "t0": 0.0, "offset": 0.0})
+    fixed = {"a": 0.03, "h": 0.1, "t0": 0.0, "offset": 0.0}
+    residual = cal.residual_fn(fm, trace, ("a", "h", "t0", "offset"), fixed)
     z0 = jnp.stack([cal.to_free({"a": 0.03, "h": 0.1})[k] for k in ("a", "h")] + [jnp.asarray(0.005), 1e-4])
 
     def loss(z):
         return 1e6 * jnp.sum(residual(z)[0] ** 2)  # (mm)²
 
-    g_fwd = jax.jit(jax.jacfwd(loss))(z0)
+    # forward mode as the fit does it: tangents through the run for (a, h) only
+    r, J, _ = jax.jit(cal.forward_jacobian_fn(fm, trace, ("a", "h", "t0", "offset"), fixed))(z0)
+    g_fwd = 2e6 * J.T @ r
     g_rev = jax.jit(jax.grad(loss))(z0)
     f = jax.jit(loss)
     fd = []
@@ -99,3 +108,63 @@ def test_bad_traces_get_clear_errors(tmp_path):
         cal.forward_model("soliton", 7.0, 0.1, {"a": 0.03, "h": 0.1}, SMALL)
     with pytest.raises(ConfigError, match="flat flume"):
         cal.forward_model("impact", 2.8, 0.1, {"a": 0.0864, "h": 0.713}, {"dx": 0.08})
+
+
+def test_twin_experiment_recovers_a_and_h():
+    """A trace made by jsph's runner at a = 0.05 m, h = 0.1 m, with noise of 2 % of a,
+    fitted back from a start 10 % off in a and 3 % off in h: both within 1 % in at most
+    four Gauss–Newton iterations.
+
+    Small size: 0.6 m flume, 8 particles over the depth, gauge 0.3 m from the piston,
+    c0 = 6 √(g(h + a)) (Mach ≈ 0.08 under the crest), float32 like the product. The model is
+    built at the start (its lattice scaled to each h, its c0 and δt those of the start), the
+    trace at the truth: the model is not the trace's maker, as with a real measurement.
+    """
+    truth, start = {"a": 0.05, "h": 0.1}, {"a": 0.055, "h": 0.097}
+    cfg = {"dx": 0.012, "length": 0.6, "cfl": 1.2, "c0_factor": 6.0, "dtype": "float32"}
+    gauge_x, t_end = 0.3, 1.0
+    made = runner.run(scenes.build("soliton", {**cfg, **truth, "gauges": [gauge_x], "probes": [], "t_end": t_end}))
+    t = np.asarray(made.observables["t"])[::5]
+    eta = np.asarray(made.observables["eta"][:, 0])[::5]
+    noisy = eta + np.random.default_rng(2026).normal(0.0, 0.02 * truth["a"], eta.shape)
+    res = cal.fit(
+        cal.Trace(t, noisy), "soliton", gauge_x=gauge_x, init=start, overrides=cfg, window=(0.5, None), max_iterations=4
+    )
+    for k in truth:
+        assert abs(res.params[k] / truth[k] - 1.0) < 0.01, (k, res.params, res.loss_history)
+        # the standard error is inside the 1 % tolerance too: the recovery is not luck
+        assert res.stderr[k] < 0.01 * truth[k], (k, res.stderr)
+    assert res.iterations <= 4
+    assert res.rms_residual == pytest.approx(0.02 * truth["a"], rel=0.2)  # down to the noise
+
+
+SHARDED = """
+import json, sys
+import jax, numpy as np
+jax.config.update("jax_enable_x64", True)
+from jsph import calibrate as cal
+fm = cal.forward_model("soliton", 0.05, 0.05, {"a": 0.03, "h": 0.1},
+                       {"dx": 0.0125, "length": 0.6, "dtype": "float64", "cfl": 1.0}, chunk_steps=10)
+a, h = np.array([0.03, 0.027, 0.033]), np.array([0.1, 0.103, 0.098])
+eta2, bad2 = cal.simulate_batch(fm, a, h)
+eta1, bad1 = cal.simulate_batch(fm, a, h, devices=jax.devices()[:1])
+single = np.stack([np.asarray(jax.jit(lambda a, h: cal.simulate(fm, a, h))(ai, hi)[0]) for ai, hi in zip(a, h)])
+print(json.dumps({"devices": len(jax.devices()), "shards": len(eta2.sharding.device_set),
+                  "sharded_vs_single": float(np.max(np.abs(np.asarray(eta2) - single))),
+                  "batch_vs_single": float(np.max(np.abs(np.asarray(eta1) - single))),
+                  "spread": float(np.max(np.abs(single[0] - single[1]))),
+                  "bad": bool(np.any(bad1) or np.any(bad2))}))
+"""
+
+
+def test_batch_is_vmapped_and_sharded_over_two_host_devices():
+    """simulate_batch over three candidates, on two host devices (padded to four) and on one,
+    equals one simulate per candidate (XLA_FLAGS=--xla_force_host_platform_device_count=2)."""
+    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2", "JAX_PLATFORMS": "cpu"}
+    out = subprocess.run([sys.executable, "-c", SHARDED], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["devices"] == 2 and got["shards"] == 2
+    assert not got["bad"]
+    assert got["spread"] > 1e-5  # the candidates differ (the gauge is 5 cm from the piston)
+    assert got["sharded_vs_single"] < 1e-12 and got["batch_vs_single"] < 1e-12

@@ -1,0 +1,1018 @@
+"""Validation: a catalogue of cases, each run against an independent reference.
+
+``jsph validate [CASE ...] [--tier quick|standard|paper] [--out DIR]`` runs the cases and
+writes ``DIR/results.json`` (one row per case, variant and resolution: the measures with
+their references and criteria, δx, particle count, steps, wall time, steps per second,
+device, dtype), ``DIR/report.md`` and a PNG per case.
+
+A case is a function ``case(tier) -> Case``: it runs what it needs (``tier`` sets the
+resolution and duration) and returns its rows and the data of its figure. Every row also
+carries the stability checks of the run that made it: it finished (finite, every particle
+in the domain, density in band — the runner stops otherwise and says when and where), and
+its mass is exactly constant. A measure's ``passed`` is None where it is reported, not
+judged (a variant shown for comparison).
+
+Tiers: ``quick`` runs in minutes on 2 CPU cores (coarse, short); ``standard`` is the CPU
+evidence (hours); ``paper`` has the paper's resolutions, for a GPU.
+
+References, cited where they are used:
+  hydrostatics p = ρ0 g (H - y); Koshizuka & Oka (1996) front_position.csv in
+  ../shared/data/dam_break_koshizuka_oka_1996; linear dispersion and third-order Stokes
+  (design.md, wave making); the paper's Table 1 wavelengths (Lu et al. 2021, design.md);
+  solitary celerity eqs. 15 and 16 of Lu et al.; the run-up R/h = 2ε + ε²/2 (Su & Mirie
+  1980, second order) and + 3ε³/4 (third order); the paper's 5.6 % loss after the rebound
+  and breaking from a/h = 0.75; the impact's 170 mbar first peak and 50 mbar plateau.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from jsph import analysis, runner, scenes
+from jsph import eos as tait
+from jsph import wavemaker as wm
+
+TIERS = ("quick", "standard", "paper")
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+PAPER_WAVELENGTH = {1.25: 0.967, 1.5: 0.697, 1.75: 0.523, 2.0: 0.412}  # m, Lu et al. (2021) Table 1 (design.md)
+PAPER_REBOUND_LOSS = 0.056  # amplitude lost after the rebound at a/h = 0.25 (Lu et al. 2021, sec. 3.2)
+PAPER_IMPACT = {"first_peak_mbar": 170.0, "plateau_mbar": 50.0}  # measured (Lu et al. 2021, sec. 3.3)
+
+
+@dataclass
+class Measure:
+    """One measured number against its reference.
+
+    Attributes:
+      name: what is measured.
+      value: the measurement.
+      reference: the independent value, or None where the measure is a bound.
+      unit: its unit ("-" for ratios).
+      source: where the reference comes from.
+      criterion: the pass condition in words.
+      passed: True/False, or None where the measure is reported without a criterion.
+    """
+
+    name: str
+    value: float
+    reference: Optional[float]
+    unit: str
+    source: str
+    criterion: str
+    passed: Optional[bool]
+
+    def __post_init__(self):  # plain Python numbers, for JSON
+        self.value = float(self.value)
+        self.reference = None if self.reference is None else float(self.reference)
+        self.passed = None if self.passed is None else bool(self.passed)
+
+
+@dataclass
+class Case:
+    """What a case returns: its rows and the data of its figure."""
+
+    name: str
+    title: str
+    rows: list = field(default_factory=list)
+    figure: Optional[Callable[[Any], None]] = None
+
+
+def device_name() -> str:
+    import jax
+
+    d = jax.devices()[0]
+    if d.platform == "cpu":
+        return f"cpu ({os.cpu_count()} cores, {platform.processor() or platform.machine()})"
+    return f"{d.platform} ({d.device_kind})"
+
+
+def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
+    """Builds and runs ``scene`` with ``cfg``: (setup, result, row) with the run's figures and
+    its stability measures (finished, mass exact)."""
+    setup = scenes.build(scene, cfg)
+    res = runner.run(setup, keep_snapshots=keep_snapshots)
+    mass = np.asarray(res.diagnostics["mass"])
+    row = {
+        "dx": setup.dx,
+        "n_particles": int(setup.model.n_fluid),
+        "steps": int(res.steps),
+        "wall_time_s": float(res.wall_time_s),
+        "steps_per_s": float(res.steps / max(res.wall_time_s, 1e-9)),
+        "device": device_name(),
+        "dtype": setup.config["dtype"],
+        "status": res.status,
+        "failure": res.failure,
+        "measures": [
+            Measure(
+                "run finished",
+                float(res.status == "completed"),
+                1.0,
+                "-",
+                "stability",
+                "status completed",
+                res.status == "completed",
+            ),
+            Measure(
+                "mass change",
+                float(np.max(np.abs(mass - mass[0]))) if len(mass) else 0.0,
+                0.0,
+                "kg/m",
+                "conservation",
+                "exactly 0",
+                bool(len(mass) == 0 or np.all(mass == mass[0])),
+            ),
+        ],
+    }
+    return setup, res, row
+
+
+def _row(case: str, variant: str, base: dict, *measures: Measure) -> dict:
+    return {"case": case, "variant": variant, **base, "measures": base["measures"] + list(measures)}
+
+
+def _rel(value: float, ref: float) -> float:
+    return float(value / ref - 1.0)
+
+
+# ---------------------------------------------------------------------------------------
+# Still water
+
+
+def still_water(tier: str) -> Case:
+    """A tank at rest, H = 0.5 m, 0.5 m wide: hydrostatic pressure, spurious motion, energy
+    drift, with the Δρ term on and off and with/without artificial viscosity."""
+    H = 0.5
+    dx = {"quick": H / 16, "standard": H / 20, "paper": H / 50}[tier]
+    t_end = {"quick": 4.0, "standard": 20.0, "paper": 20.0}[tier]
+    variants = [
+        ("Rusanov + Δρ, viscosity α = 0.02", {"diffusion": "rusanov", "viscosity": True}, True),
+        ("Rusanov + Δρ, no viscosity", {"diffusion": "rusanov"}, False),
+        ("Rusanov without Δρ, viscosity", {"diffusion": "rusanov-plain", "viscosity": True}, False),
+    ]
+    case = Case("still-water", f"Still water, H = {H} m, {t_end:g} s")
+    series = {}
+    for label, extra, judged in variants:
+        cfg = {"length": H, "h": H, "dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0, **extra}
+        s, r, base = run_scene("still-water", cfg)
+        x = np.asarray(r.state.x, dtype=float)
+        p = np.asarray(tait.pressure(tait.Tait(1000.0, s.c0, 7.0), np.asarray(r.state.rho, dtype=float)))
+        below = x[:, 1] < H - 3 * dx
+        p_err = float(np.max(np.abs(p[below] - 1000.0 * 9.81 * (H - x[below, 1]))) / (1000.0 * 9.81 * H))
+        d = r.diagnostics
+        speed = np.asarray(d["max_speed"]) / np.sqrt(9.81 * H)
+        m_total = float(np.asarray(d["mass"])[0])
+        e = np.asarray(d["kinetic_energy"]) + np.asarray(d["potential_energy"])
+        settle = float((e[-1] - e[0]) / (m_total * 9.81 * H))
+        # after the first second, once the lattice has relaxed to the discrete equilibrium
+        k1 = int(np.searchsorted(np.asarray(d["t"]), 1.0))
+        drift = float((e[-1] - e[k1]) / (m_total * 9.81 * H))
+        ke = float(np.max(np.asarray(d["kinetic_energy"])) / (m_total * 9.81 * H))
+        quarter = max(1, len(speed) // 4)
+        growth = float(np.max(speed[-quarter:]) / max(np.max(speed[quarter : 2 * quarter]), 1e-30))
+        src = "hydrostatics p = ρ0 g (H - y)"
+        case.rows.append(
+            _row(
+                case.name,
+                label,
+                base,
+                Measure(
+                    "hydrostatic pressure error (max below 3δx, / ρ0 g H)",
+                    p_err,
+                    0.0,
+                    "-",
+                    src,
+                    "< 0.02",
+                    p_err < 0.02 if judged else None,
+                ),
+                Measure(
+                    "max spurious speed / √(gH)",
+                    float(np.max(speed)),
+                    0.0,
+                    "-",
+                    "rest",
+                    "< 0.02",
+                    float(np.max(speed)) < 0.02 if judged else None,
+                ),
+                Measure("max kinetic energy / (M g H)", ke, 0.0, "-", "rest", "reported", None),
+                Measure(
+                    "energy change (E_end - E_0) / (M g H)", settle, 0.0, "-", "the lattice settles", "reported", None
+                ),
+                Measure(
+                    "energy drift after 1 s (E_end - E(1 s)) / (M g H)",
+                    drift,
+                    0.0,
+                    "-",
+                    "slip walls conserve energy",
+                    "abs < 1e-3",
+                    abs(drift) < 1e-3 if judged else None,
+                ),
+                Measure(
+                    "speed growth (last quarter / second quarter)",
+                    growth,
+                    1.0,
+                    "-",
+                    "a slow mode grows if > 1",
+                    "reported",
+                    None,
+                ),
+            )
+        )
+        series[label] = (np.asarray(d["t"]), speed)
+
+    def figure(ax):
+        for label, (t, v) in series.items():
+            ax.semilogy(t, np.maximum(v, 1e-8), label=label)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("max |u| / √(gH)")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
+    return case
+
+
+# ---------------------------------------------------------------------------------------
+# Dam break
+
+
+def _lab_front():
+    path = DATA / "dam_break_koshizuka_oka_1996" / "front_position.csv"
+    if not path.exists():
+        return None
+    return np.loadtxt(path, delimiter=",", skiprows=1)
+
+
+def dam_break(tier: str) -> Case:
+    """Column L = 1 m, 2 m high, tank 4 m: the surge front against Koshizuka & Oka (1996), and
+    the run on through the impact on the far wall."""
+    dx = {"quick": 0.05, "standard": 0.02, "paper": 0.005}[tier]
+    t_end = {"quick": 1.4, "standard": 2.5, "paper": 2.5}[tier]
+    case = Case("dam-break", f"Dam break, L = 1 m, δx = {dx} m, {t_end} s")
+    cfg = {"dx": dx, "t_end": t_end, "snapshot_every": 0.02, "cfl": 1.0}
+    s, r, base = run_scene("dam-break", cfg, keep_snapshots=True)
+    k = np.sqrt(2 * 9.81 / 1.0)
+    t = np.array([sn["t"] for sn in r.snapshots]) * k
+    z = np.array([sn["x"][:, 0].max() + s.dx / 2 for sn in r.snapshots])
+    lab = _lab_front()
+    measures = []
+    src = "Koshizuka & Oka (1996), ../shared/data/dam_break_koshizuka_oka_1996/front_position.csv"
+    if lab is not None:
+        t_lab, z_lab = lab[:, 0] * k, lab[:, 1]  # the file has t (s) and x_front (m), L = 1 m
+        before = z < 3.9
+        fit = (t >= 1.5) & (t <= 3.0) & before
+        lab_fit = (t_lab >= 1.5) & (t_lab <= 3.0)
+        speed = float(np.polyfit(t[fit], z[fit], 1)[0])
+        lab_speed = float(np.polyfit(t_lab[lab_fit], z_lab[lab_fit], 1)[0])
+        cmp = (t >= 1.0) & before & (t <= t_lab.max())
+        dev = float(np.max(np.abs(z[cmp] / np.interp(t[cmp], t_lab, z_lab) - 1.0)))
+        measures += [
+            Measure(
+                "front speed dZ/dT over T = 1.5-3",
+                speed,
+                lab_speed,
+                "-",
+                src,
+                "within 10 %",
+                abs(speed / lab_speed - 1) < 0.10,
+            ),
+            Measure(
+                "largest front deviation, T ≥ 1 before the wall",
+                dev,
+                0.0,
+                "-",
+                src,
+                "< 0.20 (no gate, no bottom friction in the model)",
+                dev < 0.20,
+            ),
+        ]
+    reach = float(max(sn["x"][:, 0].max() for sn in r.snapshots))
+    measures.append(
+        Measure("front reaches the far wall (x max, m)", reach, 4.0, "m", "geometry", "> 4 - δx", reach > 4.0 - dx)
+    )
+    d = r.diagnostics
+    p0 = 1000.0 * 9.81 * (2.0 - np.asarray(s.state.x[:, 1], dtype=float))
+    elastic = float(np.sum(dx**2 * p0**2 / (2 * 1000.0 * s.c0**2)))
+    e = np.asarray(d["kinetic_energy"]) + np.asarray(d["potential_energy"])
+    measures.append(
+        Measure(
+            "energy gain max(E) - E_0 (J/m)",
+            float(np.max(e) - e[0]),
+            elastic,
+            "J/m",
+            "bound: elastic energy of the initial compression Σ V p²/(2ρ0c0²)",
+            "≤ reference",
+            float(np.max(e) - e[0]) <= elastic,
+        )
+    )
+    case.rows.append(_row(case.name, "Rusanov + Δρ", base, *measures))
+
+    def figure(ax):
+        ax.plot(t, z, "-", label="jsph")
+        if lab is not None:
+            ax.plot(lab[:, 0] * k, lab[:, 1], "o", label="Koshizuka & Oka (1996)")
+        ax.set_xlabel("T = t √(2g/L)")
+        ax.set_ylabel("Z = x_front / L")
+        ax.legend()
+
+    case.figure = figure
+    return case
+
+
+# ---------------------------------------------------------------------------------------
+# Regular waves
+
+
+def reflection_least_squares(x: np.ndarray, amp: np.ndarray, phase: np.ndarray, k: float) -> float:
+    """Reflection coefficient |A_R| / |A_I| from complex amplitudes at three or more gauges,
+    after Mansard & Funke (1980): B_j = A_I e^{-i k x_j} + A_R e^{i k x_j}, least squares."""
+    b = amp * np.exp(1j * phase)  # η = Re(B e^{-iωt}) with η = A cos(ωt - φ)
+    basis = np.stack([np.exp(1j * k * x), np.exp(-1j * k * x)], axis=1)
+    (a_i, a_r), *_ = np.linalg.lstsq(basis, b, rcond=None)
+    return float(abs(a_r) / abs(a_i))
+
+
+def reflection_envelope(amp: np.ndarray) -> float:
+    """Reflection coefficient from the partial standing wave's envelope along the flume:
+    (H_max - H_min) / (H_max + H_min) of the amplitudes at gauges spanning half a wavelength."""
+    return float((amp.max() - amp.min()) / (amp.max() + amp.min()))
+
+
+def regular_waves(tier: str) -> Case:
+    """Piston waves in H = 0.3 m: wavelength against linear and third-order theory and the
+    paper's Table 1, the wave height along the flume, the reflection from the damping zone."""
+    freqs = {"quick": [1.25], "standard": [1.25, 1.5, 1.75, 2.0], "paper": [1.25, 1.5, 1.75, 2.0]}[tier]
+    dx = {"quick": 0.03, "standard": 0.015, "paper": 0.006}[tier]
+    t_end = {"quick": 6.0, "standard": 10.0, "paper": 10.0}[tier]
+    case = Case("regular-waves", f"Regular waves, H = 0.3 m, δx = {dx} m, {t_end:g} s")
+    gauges = [round(0.4 + 0.05 * j, 3) for j in range(21)]  # 0.4 … 1.4 m, before the damping zone
+    prof = {}
+    for f in freqs:
+        cfg = {"dx": dx, "t_end": t_end, "f": f, "cfl": 1.0, "snapshot_every": t_end, "gauges": gauges}
+        s, r, base = run_scene("regular-waves", cfg)
+        o = r.observables
+        n_per = 3 if tier != "quick" else 2
+        window = o["t"] > t_end - n_per / f
+        fits = [analysis.harmonic_fit(o["t"][window], o["eta"][window, j], f) for j in range(len(gauges))]
+        amp = np.array([a for a, _ in fits])
+        ph = np.array([p for _, p in fits])
+        measured = analysis.wavelength(np.array(gauges), ph)
+        linear = wm.linear_wavelength(1 / f, 0.3)
+        a_h = float(np.mean(amp))
+        third = wm.third_order_wavelength(1 / f, 0.3, a_h)
+        k = 2 * np.pi / measured
+        kr_ls = reflection_least_squares(np.array(gauges), amp, ph, k)
+        kr_env = reflection_envelope(amp[np.array(gauges) <= 0.4 + measured / 2 + 1e-9])
+        src_t = "linear dispersion L = gT²/2π tanh(2πH/L) (design.md)"
+        case.rows.append(
+            _row(
+                case.name,
+                f"f = {f} Hz",
+                base,
+                Measure(
+                    "wavelength (m)",
+                    measured,
+                    linear,
+                    "m",
+                    src_t,
+                    "within 5 % of linear",
+                    abs(measured / linear - 1) < 0.05,
+                ),
+                Measure(
+                    "wavelength against third-order Stokes (m)",
+                    measured,
+                    third,
+                    "m",
+                    f"third-order Stokes with the measured amplitude {a_h:.4f} m (design.md)",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    "wavelength against the paper's SPH (m)",
+                    measured,
+                    PAPER_WAVELENGTH[f],
+                    "m",
+                    "Lu et al. (2021) Table 1",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    "mean wave amplitude 0.4-1.4 m (m)",
+                    a_h,
+                    None,
+                    "m",
+                    "piston theory H/2 ≈ 1.66 a",
+                    "> 0.5 a",
+                    a_h > 0.5 * s.config["a"],
+                ),
+                Measure(
+                    "amplitude spread along the flume (max/min - 1)",
+                    float(amp.max() / amp.min() - 1),
+                    0.0,
+                    "-",
+                    "a progressive wave keeps its height",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    "reflection coefficient, three-gauge least squares",
+                    kr_ls,
+                    0.05,
+                    "-",
+                    "Mansard & Funke (1980); the paper reports < 5 %",
+                    "< 0.10",
+                    kr_ls < 0.10,
+                ),
+                Measure(
+                    "reflection coefficient, envelope",
+                    kr_env,
+                    0.05,
+                    "-",
+                    "envelope over half a wavelength",
+                    "reported",
+                    None,
+                ),
+            )
+        )
+        prof[f] = amp
+
+    def figure(ax):
+        for f, amp in prof.items():
+            ax.plot(gauges, amp * 1000, "o-", label=f"f = {f} Hz")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("amplitude (mm)")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
+    return case
+
+
+# ---------------------------------------------------------------------------------------
+# Solitons
+
+
+def sech2_profile_error(t: np.ndarray, eta: np.ndarray, a: float, h: float, g: float = 9.81) -> float:
+    """RMS of η(t) - a_m sech²(κ c (t - t_c)) over the crest |t - t_c| < 3/(κc), relative to
+    the measured crest a_m, with κ = √(3a_m/(4h³)) and c = √(g(h + a_m)) (no fitted width)."""
+    tc, am = analysis.crest(t, eta)
+    kc = np.sqrt(3 * am / (4 * h**3)) * np.sqrt(g * (h + am))
+    sel = np.abs(t - tc) < 3 / kc
+    model = am / np.cosh(kc * (t[sel] - tc)) ** 2
+    return float(np.sqrt(np.mean((eta[sel] - model) ** 2)) / am)
+
+
+def _soliton_run(a: float, dx: float, length: float, t_end: float, extra: Optional[dict] = None, keep=False):
+    gauges = [0.5, 1.0, 1.5, 2.0, length - 0.01]
+    cfg = {
+        "dx": dx,
+        "length": length,
+        "a": a,
+        "h": 0.1,
+        "t_end": t_end,
+        "cfl": 1.0,
+        "snapshot_every": t_end,
+        "gauges": gauges,
+        "probes": [],
+        **(extra or {}),
+    }
+    if keep:
+        cfg["snapshot_every"] = 0.05
+    return (*run_scene("soliton", cfg, keep_snapshots=keep), gauges)
+
+
+def soliton(tier: str) -> Case:
+    """Soliton a = 0.025 m on h = 0.1 m down a 2.5 m flume and back: amplitude against distance,
+    celerity (eqs. 15, 16), crest profile against sech², run-up, amplitude after the rebound."""
+    dx = {"quick": 0.0125, "standard": 0.005, "paper": 0.0025}[tier]
+    a, h, length = 0.025, 0.1, 2.5
+    t_end = 4.4
+    case = Case("soliton", f"Soliton a/h = 0.25, δx = {dx} m, 2.5 m flume")
+    s, r, base, gauges = _soliton_run(a, dx, length, t_end)
+    o = r.observables
+    t, eta = o["t"], o["eta"]
+    t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / float(wm.solitary_celerity(a, h))
+    crests = [analysis.crest(t, eta[:, j], before=t_wall) for j in range(4)]
+    amps = np.array([c[1] for c in crests]) / a
+    c_meas = analysis.celerity(np.array(gauges[:4]), np.array([c[0] for c in crests]))
+    c16, c15 = float(wm.solitary_celerity(a, h)), float(wm.solitary_celerity_higher(a, h))
+    prof_err = sech2_profile_error(t[t < t_wall], eta[t < t_wall, 1], a, h)
+    a_arrive = crests[3][1]
+    runup = float(np.max(o["runup"]))
+    r2 = analysis.runup_theory(a_arrive, h)
+    # the reflected crest passes the 2 m gauge after the wall: its height against the incident one
+    back = analysis.crest(t, eta[:, 3], after=t_wall + 0.2)[1]
+    loss = 1.0 - back / crests[3][1]
+    src_c = "Lu et al. (2021) eq. 16, c = √(g(h + a)) (see jsph.wavemaker)"
+    case.rows.append(
+        _row(
+            case.name,
+            "Rusanov + Δρ, a/h = 0.25",
+            base,
+            Measure(
+                "crest a(1 m) / a", float(amps[1]), 1.0, "-", "a soliton keeps its amplitude", "> 0.90", amps[1] > 0.90
+            ),
+            Measure(
+                "crest a(2 m) / a", float(amps[3]), 1.0, "-", "a soliton keeps its amplitude", "> 0.85", amps[3] > 0.85
+            ),
+            Measure("celerity 0.5-2 m (m/s)", c_meas, c16, "m/s", src_c, "within 5 %", abs(c_meas / c16 - 1) < 0.05),
+            Measure("celerity against eq. 15 (m/s)", c_meas, c15, "m/s", "Lu et al. (2021) eq. 15", "reported", None),
+            Measure(
+                "crest profile at 1 m: RMS(η - sech²) / a_m",
+                prof_err,
+                0.0,
+                "-",
+                "sech² of the measured crest, κ = √(3a/4h³) (no fitted width)",
+                "< 0.10",
+                prof_err < 0.10,
+            ),
+            Measure(
+                "wall run-up (m)",
+                runup,
+                r2,
+                "m",
+                "Su & Mirie (1980) second order, for the arriving crest",
+                "within 0.5 δx + 10 %",
+                abs(runup - r2) < 0.5 * dx + 0.1 * r2,
+            ),
+            Measure(
+                "amplitude lost after the rebound (at 2 m)",
+                float(loss),
+                PAPER_REBOUND_LOSS,
+                "-",
+                "Lu et al. (2021): 5.6 %",
+                "reported",
+                None,
+            ),
+        )
+    )
+
+    def figure(ax):
+        ax.plot(gauges[:4], amps, "o-", label="crest / a")
+        ax.axhline(1.0, color="k", lw=0.5)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("crest height / a")
+        ax.set_ylim(0.7, 1.1)
+        ax.legend()
+
+    case.figure = figure
+    return case
+
+
+def rebound(tier: str) -> Case:
+    """Maximum run-up at the end wall for a/h from 0.1 to 0.6 against R/h = 2ε + ε²/2 (second
+    order, Su & Mirie 1980) and + 3ε³/4 (third order), ε the arriving crest's a/h."""
+    ratios = {"quick": [0.1, 0.3], "standard": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6], "paper": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]}
+    dx = {"quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
+    h, length = 0.1, 1.5
+    case = Case("rebound", f"Soliton run-up at a wall, δx = {dx} m, 1.5 m flume")
+    pts = []
+    for e in ratios[tier]:
+        a = e * h
+        t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / float(wm.solitary_celerity(a, h))
+        s, r, base, gauges = _soliton_run(a, dx, length, t_wall + 0.6)
+        o = r.observables
+        arrive = analysis.crest(o["t"], o["eta"][:, 1], before=t_wall)[1]  # the crest 1 m from the piston
+        runup = float(np.max(o["runup"]))
+        eps = arrive / h
+        r2 = h * (2 * eps + 0.5 * eps**2)
+        r3 = r2 + h * 0.75 * eps**3
+        case.rows.append(
+            _row(
+                case.name,
+                f"a/h = {e}",
+                base,
+                Measure(
+                    "run-up R (m)",
+                    runup,
+                    r2,
+                    "m",
+                    "Su & Mirie (1980), second order, arriving crest (1 m gauge)",
+                    "within 0.5 δx + 10 %",
+                    abs(runup - r2) < 0.5 * dx + 0.1 * r2,
+                ),
+                Measure("run-up against third order (m)", runup, r3, "m", "R/h = 2ε + ε²/2 + 3ε³/4", "reported", None),
+                Measure("arriving crest a/h", eps, e, "-", "the wave made", "reported", None),
+            )
+        )
+        pts.append((e, eps, runup / h))
+
+    def figure(ax):
+        ee = np.linspace(0.05, 0.65, 50)
+        ax.plot(ee, 2 * ee + 0.5 * ee**2, "k-", label="2ε + ε²/2")
+        ax.plot(ee, 2 * ee + 0.5 * ee**2 + 0.75 * ee**3, "k--", label="+ 3ε³/4")
+        ax.plot([p[1] for p in pts], [p[2] for p in pts], "o", label="jsph (ε of the arriving crest)")
+        ax.set_xlabel("a/h")
+        ax.set_ylabel("R/h")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
+    return case
+
+
+def breaking(tier: str) -> Case:
+    """Large solitons, a/h = 0.6 … 0.78: does the crest break before the wall, and where? A
+    crest breaks when a particle outruns it (u_x > c = √(g(h + a)), the kinematic criterion)."""
+    # a/h stops at the scenes' solitary-wave limit 0.78 (a Goring stroke above it is refused)
+    top = scenes.SOLITARY_LIMIT
+    ratios = {"quick": [0.75], "standard": [0.6, 0.7, 0.75, top], "paper": [0.6, 0.7, 0.75, top]}[tier]
+    dx = {"quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
+    h, length = 0.1, 2.5
+    case = Case("breaking", f"Breaking limit, δx = {dx} m, 2.5 m flume")
+    for e in ratios:
+        a = e * h
+        c = float(wm.solitary_celerity(a, h))
+        t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / c
+        s, r, base, gauges = _soliton_run(a, dx, length, t_wall - 0.1, keep=True)
+        where = None
+        for sn in r.snapshots:
+            fast = sn["u"][:, 0] > c
+            if np.any(fast):
+                where = (float(sn["t"]), float(np.max(sn["x"][fast, 0])))
+                break
+        broke = where is not None
+        case.rows.append(
+            _row(
+                case.name,
+                f"a/h = {e}",
+                base,
+                Measure(
+                    "breaks before the wall (u_x > c)",
+                    float(broke),
+                    None,
+                    "-",
+                    "Lu et al. (2021): breaking from a/h = 0.75",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    "breaking position x (m)",
+                    where[1] if broke else float("nan"),
+                    None,
+                    "m",
+                    "first u_x > c",
+                    "reported",
+                    None,
+                ),
+            )
+        )
+    return case
+
+
+# ---------------------------------------------------------------------------------------
+# Convergence, stiff and extreme cases
+
+
+def convergence(tier: str) -> Case:
+    """The soliton at four δx, per formulation: the crest's loss at 2 m against δx and wall time."""
+    dxs = {
+        "quick": [0.0125, 0.01],
+        "standard": [0.01, 0.0067, 0.005, 0.0025],
+        "paper": [0.005, 0.0033, 0.0025, 0.00125],
+    }[tier]
+    forms = {
+        "Rusanov + Δρ": {"diffusion": "rusanov"},
+        "δ-SPH": {"diffusion": "delta-sph"},
+        "Rusanov + Δρ + viscosity": {"diffusion": "rusanov", "viscosity": True},
+        "δ-SPH + viscosity": {"diffusion": "delta-sph", "viscosity": True},
+    }
+    if tier == "quick":
+        forms = {k: forms[k] for k in ("Rusanov + Δρ", "δ-SPH")}
+    a, h, length = 0.025, 0.1, 2.5
+    case = Case("convergence", "Soliton convergence: crest loss at 2 m against δx and wall time")
+    curves = {}
+    t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / float(wm.solitary_celerity(a, h))
+    for label, extra in forms.items():
+        for dx in dxs:
+            s, r, base, gauges = _soliton_run(a, dx, length, t_wall - 0.2, extra)
+            o = r.observables
+            err = abs(1.0 - analysis.crest(o["t"], o["eta"][:, 3])[1] / a)
+            case.rows.append(
+                _row(
+                    case.name,
+                    f"{label}, δx = {dx}",
+                    base,
+                    Measure("|1 - a(2 m)/a|", float(err), 0.0, "-", "a soliton keeps its amplitude", "reported", None),
+                )
+            )
+            curves.setdefault(label, []).append((dx, base["wall_time_s"], err))
+
+    def figure(ax):
+        for label, pts in curves.items():
+            ax.loglog([p[1] for p in pts], [p[2] for p in pts], "o-", label=label)
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel("|1 - a(2 m)/a|")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
+    return case
+
+
+def cfl_sweep(tier: str) -> Case:
+    """The largest stable CFL = δt c0/ε of RK4 with the truncated Gaussian: a dam break run at
+    increasing CFL; stable means it finishes with mass exact."""
+    cfls = {
+        "quick": [1.0, 1.2, 1.4, 1.6, 2.0],
+        "standard": [1.0, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5],
+        "paper": [1.0, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5],
+    }[tier]
+    dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
+    case = Case("cfl", f"CFL sweep, dam break δx = {dx} m to 0.6 s")
+    stable = []
+    for cfl in cfls:
+        cfg = {"dx": dx, "t_end": 0.6, "cfl": cfl, "allow_unstable_cfl": True, "snapshot_every": 0.6}
+        s, r, base = run_scene("dam-break", cfg)
+        ok = r.status == "completed"
+        stable.append((cfl, ok))
+        base["measures"][0].passed = None  # instability is the finding here, not a failure
+        case.rows.append(
+            _row(case.name, f"CFL = {cfl}", base, Measure("stable", float(ok), None, "-", "-", "reported", None))
+        )
+    largest = max([c for c, ok in stable if ok], default=0.0)
+    case.rows.append(
+        {
+            "case": case.name,
+            "variant": "summary",
+            "measures": [
+                Measure(
+                    "largest stable CFL",
+                    largest,
+                    scenes.STABLE_CFL,
+                    "-",
+                    "jsph.scenes.STABLE_CFL, the run-time check's limit",
+                    "≥ STABLE_CFL",
+                    largest >= scenes.STABLE_CFL,
+                )
+            ],
+        }
+    )
+    return case
+
+
+def sound_speed(tier: str) -> Case:
+    """c0 from 5 to 40 √(gH) (H = 2 m, the column) in the dam break: the compressibility error
+    of the flow against its cost. The error of a run is its difference from the stiffest run
+    (the incompressible limit) in the kinetic energy and the front at the end, 0.6 s; the
+    density excursion max |ρ/ρ0 - 1| is the compressibility itself (≈ gH/c0² + (u/c0)²)."""
+    factors = {"quick": [5.0, 10.0, 20.0], "standard": [5.0, 10.0, 20.0, 40.0], "paper": [5.0, 10.0, 20.0, 40.0]}
+    dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
+    case = Case("sound-speed", f"Sound speed, dam break δx = {dx} m to 0.6 s")
+    runs = []
+    for fac in factors[tier]:
+        cfg = {"dx": dx, "t_end": 0.6, "snapshot_every": 0.6, "cfl": 1.0, "c0_factor": fac}
+        s, r, base = run_scene("dam-break", cfg)
+        d = r.diagnostics
+        excursion = float(
+            max(np.max(np.asarray(d["max_rho"])) / 1000.0 - 1.0, 1.0 - np.min(np.asarray(d["min_rho"])) / 1000.0)
+        )
+        ke = float(np.asarray(d["kinetic_energy"])[-1])
+        front = float(np.max(np.asarray(r.state.x)[:, 0]))
+        runs.append((fac, base, excursion, ke, front))
+    ref_fac, _, _, ke_ref, front_ref = runs[-1]
+    pts = []
+    for fac, base, excursion, ke, front in runs:
+        src = f"the c0 = {ref_fac:g} √(gH) run"
+        case.rows.append(
+            _row(
+                case.name,
+                f"c0 = {fac:g} √(gH)",
+                base,
+                Measure(
+                    "largest relative density excursion from ρ0",
+                    excursion,
+                    9.81 * 2.0 / (fac**2 * 9.81 * 2.0),
+                    "-",
+                    "hydrostatic gH/c0² = 1/c0_factor²",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    "kinetic energy at 0.6 s, relative error", abs(ke / ke_ref - 1), 0.0, "-", src, "reported", None
+                ),
+                Measure("front at 0.6 s (m)", front, front_ref, "m", src, "reported", None),
+            )
+        )
+        pts.append((fac, base["wall_time_s"], abs(ke / ke_ref - 1)))
+
+    def figure(ax):
+        sel = [p for p in pts if p[0] != ref_fac]
+        ax.loglog([p[1] for p in sel], [max(p[2], 1e-8) for p in sel], "o-")
+        for fac, w, e in sel:
+            ax.annotate(f"{fac:g}√(gH)", (w, max(e, 1e-8)), fontsize=7)
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel(f"|KE/KE({ref_fac:g}√(gH)) - 1| at 0.6 s")
+
+    case.figure = figure
+    return case
+
+
+def precision(tier: str) -> Case:
+    """float32 against float64 on the same dam break: the front and the energy."""
+    dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
+    case = Case("precision", f"float32 against float64, dam break δx = {dx} m to 0.8 s")
+    runs = {}
+    for dtype in ("float64", "float32"):
+        cfg = {"dx": dx, "t_end": 0.8, "cfl": 1.0, "snapshot_every": 0.8, "dtype": dtype}
+        s, r, base = run_scene("dam-break", cfg)
+        runs[dtype] = (r, base)
+    front = {k: float(np.max(np.asarray(r.state.x)[:, 0])) for k, (r, _) in runs.items()}
+    ke = {k: float(np.asarray(r.diagnostics["kinetic_energy"])[-1]) for k, (r, _) in runs.items()}
+    for dtype, (_, base) in runs.items():
+        case.rows.append(
+            _row(
+                case.name,
+                dtype,
+                base,
+                Measure(
+                    "front x at 0.8 s (m)",
+                    front[dtype],
+                    front["float64"],
+                    "m",
+                    "the float64 run",
+                    "within δx/2",
+                    abs(front[dtype] - front["float64"]) <= dx / 2,
+                ),
+                Measure(
+                    "kinetic energy at 0.8 s (J/m)",
+                    ke[dtype],
+                    ke["float64"],
+                    "J/m",
+                    "the float64 run",
+                    "within 1 %",
+                    abs(ke[dtype] / ke["float64"] - 1) < 0.01,
+                ),
+            )
+        )
+    return case
+
+
+def impact(tier: str) -> Case:
+    """The impact flume (h = 0.713 m, a = 0.0864 m, beach 1:14.85, wall): the gauge at 2.8 m and
+    the wall probes; first peak and plateau against the paper's measured 170 and 50 mbar."""
+    dx = {"quick": 0.08, "standard": 0.02, "paper": 0.0025}[tier]
+    t_end = {"quick": 2.0, "standard": 12.0, "paper": 12.0}[tier]
+    case = Case("impact", f"Wave impact, δx = {dx} m, {t_end:g} s")
+    s, r, base = run_scene("impact", {"dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0})
+    o = r.observables
+    g_crest = analysis.crest(o["t"], o["eta"][:, 0])[1]
+    p = np.asarray(o["probes"]) / 100.0  # Pa → mbar
+    first_peak = float(np.max(p[:, 0])) if len(p) else float("nan")
+    case.rows.append(
+        _row(
+            case.name,
+            "Rusanov + Δρ",
+            base,
+            Measure("crest at the 2.8 m gauge (m)", g_crest, s.config["a"], "m", "the wave made", "reported", None),
+            Measure(
+                "first peak at P1 (mbar)",
+                first_peak,
+                PAPER_IMPACT["first_peak_mbar"],
+                "mbar",
+                "Lu et al. (2021), measured",
+                "reported",
+                None,
+            ),
+        )
+    )
+    return case
+
+
+CASES: dict[str, Callable[[str], Case]] = {
+    "still-water": still_water,
+    "dam-break": dam_break,
+    "regular-waves": regular_waves,
+    "soliton": soliton,
+    "rebound": rebound,
+    "breaking": breaking,
+    "convergence": convergence,
+    "impact": impact,
+    "cfl": cfl_sweep,
+    "sound-speed": sound_speed,
+    "precision": precision,
+}
+QUICK = ("still-water", "dam-break", "regular-waves", "soliton", "cfl", "sound-speed", "precision")
+
+
+# ---------------------------------------------------------------------------------------
+# Report
+
+
+def _jsonable(row: dict) -> dict:
+    out = dict(row)
+    out["measures"] = [m.__dict__ for m in row["measures"]]
+    return out
+
+
+def case_passed(case: Case) -> bool:
+    return all(m.passed is not False for row in case.rows for m in row["measures"])
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, float):
+        if v != v:
+            return "nan"
+        return f"{v:.4g}"
+    return str(v)
+
+
+def _table_row(cells) -> str:
+    return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
+
+
+def write_report(cases: list, tier: str, out: Path, command: str, wall_s: float) -> None:
+    """``out``/report.md, results.json and one PNG per case with a figure."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [_jsonable(r) for c in cases for r in c.rows]
+    meta = {
+        "tier": tier,
+        "command": command,
+        "device": device_name(),
+        "wall_time_s": wall_s,
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+    }
+    (out / "results.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
+    lines = [
+        f"# jsph validation — {tier} tier",
+        "",
+        f"Made by `{command}` on {meta['device']}, {meta['date']}, {wall_s / 60:.1f} min in all.",
+        "",
+        "| case | passed |",
+        "| --- | --- |",
+    ]
+    lines += [f"| [{c.name}](#{c.name}) | {'yes' if case_passed(c) else '**no**'} |" for c in cases]
+    for c in cases:
+        lines += ["", f"## {c.name}", "", c.title + ".", ""]
+        if c.figure is not None:
+            fig, ax = plt.subplots(figsize=(5, 3.2))
+            c.figure(ax)
+            fig.tight_layout()
+            fig.savefig(out / f"{c.name}.png", dpi=110)
+            plt.close(fig)
+            lines += [f"![{c.name}]({c.name}.png)", ""]
+        lines += [
+            "| variant | δx (m) | N | steps | wall (s) | steps/s | measure | value | reference | criterion | "
+            "pass | source |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        ]
+        for r in c.rows:
+            for m in r["measures"]:
+                mark = {True: "yes", False: "**no**", None: "–"}[m.passed]
+                cells = [r["variant"], *(_fmt(r.get(k)) for k in ("dx", "n_particles", "steps", "wall_time_s"))]
+                cells += [_fmt(r.get("steps_per_s")), m.name, _fmt(m.value), _fmt(m.reference), m.criterion, mark]
+                lines.append(_table_row([*cells, m.source]))
+            if r.get("failure"):
+                lines.append(_table_row([r["variant"], "", "", "", "", "", "failure", r["failure"], "", "", "", ""]))
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+
+
+def validate(
+    names: Optional[list] = None,
+    tier: str = "quick",
+    out: str = "validation",
+    command: str = "jsph validate",
+    progress: Optional[Callable[[str, Case, float], None]] = None,
+) -> list:
+    """Runs the named cases (default: the tier's catalogue) and writes the report to ``out``."""
+    if tier not in TIERS:
+        raise ValueError(f"--tier {tier!r}: allowed {', '.join(TIERS)}")
+    names = list(names or (QUICK if tier == "quick" else CASES))
+    unknown = [n for n in names if n not in CASES]
+    if unknown:
+        raise ValueError(f"unknown case(s) {unknown}; allowed {', '.join(CASES)}")
+    import jax
+
+    jax.config.update("jax_enable_x64", True)  # for the float64 runs; a float32 run keeps its explicit dtype
+    start = time.perf_counter()
+    cases = []
+    for name in names:
+        t0 = time.perf_counter()
+        try:
+            case = CASES[name](tier)
+        except Exception as e:  # a case that breaks is reported as failed, and the others still run
+            case = Case(name, f"{name}: the case raised {type(e).__name__}")
+            case.rows.append(
+                {
+                    "case": name,
+                    "variant": "error",
+                    "failure": f"{type(e).__name__}: {e}",
+                    "measures": [Measure("case ran", 0.0, 1.0, "-", "-", "no exception", False)],
+                }
+            )
+        cases.append(case)
+        if progress:
+            progress(name, case, time.perf_counter() - t0)
+        write_report(cases, tier, Path(out), command, time.perf_counter() - start)  # keep what is done
+    return cases

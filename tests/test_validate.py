@@ -1,0 +1,52 @@
+"""jsph validate: a trimmed catalogue (the cheap stiff-case checks) writes its report."""
+
+import json
+
+import pytest
+
+from jsph import validate as val
+from jsph.cli import main
+
+
+def test_trimmed_quick_tier_writes_report_and_passes(tmp_path):
+    out = tmp_path / "v"
+    cases = val.validate(["precision", "sound-speed"], "quick", str(out), command="pytest")
+    assert [c.name for c in cases] == ["precision", "sound-speed"]
+    assert all(val.case_passed(c) for c in cases), [
+        (r["variant"], m) for c in cases for r in c.rows for m in r["measures"] if m.passed is False
+    ]
+    data = json.loads((out / "results.json").read_text())
+    keys = {
+        "case",
+        "variant",
+        "dx",
+        "n_particles",
+        "steps",
+        "wall_time_s",
+        "steps_per_s",
+        "device",
+        "dtype",
+        "measures",
+    }
+    assert all(keys <= set(r) for r in data["rows"])
+    assert {r["dtype"] for r in data["rows"] if r["case"] == "precision"} == {"float32", "float64"}
+    for r in data["rows"]:
+        assert r["steps"] > 0 and r["wall_time_s"] > 0 and r["n_particles"] > 0
+        assert all({"name", "value", "reference", "source", "criterion", "passed"} <= set(m) for m in r["measures"])
+    # stiffer water is closer to the incompressible limit: the kinetic-energy error falls with c0
+    err = [
+        next(m["value"] for m in r["measures"] if m["name"].startswith("kinetic energy"))
+        for r in data["rows"]
+        if r["case"] == "sound-speed"
+    ]
+    assert err[0] > err[1] > err[2] == 0.0
+    report = (out / "report.md").read_text()
+    assert "## precision" in report and "## sound-speed" in report and "sound-speed.png" in report
+    assert (out / "sound-speed.png").stat().st_size > 1000
+
+
+def test_unknown_case_and_tier_are_refused(capsys):
+    assert main(["validate", "no-such-case"]) == 2
+    assert "unknown case" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="tier"):
+        val.validate(["cfl"], "huge")
