@@ -177,6 +177,7 @@ class ForwardModel:
     chunk_steps: int
     nbrs: Any
     _chunk: Callable = field(repr=False, default=None)
+    _chunk_remat: Callable = field(repr=False, default=None)
 
     @property
     def t(self) -> np.ndarray:
@@ -220,6 +221,7 @@ def forward_model(
     chunk_steps = max(1, min(chunk_steps, n_steps))
     fm = ForwardModel(setup, float(init["a"]), float(init["h"]), n_steps, chunk_steps, nbrs)
     fm._chunk = make_chunk(m, chunk_steps)
+    fm._chunk_remat = make_chunk(m, chunk_steps, remat_steps=True)  # compiled only if reverse mode uses it
     return fm
 
 
@@ -239,8 +241,10 @@ def initial_state(fm: ForwardModel, h: Any) -> tuple[State, Any]:
 def simulate(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False) -> tuple[Any, Any]:
     """η (m) at the gauge after each step, and the neighbour-overflow/failure flag.
 
-    Pure in (a, h): differentiable in both, forward or reverse mode (``checkpoint=True``
-    wraps each chunk of steps in ``jax.checkpoint`` so reverse mode stores only their ends).
+    Pure in (a, h): differentiable in both, forward or reverse mode. ``checkpoint=True``
+    wraps each chunk of steps in ``jax.checkpoint`` and each step inside it too, so reverse
+    mode stores the chunks' end states, one chunk's step states, and one step's
+    intermediates at a time (each step is recomputed twice).
     """
     s = fm.setup
     dtype = s.state.x.dtype
@@ -258,7 +262,8 @@ def simulate(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False) -> t
     def one_chunk(carry, xs):
         state, nbrs, bad = carry
         k, n = xs
-        out = fm._chunk(state, nbrs, k * fm.chunk_steps * jnp.asarray(s.dt, dtype), n, params)
+        chunk = fm._chunk_remat if checkpoint else fm._chunk
+        out = chunk(state, nbrs, k * fm.chunk_steps * jnp.asarray(s.dt, dtype), n, params)
         bad = bad | out.nbrs.did_buffer_overflow | (out.failure.code != 0)
         return (out.state, out.nbrs, bad), out.obs["eta"][:, 0]
 

@@ -48,6 +48,15 @@ def sound_speed(eos: Tait, rho: Array) -> Array:
     return eos.c0 * (rho / eos.rho0) ** (0.5 * (eos.gamma - 1.0))
 
 
+def internal_energy(eos: Tait, rho: Array) -> Array:
+    """Elastic energy per unit mass (J/kg) stored by compressing to ``rho``: e = ∫_{ρ0}^{ρ} p/ρ'² dρ'
+    = (B/ρ0) [((ρ/ρ0)^(γ-1) - 1)/(γ - 1) + ρ0/ρ - 1], B = ρ0 c0²/γ. With it, kinetic +
+    potential + Σ m e is the energy a weakly compressible inviscid flow conserves."""
+    b = eos.rho0 * eos.c0**2 / eos.gamma
+    r = rho / eos.rho0
+    return b / eos.rho0 * ((r ** (eos.gamma - 1.0) - 1.0) / (eos.gamma - 1.0) + 1.0 / r - 1.0)
+
+
 def hydrostatic_density(eos: Tait, g: float, depth: Array) -> Array:
     """Density (kg/m³) at ``depth`` (m) below the free surface in still water: P = ρ0 g depth."""
     return density(eos, eos.rho0 * g * depth)

@@ -41,7 +41,9 @@ from jsph.terms import TERMS, Physics
 
 # Largest CFL = δt c0/ε at which RK4 with the truncated Gaussian kernel stays stable,
 # found by the sweep in ``benchmarks/cfl_sweep.py``: stable at 1.3 and unstable from 1.4 on
-# in both the still-water tank and the dam break; 1.2 keeps a margin.
+# in both the still-water tank and the dam break; 1.2 keeps a margin. Re-measured with the
+# C² kernel by ``jsph validate cfl``: dam break δx = 0.05 m stable at 1.3, unstable at 1.4;
+# δx = 0.1 m stable at 1.4, unstable at 1.6.
 STABLE_CFL = 1.2
 
 NUMERICS: dict[str, Param] = {

@@ -227,8 +227,12 @@ class ChunkOut(NamedTuple):
     valid: Array
 
 
-def make_chunk(model: Model, length: int):
+def make_chunk(model: Model, length: int, *, remat_steps: bool = False):
     """Builds ``chunk(state, nbrs, t0, n_active, params) -> ChunkOut`` (jit-compiled).
+
+    ``remat_steps=True`` wraps each step in ``jax.checkpoint``: reverse-mode differentiation
+    of the chunk then stores only each step's state, not its intermediates, and recomputes
+    one step at a time (the forward run is unchanged).
 
     Runs ``n_active <= length`` RK4 steps from time ``t0`` inside one ``lax.scan`` of
     static ``length``; later slots do nothing, so a short last chunk compiles nothing new.
@@ -263,7 +267,8 @@ def make_chunk(model: Model, length: int):
 
         fail0 = Failure(jnp.int32(OK), t0, jnp.int32(0), state.x[0])
         carry0 = (state, nbrs, jnp.int32(0), fail0, jnp.int32(0))
-        (state, nbrs, steps, fail, _), (diag, obs, valid) = lax.scan(one, carry0, jnp.arange(length))
+        body = jax.checkpoint(one) if remat_steps else one
+        (state, nbrs, steps, fail, _), (diag, obs, valid) = lax.scan(body, carry0, jnp.arange(length))
         return ChunkOut(state, nbrs, t0 + steps * dt, steps, fail, diag, obs, valid)
 
     return chunk

@@ -163,6 +163,8 @@ def still_water(tier: str) -> Case:
     for label, extra, judged in variants:
         cfg = {"length": H, "h": H, "dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0, **extra}
         s, r, base = run_scene("still-water", cfg)
+        if not judged:  # a variant shown for comparison: its instability is a finding, not a failure
+            base["measures"][0].passed = None
         x = np.asarray(r.state.x, dtype=float)
         p = np.asarray(tait.pressure(tait.Tait(1000.0, s.c0, 7.0), np.asarray(r.state.rho, dtype=float)))
         below = x[:, 1] < H - 3 * dx
@@ -172,9 +174,15 @@ def still_water(tier: str) -> Case:
         m_total = float(np.asarray(d["mass"])[0])
         e = np.asarray(d["kinetic_energy"]) + np.asarray(d["potential_energy"])
         settle = float((e[-1] - e[0]) / (m_total * 9.81 * H))
-        # after the first second, once the lattice has relaxed to the discrete equilibrium
-        k1 = int(np.searchsorted(np.asarray(d["t"]), 1.0))
-        drift = float((e[-1] - e[k1]) / (m_total * 9.81 * H))
+        # the energy a weakly compressible flow conserves adds the elastic energy Σ m e(ρ):
+        # relaxing the lattice trades it against potential energy; only dissipation changes it
+        law = tait.Tait(1000.0, s.c0, 7.0)
+        mass = np.asarray(s.params.mass, dtype=float)
+        e_int = [
+            float(np.sum(mass * np.asarray(tait.internal_energy(law, np.asarray(st.rho, dtype=float)))))
+            for st in (s.state, r.state)
+        ]
+        drift = float((e[-1] + e_int[1] - e[0] - e_int[0]) / (m_total * 9.81 * H))
         ke = float(np.max(np.asarray(d["kinetic_energy"])) / (m_total * 9.81 * H))
         quarter = max(1, len(speed) // 4)
         growth = float(np.max(speed[-quarter:]) / max(np.max(speed[quarter : 2 * quarter]), 1e-30))
@@ -204,16 +212,22 @@ def still_water(tier: str) -> Case:
                 ),
                 Measure("max kinetic energy / (M g H)", ke, 0.0, "-", "rest", "reported", None),
                 Measure(
-                    "energy change (E_end - E_0) / (M g H)", settle, 0.0, "-", "the lattice settles", "reported", None
+                    "kinetic + potential energy change / (M g H)",
+                    settle,
+                    0.0,
+                    "-",
+                    "the lattice settles",
+                    "reported",
+                    None,
                 ),
                 Measure(
-                    "energy drift after 1 s (E_end - E(1 s)) / (M g H)",
+                    "total energy change (kinetic + potential + elastic) / (M g H)",
                     drift,
                     0.0,
                     "-",
-                    "slip walls conserve energy",
-                    "abs < 1e-3",
-                    abs(drift) < 1e-3 if judged else None,
+                    "slip walls conserve it; diffusion and viscosity only dissipate",
+                    "< 1e-4 (no energy made)",
+                    drift < 1e-4 if judged else None,
                 ),
                 Measure(
                     "speed growth (last quarter / second quarter)",
@@ -469,7 +483,7 @@ def sech2_profile_error(t: np.ndarray, eta: np.ndarray, a: float, h: float, g: f
 
 
 def _soliton_run(a: float, dx: float, length: float, t_end: float, extra: Optional[dict] = None, keep=False):
-    gauges = [0.5, 1.0, 1.5, 2.0, length - 0.01]
+    gauges = [g for g in (0.5, 1.0, 1.5, 2.0) if g < length - 0.05] + [length - 0.01]  # the last by the wall
     cfg = {
         "dx": dx,
         "length": length,

@@ -29,7 +29,8 @@ def _derivatives(fm):
     t = jnp.asarray(fm.t[::4])
     trace = cal.Trace(np.asarray(t), np.zeros(len(t)))
     fixed = {"a": 0.03, "h": 0.1, "t0": 0.0, "offset": 0.0}
-    residual = cal.residual_fn(fm, trace, ("a", "h", "t0", "offset"), fixed)
+    # reverse mode as the fit does it: chunks and steps checkpointed
+    residual = cal.residual_fn(fm, trace, ("a", "h", "t0", "offset"), fixed, checkpoint=True)
     z0 = jnp.stack([cal.to_free({"a": 0.03, "h": 0.1})[k] for k in ("a", "h")] + [jnp.asarray(0.005), 1e-4])
 
     def loss(z):

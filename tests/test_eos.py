@@ -25,3 +25,17 @@ def test_hydrostatic_density():
     e = eos.Tait(1000.0, 20.0, 7.0)
     d = jnp.asarray([0.0, 0.5, 1.0])
     np.testing.assert_allclose(eos.pressure(e, eos.hydrostatic_density(e, 9.81, d)), 1000.0 * 9.81 * d, rtol=1e-12)
+
+
+def test_internal_energy_is_the_work_of_compression():
+    """de/dρ = p/ρ² (by autodiff), e(ρ0) = 0, and e ≈ p²/(2 ρ0² c0²) for small compression."""
+    import jax
+
+    e = eos.Tait(1000.0, 15.0, 7.0)
+    rho = jnp.linspace(990.0, 1010.0, 11)
+    dedrho = jax.vmap(jax.grad(lambda r: eos.internal_energy(e, r)))(rho)
+    np.testing.assert_allclose(dedrho, eos.pressure(e, rho) / rho**2, rtol=1e-10, atol=1e-14)
+    assert float(eos.internal_energy(e, jnp.asarray(1000.0))) == 0.0
+    small = jnp.asarray(1000.1)
+    p = eos.pressure(e, small)
+    np.testing.assert_allclose(eos.internal_energy(e, small), p**2 / (2 * 1000.0**2 * 15.0**2), rtol=1e-3)

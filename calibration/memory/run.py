@@ -6,8 +6,9 @@ is compiled three ways and XLA's own memory analysis of the compiled program is 
 (temporary buffers: what the tape costs; nothing is run):
 
 - reverse mode, no checkpoint: the scan stores every step's intermediates;
-- reverse mode, each chunk of ``CHUNK`` steps under ``jax.checkpoint``: the chunk ends are
-  stored and one chunk is recomputed at a time;
+- reverse mode with ``checkpoint=True``: each chunk of ``CHUNK`` steps under
+  ``jax.checkpoint`` and each step inside it too: the chunk ends and one chunk's step states
+  are stored, and one step's intermediates at a time;
 - forward mode (``jax.jacfwd``, the default): no tape.
 
 Run from the repository root:  python calibration/memory/run.py   (writes result.json here)

@@ -34,10 +34,13 @@ def main():
     made = time.perf_counter() - t0
     trace = cal.read_trace(str(HERE / "trace.csv"))
 
+    stamps = [time.perf_counter()]
+
     def progress(k, loss, theta):
+        stamps.append(time.perf_counter())
         print(f"iteration {k}: loss {loss:.4g} m², a = {theta['a']:.5f}, h = {theta['h']:.5f}", flush=True)
 
-    res = cal.fit(trace, "soliton", gauge_x=GAUGE_X, init=START, overrides=SCENE, progress=progress, max_iterations=4)
+    res = cal.fit(trace, "soliton", gauge_x=GAUGE_X, init=START, overrides=SCENE, progress=progress, max_iterations=8)
     out = {
         "scene": "soliton",
         "config": SCENE,
@@ -48,6 +51,7 @@ def main():
         "trace_wall_time_s": made,
         **res.to_json(),
         "error_vs_truth": {k: res.params[k] / TRUTH[k] - 1.0 for k in TRUTH},
+        "iteration_wall_times_s": list(np.diff(stamps)),  # the first includes compiling
     }
     (HERE / "result.json").write_text(json.dumps(out, indent=1))
     print(json.dumps({k: out[k] for k in ("params", "stderr", "error_vs_truth", "iterations", "wall_time_s")}))
