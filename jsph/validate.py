@@ -84,6 +84,9 @@ class Case:
     title: str
     rows: list = field(default_factory=list)
     figure: Optional[Callable[[Any], None]] = None
+    command: str = ""
+    date: str = ""
+    wall_time_s: float = 0.0
 
 
 def device_name() -> str:
@@ -149,7 +152,8 @@ def _rel(value: float, ref: float) -> float:
 
 def still_water(tier: str) -> Case:
     """A tank at rest, H = 0.5 m, 0.5 m wide: hydrostatic pressure, spurious motion, energy
-    drift, with the Δρ term on and off and with/without artificial viscosity."""
+    drift, with the Δρ term on and off, with/without artificial viscosity, and with no density
+    diffusion or δ-SPH's (to see which term makes or takes energy)."""
     H = 0.5
     dx = {"quick": H / 16, "standard": H / 20, "paper": H / 50}[tier]
     t_end = {"quick": 4.0, "standard": 20.0, "paper": 20.0}[tier]
@@ -157,6 +161,9 @@ def still_water(tier: str) -> Case:
         ("Rusanov + Δρ, viscosity α = 0.02", {"diffusion": "rusanov", "viscosity": True}, True),
         ("Rusanov + Δρ, no viscosity", {"diffusion": "rusanov"}, False),
         ("Rusanov without Δρ, viscosity", {"diffusion": "rusanov-plain", "viscosity": True}, False),
+        # where the energy goes: without density diffusion, and with δ-SPH's instead
+        ("no density diffusion, viscosity", {"diffusion": "none", "viscosity": True}, False),
+        ("δ-SPH, viscosity", {"diffusion": "delta-sph", "viscosity": True}, False),
     ]
     case = Case("still-water", f"Still water, H = {H} m, {t_end:g} s")
     series = {}
@@ -588,7 +595,7 @@ def rebound(tier: str) -> Case:
     case = Case("rebound", f"Soliton run-up at a wall, δx = {dx} m, 1.5 m flume")
     pts = []
     for e in ratios[tier]:
-        a = e * h
+        a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
         t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / float(wm.solitary_celerity(a, h))
         s, r, base, gauges = _soliton_run(a, dx, length, t_wall + 0.6)
         o = r.observables
@@ -640,7 +647,7 @@ def breaking(tier: str) -> Case:
     h, length = 0.1, 2.5
     case = Case("breaking", f"Breaking limit, δx = {dx} m, 2.5 m flume")
     for e in ratios:
-        a = e * h
+        a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
         c = float(wm.solitary_celerity(a, h))
         t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / c
         s, r, base, gauges = _soliton_run(a, dx, length, t_wall - 0.1, keep=True)
@@ -941,7 +948,34 @@ def _table_row(cells) -> str:
     return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
 
 
-def write_report(cases: list, tier: str, out: Path, command: str, wall_s: float) -> None:
+def load_cases(out: Path, tier: str) -> dict:
+    """The cases of an earlier report in ``out`` of the same tier, by name (no figure
+    functions: their PNGs stay where they are)."""
+    path = out / "results.json"
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    if data.get("meta", {}).get("tier") != tier:
+        return {}
+    meta = data["meta"]
+    made = data.get("cases") or [  # a report written before the per-case record
+        {
+            "name": n,
+            "title": n,
+            "command": meta.get("command", ""),
+            "date": meta.get("date", ""),
+            "wall_time_s": sum(r.get("wall_time_s") or 0.0 for r in data["rows"] if r["case"] == n),  # its runs
+        }
+        for n in dict.fromkeys(r["case"] for r in data["rows"])
+    ]
+    cases = {c["name"]: Case(c["name"], c["title"], [], None, c["command"], c["date"], c["wall_time_s"]) for c in made}
+    for row in data["rows"]:
+        if row["case"] in cases:
+            cases[row["case"]].rows.append({**row, "measures": [Measure(**m) for m in row["measures"]]})
+    return cases
+
+
+def write_report(cases: list, tier: str, out: Path) -> None:
     """``out``/report.md, results.json and one PNG per case with a figure."""
     import matplotlib
 
@@ -950,23 +984,26 @@ def write_report(cases: list, tier: str, out: Path, command: str, wall_s: float)
 
     out.mkdir(parents=True, exist_ok=True)
     rows = [_jsonable(r) for c in cases for r in c.rows]
-    meta = {
-        "tier": tier,
-        "command": command,
-        "device": device_name(),
-        "wall_time_s": wall_s,
-        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-    }
-    (out / "results.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=1))
+    meta = {"tier": tier, "device": device_name(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    made = [
+        {"name": c.name, "title": c.title, "command": c.command, "date": c.date, "wall_time_s": c.wall_time_s}
+        for c in cases
+    ]
+    (out / "results.json").write_text(json.dumps({"meta": meta, "cases": made, "rows": rows}, indent=1))
     lines = [
         f"# jsph validation — {tier} tier",
         "",
-        f"Made by `{command}` on {meta['device']}, {meta['date']}, {wall_s / 60:.1f} min in all.",
+        f"On {meta['device']}; each case with the command that made it (rerun one case with",
+        f"`jsph validate CASE --tier {tier} --out DIR`: the other cases of DIR are kept).",
         "",
-        "| case | passed |",
-        "| --- | --- |",
+        "| case | passed | made by | date | wall (min) |",
+        "| --- | --- | --- | --- | --- |",
     ]
-    lines += [f"| [{c.name}](#{c.name}) | {'yes' if case_passed(c) else '**no**'} |" for c in cases]
+    lines += [
+        f"| [{c.name}](#{c.name}) | {'yes' if case_passed(c) else '**no**'} | `{c.command}` | {c.date} | "
+        f"{c.wall_time_s / 60:.1f} |"
+        for c in cases
+    ]
     for c in cases:
         lines += ["", f"## {c.name}", "", c.title + ".", ""]
         if c.figure is not None:
@@ -975,6 +1012,7 @@ def write_report(cases: list, tier: str, out: Path, command: str, wall_s: float)
             fig.tight_layout()
             fig.savefig(out / f"{c.name}.png", dpi=110)
             plt.close(fig)
+        if (out / f"{c.name}.png").exists():
             lines += [f"![{c.name}]({c.name}.png)", ""]
         lines += [
             "| variant | δx (m) | N | steps | wall (s) | steps/s | measure | value | reference | criterion | "
@@ -1009,7 +1047,7 @@ def validate(
     import jax
 
     jax.config.update("jax_enable_x64", True)  # for the float64 runs; a float32 run keeps its explicit dtype
-    start = time.perf_counter()
+    done = load_cases(Path(out), tier)
     cases = []
     for name in names:
         t0 = time.perf_counter()
@@ -1025,8 +1063,12 @@ def validate(
                     "measures": [Measure("case ran", 0.0, 1.0, "-", "-", "no exception", False)],
                 }
             )
+        case.command, case.wall_time_s = command, time.perf_counter() - t0
+        case.date = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
         cases.append(case)
+        done[name] = case
         if progress:
-            progress(name, case, time.perf_counter() - t0)
-        write_report(cases, tier, Path(out), command, time.perf_counter() - start)  # keep what is done
+            progress(name, case, case.wall_time_s)
+        order = [n for n in CASES if n in done]
+        write_report([done[n] for n in order], tier, Path(out))  # keep what is done, and the earlier cases
     return cases

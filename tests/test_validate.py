@@ -43,6 +43,12 @@ def test_trimmed_quick_tier_writes_report_and_passes(tmp_path):
     report = (out / "report.md").read_text()
     assert "## precision" in report and "## sound-speed" in report and "sound-speed.png" in report
     assert (out / "sound-speed.png").stat().st_size > 1000
+    # rerunning one case into the same folder keeps the other's rows, figure and command
+    val.validate(["precision"], "quick", str(out), command="pytest again")
+    again = json.loads((out / "results.json").read_text())
+    assert {r["case"] for r in again["rows"]} == {"precision", "sound-speed"}
+    assert {c["name"]: c["command"] for c in again["cases"]} == {"precision": "pytest again", "sound-speed": "pytest"}
+    assert "sound-speed.png" in (out / "report.md").read_text()
 
 
 def test_unknown_case_and_tier_are_refused(capsys):
