@@ -149,9 +149,7 @@ def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G) -> dict:
             mid = math.sqrt(lo * hi)
             lo, hi = (mid, hi) if rate(mid) > target else (lo, mid)
         h = math.sqrt(lo * hi)
-    kappa = math.sqrt(3 * a / (4 * h**3))
-    c = math.sqrt(g * (h + a))
-    return {"a": a, "h": h, "t0": tc - (gauge_x + 3.8 / kappa) / c}
+    return {"a": a, "h": h, "t0": tc - wm.goring_crest_time(gauge_x, a, h, g)}
 
 
 # --------------------------------------------------------------------------------------
@@ -273,14 +271,18 @@ def simulate(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False) -> t
     return etas.reshape(-1)[: fm.n_steps] + (fm.h0 - h), bad
 
 
+def at_times(fm: ForwardModel, eta: Any, t_meas: Any, t0: Any = 0.0, offset: Any = 0.0) -> Any:
+    """η_sim(t_meas - t0) + offset (m): a simulated record ``eta`` (after each step, still at
+    t = 0) interpolated linearly to the measured times (s)."""
+    t_sim = jnp.concatenate([jnp.zeros(1, eta.dtype), jnp.asarray(fm.t, eta.dtype)])
+    eta = jnp.concatenate([jnp.zeros(1, eta.dtype), eta])
+    return jnp.interp(jnp.asarray(t_meas, eta.dtype) - t0, t_sim, eta) + offset
+
+
 def predict(fm: ForwardModel, theta: dict, t_meas: Any, *, checkpoint: bool = False) -> tuple[Any, Any]:
     """η_sim(t_meas - t0) + offset (m) for parameters ``theta`` (a, h and optionally t0, offset)."""
     eta, bad = simulate(fm, theta["a"], theta["h"], checkpoint=checkpoint)
-    t_sim = jnp.concatenate([jnp.zeros(1, eta.dtype), jnp.asarray(fm.t, eta.dtype)])
-    eta = jnp.concatenate([jnp.zeros(1, eta.dtype), eta])
-    t0 = theta.get("t0", 0.0)
-    offset = theta.get("offset", 0.0)
-    return jnp.interp(jnp.asarray(t_meas, eta.dtype) - t0, t_sim, eta) + offset, bad
+    return at_times(fm, eta, t_meas, theta.get("t0", 0.0), theta.get("offset", 0.0)), bad
 
 
 def simulate_batch(fm: ForwardModel, a: Any, h: Any, *, devices: Optional[Sequence] = None) -> tuple[Any, Any]:
@@ -321,11 +323,8 @@ def grid_search(fm: ForwardModel, trace: Trace, a_values: Sequence, h_values: Se
     """
     aa, hh = np.meshgrid(np.asarray(a_values, float), np.asarray(h_values, float), indexing="ij")
     eta, bad = simulate_batch(fm, aa.ravel(), hh.ravel())
-    dtype = eta.dtype
-    t_sim = jnp.concatenate([jnp.zeros(1, dtype), jnp.asarray(fm.t, dtype)])
-    t_q = jnp.asarray(trace.t, dtype) - theta.get("t0", 0.0)
-    pred = jax.vmap(lambda e: jnp.interp(t_q, t_sim, jnp.concatenate([jnp.zeros(1, dtype), e])))(eta)
-    loss = 0.5 * np.sum((np.asarray(pred) + theta.get("offset", 0.0) - trace.eta[None, :]) ** 2, axis=1)
+    pred = jax.vmap(lambda e: at_times(fm, e, trace.t, theta.get("t0", 0.0), theta.get("offset", 0.0)))(eta)
+    loss = 0.5 * np.sum((np.asarray(pred) - trace.eta[None, :]) ** 2, axis=1)
     loss = np.where(np.asarray(bad), np.inf, loss).reshape(aa.shape)
     i, j = np.unravel_index(np.argmin(loss), loss.shape)
     return {"a": aa[:, 0], "h": hh[0], "loss": loss, "best": {"a": float(aa[i, j]), "h": float(hh[i, j])}}
@@ -401,8 +400,7 @@ def residual_fn(fm: ForwardModel, trace: Trace, names: Sequence[str], fixed: dic
     eta_meas = jnp.asarray(trace.eta, fm.setup.state.x.dtype)
 
     def residual(zv):
-        z = {**to_free({**fixed}), **dict(zip(names, zv))}
-        theta = from_free(z)
+        theta = _theta_from(zv, names, fixed)
         eta, bad = predict(fm, theta, t_meas, checkpoint=checkpoint)
         return eta - eta_meas, bad
 
@@ -417,20 +415,15 @@ def forward_jacobian_fn(fm: ForwardModel, trace: Trace, names: Sequence[str], fi
     dtype = fm.setup.state.x.dtype
     t_meas = jnp.asarray(trace.t, dtype)
     eta_meas = jnp.asarray(trace.eta, dtype)
-    t_sim = jnp.concatenate([jnp.zeros(1, dtype), jnp.asarray(fm.t, dtype)])
     in_run = [i for i, k in enumerate(names) if k in ("a", "h")]
 
-    def theta_of(zv):
-        return from_free({**to_free({**fixed}), **dict(zip(names, zv))})
-
     def run_of(zv):  # η after each step, as a function of all coordinates (only a, h matter)
-        theta = theta_of(zv)
+        theta = _theta_from(zv, names, fixed)
         return simulate(fm, theta["a"], theta["h"])
 
     def after_run(eta, zv):
-        theta = theta_of(zv)
-        eta = jnp.concatenate([jnp.zeros(1, dtype), eta])
-        return jnp.interp(t_meas - theta.get("t0", 0.0), t_sim, eta) + theta.get("offset", 0.0) - eta_meas
+        theta = _theta_from(zv, names, fixed)
+        return at_times(fm, eta, t_meas, theta.get("t0", 0.0), theta.get("offset", 0.0)) - eta_meas
 
     def fn(zv):
         basis = jnp.eye(len(names), dtype=dtype)[jnp.asarray(in_run, dtype=jnp.int32)] if in_run else None
@@ -590,9 +583,13 @@ def fit(
     )
 
 
+def _theta_from(zv, names, fixed) -> dict:
+    """θ from the free coordinates ``zv`` of ``names``, the others held at ``fixed``."""
+    return from_free({**to_free({k: jnp.asarray(v) for k, v in fixed.items()}), **dict(zip(names, zv))})
+
+
 def _theta_of(zv, names, theta0) -> dict:
-    z = {**to_free({k: jnp.asarray(v) for k, v in theta0.items()}), **dict(zip(names, zv))}
-    return {k: float(v) for k, v in from_free(z).items()}
+    return {k: float(v) for k, v in _theta_from(zv, names, theta0).items()}
 
 
 def _stderr(J, r, zv, names, theta0) -> dict:

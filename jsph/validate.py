@@ -142,10 +142,6 @@ def _row(case: str, variant: str, base: dict, *measures: Measure) -> dict:
     return {"case": case, "variant": variant, **base, "measures": base["measures"] + list(measures)}
 
 
-def _rel(value: float, ref: float) -> float:
-    return float(value / ref - 1.0)
-
-
 # ---------------------------------------------------------------------------------------
 # Still water
 
@@ -518,7 +514,7 @@ def soliton(tier: str) -> Case:
     s, r, base, gauges = _soliton_run(a, dx, length, t_end)
     o = r.observables
     t, eta = o["t"], o["eta"]
-    t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / float(wm.solitary_celerity(a, h))
+    t_wall = wm.goring_crest_time(length, a, h)
     crests = [analysis.crest(t, eta[:, j], before=t_wall) for j in range(4)]
     amps = np.array([c[1] for c in crests]) / a
     c_meas = analysis.celerity(np.array(gauges[:4]), np.array([c[0] for c in crests]))
@@ -596,7 +592,7 @@ def rebound(tier: str) -> Case:
     pts = []
     for e in ratios[tier]:
         a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
-        t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / float(wm.solitary_celerity(a, h))
+        t_wall = wm.goring_crest_time(length, a, h)
         s, r, base, gauges = _soliton_run(a, dx, length, t_wall + 0.6)
         o = r.observables
         arrive = analysis.crest(o["t"], o["eta"][:, 1], before=t_wall)[1]  # the crest 1 m from the piston
@@ -649,7 +645,7 @@ def breaking(tier: str) -> Case:
     for e in ratios:
         a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
         c = float(wm.solitary_celerity(a, h))
-        t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / c
+        t_wall = wm.goring_crest_time(length, a, h)
         s, r, base, gauges = _soliton_run(a, dx, length, t_wall - 0.1, keep=True)
         where = None
         for sn in r.snapshots:
@@ -708,7 +704,7 @@ def convergence(tier: str) -> Case:
     a, h, length = 0.025, 0.1, 2.5
     case = Case("convergence", "Soliton convergence: crest loss at 2 m against δx and wall time")
     curves = {}
-    t_wall = (length + 3.8 / np.sqrt(3 * a / (4 * h**3))) / float(wm.solitary_celerity(a, h))
+    t_wall = wm.goring_crest_time(length, a, h)
     for label, extra in forms.items():
         for dx in dxs:
             s, r, base, gauges = _soliton_run(a, dx, length, t_wall - 0.2, extra)

@@ -57,6 +57,13 @@ def goring_constants(a: Array, h: Array, g: float = G):
     return kappa, lam, c, a / (kappa * h)
 
 
+def goring_crest_time(x, a, h, g: float = G) -> float:
+    """Time (s) at which the crest of Goring's wave reaches ``x`` (m from the piston at rest):
+    (x + λ)/c, the crest starting λ = 3.8/κ behind the piston at t = 0."""
+    _, lam, c, _ = goring_constants(a, h, g)
+    return float((x + lam) / c)
+
+
 def goring_stroke(t: Array, a: Array, h: Array, g: float = G, newton_steps: int = 30) -> tuple[Array, Array]:
     """Goring's solitary-wave piston stroke and velocity for amplitude ``a`` and depth ``h`` (m).
 
