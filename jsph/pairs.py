@@ -1,17 +1,28 @@
-"""Pair sets: which (receiver i, sender j) pairs a sum runs over, and how it reduces.
+"""Pair sets and the one loop that sums over them.
 
-Every SPH sum in jsph is written once, over the arrays of a :class:`Pairs`: ``i`` and
-``j`` index the points, ``mask`` says which slots hold a real pair, and :func:`reduce`
-sums pair values into per-receiver rows. Three layouts produce a :class:`Pairs`:
+Every SPH sum in jsph is a :func:`pair_sum`: for each receiver row, Σ_j fn(pair i–j), where
+``fn`` sees a :class:`PairView` (the pair's geometry, kernel values and the named values of
+both of its points) and returns any pytree of per-pair arrays. ``i`` and ``j`` of a
+:class:`Pairs` index the points, ``mask`` says which slots hold a real pair. Three layouts
+produce a :class:`Pairs`:
 
-- *dense*: jax-md's ``Dense`` neighbour format, ``[rows, K]`` slots, reduced along K;
+- *dense*: a ``[rows, K]`` table (jax-md's ``Dense`` format, or jsph's cell list), summed
+  column by column: one ``lax.scan`` step handles the k-th slot of every row at once, so
+  every intermediate is a ``[rows]`` vector that stays in cache and the gathered sender
+  values are never stored as ``[rows, K]`` arrays (on the CPU this is 6–7× faster than
+  forming the ``[rows, K]`` arrays and reducing them, see ``benchmarks/NOTES.md``);
 - *sparse*: jax-md's ``Sparse`` format, ``[P]`` pairs, reduced with ``segment_sum``;
-- *all pairs*: every receiver with every sender, ``[rows, M]`` (an O(N²) oracle).
+- *all pairs*: every receiver with every sender (a dense table; an O(N²) check).
+
+Positions and fields are passed as dictionaries of 1-D arrays (``"x"``, ``"y"`` and any
+others): a structure of arrays, so a pair's values are scalar gathers and a dot product is
+two multiplies, never a reduction over a length-2 axis.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -19,6 +30,10 @@ import jax.numpy as jnp
 from jsph.kernels import Kernel
 
 Array = jnp.ndarray
+
+# Slots of the dense table handled per scan iteration (measured: 3 is 13 % faster than 1
+# on the 10⁵-particle block, more only lengthens the compile).
+DENSE_UNROLL = 3
 
 
 class Pairs(NamedTuple):
@@ -31,6 +46,8 @@ class Pairs(NamedTuple):
       mask: True where the slot holds a real pair, shape ``S``.
       n_rows: number of receiver rows (static).
       dense: True when the pair axis is the last axis of ``[rows, K]`` (static).
+      n_senders: senders have indices below it; in a dense table a slot holds a pair
+        exactly when ``j < n_senders`` (static).
     """
 
     i: Array
@@ -39,17 +56,7 @@ class Pairs(NamedTuple):
     mask: Array
     n_rows: int
     dense: bool
-
-
-def reduce(pairs: Pairs, values: Array) -> Array:
-    """Sums pair ``values`` (shape ``S + trailing``) into ``[n_rows, *trailing]``.
-
-    Masked slots must already hold zeros (see :class:`PairGeometry`, whose kernel values
-    vanish on them).
-    """
-    if pairs.dense:
-        return jnp.sum(values, axis=1)
-    return jax.ops.segment_sum(values, pairs.row, num_segments=pairs.n_rows)
+    n_senders: int
 
 
 def dense_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int) -> Pairs:
@@ -60,7 +67,7 @@ def dense_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int) -> Pa
     j = idx[row_start:row_stop]
     rows = jnp.arange(row_stop - row_start)[:, None]
     i = jnp.broadcast_to(rows + row_start, j.shape)
-    return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, row_stop - row_start, True)
+    return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, row_stop - row_start, True, n_senders)
 
 
 def sparse_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int) -> Pairs:
@@ -72,62 +79,95 @@ def sparse_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int) -> P
     j, i = idx[0], idx[1]
     mask = (i >= row_start) & (i < row_stop) & (j < n_senders)
     row = jnp.clip(i - row_start, 0, row_stop - row_start - 1)
-    return Pairs(i, j, row, mask, row_stop - row_start, False)
+    return Pairs(i, j, row, mask, row_stop - row_start, False, n_senders)
 
 
 def all_pairs(row_start: int, row_stop: int, n_senders: int) -> Pairs:
-    """Every receiver of ``row_start:row_stop`` with every sender below ``n_senders``."""
+    """Every receiver of ``row_start:row_stop`` with every sender below ``n_senders``
+    (a dense table whose slot of the receiver itself is empty)."""
     rows = jnp.arange(row_stop - row_start)[:, None]
     i = jnp.broadcast_to(rows + row_start, (row_stop - row_start, n_senders))
-    j = jnp.broadcast_to(jnp.arange(n_senders)[None, :], i.shape)
-    return Pairs(i, j, jnp.broadcast_to(rows, i.shape), i != j, row_stop - row_start, True)
+    j = jnp.where(i == jnp.arange(n_senders)[None, :], n_senders, jnp.arange(n_senders)[None, :])
+    return Pairs(i, j, jnp.broadcast_to(rows, i.shape), j < n_senders, row_stop - row_start, True, n_senders)
 
 
-class PairGeometry(NamedTuple):
-    """Geometry and kernel of every pair, zero on masked slots and beyond the support.
+class PairView(NamedTuple):
+    """One batch of pairs as a pair function sees it; every array has the batch's shape S.
 
     Attributes:
-      pairs: the pair set.
-      xij: x_j - x_i (m), shape ``S + (2,)``.
-      r: |x_ij| (m), shape ``S``.
-      w: W(r) (1/m²), shape ``S``.
-      grad_w: ∇_i W_ij (1/m³), shape ``S + (2,)``.
-      active: float 1.0 on real pairs inside the support, else 0.0, shape ``S``.
+      dx, dy: components of x_ij = x_j - x_i (m).
+      r: |x_ij| (m); 1 on inactive slots, so that dividing by it is safe.
+      w: W(r) (1/m²), zero on inactive slots.
+      grad: F(r) with ∇_i W_ij = F(r) x_ij (1/m⁴), zero on inactive slots.
+      active: 1.0 on real pairs inside the support, else 0.0.
+      i: the receivers' values, a dict of arrays named as the ``receivers`` of :func:`pair_sum`.
+      j: the senders' values, likewise.
     """
 
-    pairs: Pairs
-    xij: Array
+    dx: Array
+    dy: Array
     r: Array
     w: Array
-    grad_w: Array
+    grad: Array
     active: Array
+    i: dict
+    j: dict
 
 
-def pair_geometry(pairs: Pairs, x: Array, kernel: Kernel, eps: Array, *, coincident: bool = False) -> PairGeometry:
-    """Computes the pair geometry of ``pairs`` from point positions ``x`` [M, 2] (m).
-
-    A pair of points at the same place (r = 0) is left out unless ``coincident``: a
-    mirror point that sits on a fluid particle must see it (its W(0) weight), while two
-    fluid particles on top of each other have no direction n_ij. ``r`` is 1 on masked slots.
-    """
-    xij = x[pairs.j] - x[pairs.i]
-    r2 = jnp.sum(xij**2, axis=-1)
-    active = pairs.mask & (r2 < (kernel.support * eps) ** 2)
+def pair_view(
+    mask: Array, receivers: dict, senders: dict, j: Array, kernel: Kernel, eps: Array, coincident: bool
+) -> PairView:
+    """The :class:`PairView` of slots whose receivers' values are ``receivers`` (already
+    aligned with the slots) and whose senders are ``j`` (indices into ``senders``)."""
+    jj = jnp.where(mask, j, 0)
+    vj = {k: v[jj] for k, v in senders.items()}
+    dx = vj["x"] - receivers["x"]
+    dy = vj["y"] - receivers["y"]
+    r2 = dx * dx + dy * dy
+    active = mask & (r2 < (kernel.support * eps) ** 2)
     if not coincident:
         active = active & (r2 > 0.0)
     positive = active & (r2 > 0.0)
     r = jnp.where(positive, jnp.sqrt(jnp.where(positive, r2, 1.0)), jnp.where(active, 0.0, 1.0))
-    on = active.astype(x.dtype)
-    w = kernel.w(r, eps) * on
-    grad_w = (kernel.grad_factor(r, eps) * on)[..., None] * xij
-    return PairGeometry(pairs, xij, r, w, grad_w, on)
+    on = active.astype(dx.dtype)
+    return PairView(dx, dy, r, kernel.w(r, eps) * on, kernel.grad_factor(r, eps) * on, on, receivers, vj)
 
 
-def gather_i(geom: PairGeometry, values: Array) -> Array:
-    """Values of the receiver of each pair."""
-    return values[geom.pairs.i]
+def pair_sum(
+    pairs: Pairs,
+    receivers: dict,
+    senders: dict,
+    kernel: Kernel,
+    eps: Array,
+    fn: Callable[[PairView], Any],
+    *,
+    coincident: bool = False,
+) -> Any:
+    """Σ over each receiver's pairs of ``fn(view)``: a pytree of ``[n_rows, ...]`` sums.
 
+    Args:
+      pairs: the pair set (its rows are the receivers, in order).
+      receivers: dict of ``[n_rows]`` arrays, at least ``"x"`` and ``"y"`` (m).
+      senders: dict of ``[M]`` arrays indexed by ``pairs.j``, at least ``"x"`` and ``"y"``.
+      kernel, eps: the smoothing kernel and length (m).
+      fn: ``fn(PairView) -> pytree`` of arrays shaped like the view's (leading) batch shape;
+        a pair outside the support must contribute zero (every kernel value in the view is
+        zero there; a term that divides by ``r`` is safe, ``r`` is 1 there).
+      coincident: keep pairs at zero distance (a mirror point on a fluid particle must see
+        its W(0)); two fluid particles on top of each other have no direction and are left out.
+    """
+    if not pairs.dense:
+        rec = {k: v[pairs.row] for k, v in receivers.items()}
+        out = fn(pair_view(pairs.mask, rec, senders, pairs.j, kernel, eps, coincident))
+        return jax.tree_util.tree_map(lambda a: jax.ops.segment_sum(a, pairs.row, num_segments=pairs.n_rows), out)
 
-def gather_j(geom: PairGeometry, values: Array) -> Array:
-    """Values of the sender of each pair."""
-    return values[geom.pairs.j]
+    def view(j):
+        return pair_view(j < pairs.n_senders, receivers, senders, j, kernel, eps, coincident)
+
+    def column(carry, j):
+        return jax.tree_util.tree_map(jnp.add, carry, fn(view(j))), None
+
+    shapes = jax.eval_shape(lambda: fn(view(pairs.j[:, 0])))
+    zeros = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+    total, _ = jax.lax.scan(column, zeros, pairs.j.T, unroll=DENSE_UNROLL)
+    return total

@@ -28,7 +28,6 @@ from jsph.integrate import rk4_step
 from jsph.kernels import Kernel
 from jsph.neighbours import NeighbourSpec, outside_box, pairs_of, to_box, update
 from jsph.observables import Observers, observe
-from jsph.pairs import pair_geometry
 from jsph.terms import Fields, Physics, sum_rates
 from jsph.wavemaker import damping_factor
 
@@ -124,10 +123,10 @@ def fields(model: Model, t: Array, state: State, params: Params, idx: Array) -> 
     vol = params.mass / state.rho
     u, rho, pres, vols = state.u, state.rho, p, vol
     if g > 0:
-        pairs_m = pairs_of(model.neighbours, idx, n + g, n + 2 * g, n + g)
-        geom_m = pair_geometry(pairs_m, x_all, model.kernel, phys.eps, coincident=True)
+        pairs_m = pairs_of(model.neighbours, idx, n + g, n + 2 * g, n)
+        g_acc = phys.g if model.gravity else None
         u_g, rho_g, p_g, wet_g = wl.ghost_values(
-            geom_m, ws_t, n, state.u, p, vol, model.walls.dx, eos, phys.g if model.gravity else None, phys.eps
+            pairs_m, state.x, ws_t, state.u, p, vol, model.walls.dx, eos, g_acc, model.kernel, phys.eps
         )
         u = jnp.concatenate([state.u, u_g])
         rho = jnp.concatenate([state.rho, rho_g])
@@ -143,8 +142,7 @@ def rhs(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> Sta
     n, g = model.n_fluid, model.n_ghosts
     f, x_all = fields(model, t, state, params, idx)
     pairs_f = pairs_of(model.neighbours, idx, 0, n, n + g)
-    geom = pair_geometry(pairs_f, x_all, model.kernel, params.physics.eps)
-    rates = sum_rates(model.terms, geom, f, params.physics)
+    rates = sum_rates(model.terms, pairs_f, f, params.physics, model.kernel)
     du = rates.du
     if model.damping is not None:
         end, length = model.damping

@@ -1,9 +1,16 @@
 """Right-hand-side terms of the weakly compressible Euler equations, in pair form.
 
-Each term is a small object whose ``__call__(geom, fields, physics)`` returns its
-:class:`Rates` contribution for the receiver rows of ``geom`` (the fluid particles). A scene
-lists its terms in one tuple (see :func:`sum_rates`); a term not listed is not in the
-compiled step. Notation as in ``shared/design.md``: x_ij = x_j - x_i, u_ij = u_j - u_i,
+A term is a small object with up to three parts, all pure functions:
+
+- ``pair(view, physics) -> PairRates``: its contribution from one pair i–j (see
+  :class:`jsph.pairs.PairView`), summed over the pairs with every other term's in one pass;
+- ``rows(points, physics) -> PairRates``: a per-particle contribution (gravity);
+- ``prepare(sum_pairs, points, physics) -> dict``: extra per-point values its pair function
+  reads, computed before the pass (the hydrostatic-free density of the Rusanov flux, the
+  renormalised density gradient of δ-SPH, which is a pair sum of its own).
+
+A scene lists its terms in one tuple (see :func:`sum_rates`); a term not listed is not in
+the compiled step. Notation as in ``shared/design.md``: x_ij = x_j - x_i, u_ij = u_j - u_i,
 n_ij = x_ij / r, V_j = m_j / ρ_j, ∇_i W_ij the kernel gradient with respect to x_i.
 
 References: Lu et al. (2021) eqs. 2–7; Ferrari et al. (2009) for the Rusanov flux;
@@ -12,11 +19,13 @@ Antuono et al. (2010) for δ-SPH; Monaghan (1992) for the artificial viscosity.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple, Optional
 
 import jax.numpy as jnp
 
-from jsph.pairs import PairGeometry, gather_i, gather_j, reduce
+from jsph.kernels import Kernel
+from jsph.pairs import Pairs, PairView, pair_sum
 
 Array = jnp.ndarray
 
@@ -72,20 +81,60 @@ class Rates(NamedTuple):
     du: Optional[Array]
 
 
-def _dot(a: Array, b: Array) -> Array:
-    return jnp.sum(a * b, axis=-1)
+class PairRates(NamedTuple):
+    """A term's contribution, per pair or per particle: ``drho`` (kg/m³/s) and the two
+    components ``ax``, ``ay`` (m/s²) of Du/Dt; None where the term adds nothing."""
+
+    drho: Optional[Array] = None
+    ax: Optional[Array] = None
+    ay: Optional[Array] = None
 
 
-class Continuity:
+def point_values(f: Fields) -> dict:
+    """The per-point values a pair function may read, as 1-D arrays over all senders.
+
+    Keys: ``x, y`` (m), ``u, v`` (m/s), ``rho`` (kg/m³), ``p`` (Pa), ``c`` (m/s), ``vol``
+    (m²), ``inv_rho`` (m³/kg).
+    """
+    return {
+        "x": f.x[:, 0],
+        "y": f.x[:, 1],
+        "u": f.u[:, 0],
+        "v": f.u[:, 1],
+        "rho": f.rho,
+        "p": f.p,
+        "c": f.c,
+        "vol": f.vol,
+        "inv_rho": 1.0 / f.rho,
+    }
+
+
+class Term:
+    """Base of the right-hand-side terms: a term overrides the parts it has."""
+
+    name = "term"
+
+    def prepare(self, sum_pairs: Callable, points: dict, phys: Physics) -> dict:
+        """Extra per-point values (dict of [M] arrays) for :meth:`pair`; none by default."""
+        return {}
+
+    def pair(self, v: PairView, phys: Physics) -> Optional[PairRates]:
+        """The contribution of the pairs in ``v``; None when the term has no pair part."""
+        return None
+
+    def rows(self, points: dict, phys: Physics) -> Optional[PairRates]:
+        """A per-particle contribution from the receivers' values; None by default."""
+        return None
+
+
+class Continuity(Term):
     """Dρ_i/Dt = -ρ_i Σ_j u_ij · ∇_i W_ij V_j."""
 
     name = "continuity"
 
-    def __call__(self, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
-        uij = gather_j(geom, f.u) - gather_i(geom, f.u)
-        s = reduce(geom.pairs, _dot(uij, geom.grad_w) * gather_j(geom, f.vol))
-        rho_i = f.rho[: geom.pairs.n_rows]
-        return Rates(-rho_i * s, None)
+    def pair(self, v: PairView, phys: Physics) -> PairRates:
+        uij_dot_x = (v.j["u"] - v.i["u"]) * v.dx + (v.j["v"] - v.i["v"]) * v.dy
+        return PairRates(drho=-v.i["rho"] * uij_dot_x * v.grad * v.j["vol"])
 
 
 def hydrostatic_density(y: Array, phys: Physics) -> Array:
@@ -98,57 +147,54 @@ def hydrostatic_density(y: Array, phys: Physics) -> Array:
     return phys.rho0 * jnp.clip(base, 1e-6, None) ** (1.0 / phys.gamma)
 
 
-class RusanovDiffusion:
+class RusanovDiffusion(Term):
     """Rusanov density flux (Ferrari et al. 2009): D_i = Σ_j ψ_ij n_ij·∇_i W_ij V_j.
 
     ψ_ij = c_ij (ρ_j - ρ_i - Δρ_ij), c_ij = max(c_i, c_j). With ``hydrostatic=True`` the
     hydrostatic density difference between the two heights, Δρ_ij = ρ_H(y_j) - ρ_H(y_i)
     (:func:`hydrostatic_density`), is removed from the jump, so still water has no flux
     at all; it is computed per point, not per pair: ρ_j - ρ_i - Δρ_ij = ρ̃_j - ρ̃_i with
-    ρ̃ = ρ - ρ_H(y). Without gravity it must be off.
+    ρ̃ = ρ - ρ_H(y). Without gravity it must be off. n_ij·∇_i W_ij = F(r) r.
     """
 
     def __init__(self, hydrostatic: bool = True):
         self.hydrostatic = hydrostatic
         self.name = "rusanov" if hydrostatic else "rusanov-plain"
 
-    def __call__(self, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
-        c_ij = jnp.maximum(gather_i(geom, f.c), gather_j(geom, f.c))
-        rho = f.rho - hydrostatic_density(f.x[:, 1], phys) if self.hydrostatic else f.rho
-        jump = gather_j(geom, rho) - gather_i(geom, rho)
-        n_dot_grad = _dot(geom.xij, geom.grad_w) / geom.r
-        s = reduce(geom.pairs, c_ij * jump * n_dot_grad * gather_j(geom, f.vol))
-        return Rates(s, None)
+    def prepare(self, sum_pairs, points, phys):
+        rho = points["rho"] - hydrostatic_density(points["y"], phys) if self.hydrostatic else points["rho"]
+        return {"rho_jump": rho}
+
+    def pair(self, v, phys):
+        c_ij = jnp.maximum(v.i["c"], v.j["c"])
+        jump = v.j["rho_jump"] - v.i["rho_jump"]
+        return PairRates(drho=c_ij * jump * v.grad * v.r * v.j["vol"])
 
 
-def renormalised_density_gradient(geom: PairGeometry, f: Fields) -> Array:
+def renormalised_density_gradient(sum_pairs: Callable, points: dict) -> tuple[Array, Array]:
     """⟨∇ρ⟩ᴸ_i = L_i Σ_j (ρ_j - ρ_i) ∇_i W_ij V_j, L_i = [Σ_j x_ij ⊗ ∇_i W_ij V_j]⁻¹.
 
-    Where the matrix is near singular (isolated particles) the identity replaces L_i.
-    Returns [rows, 2] (kg/m⁴).
+    ``sum_pairs(fn)`` sums a pair function over the receivers' pairs. Where the matrix is
+    near singular (isolated particles) the identity replaces L_i. Returns the two
+    components, [rows] each (kg/m⁴).
     """
-    vol_j = gather_j(geom, f.vol)
-    jump = gather_j(geom, f.rho) - gather_i(geom, f.rho)
-    raw = reduce(geom.pairs, (jump * vol_j)[..., None] * geom.grad_w)
-    m = reduce(geom.pairs, vol_j[..., None, None] * geom.xij[..., :, None] * geom.grad_w[..., None, :])
-    det = m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
+
+    def moments(v: PairView):
+        gv = v.grad * v.j["vol"]
+        jump = (v.j["rho"] - v.i["rho"]) * gv
+        # m_ab = Σ x_ij,a (∇W)_b V_j = Σ F V_j x_ij,a x_ij,b (symmetric)
+        return jump * v.dx, jump * v.dy, gv * v.dx * v.dx, gv * v.dx * v.dy, gv * v.dy * v.dy
+
+    bx, by, mxx, mxy, myy = sum_pairs(moments)
+    det = mxx * myy - mxy * mxy
     ok = jnp.abs(det) > 1e-2
     det_safe = jnp.where(ok, det, 1.0)
-    inv = (
-        jnp.stack(
-            [
-                jnp.stack([m[:, 1, 1], -m[:, 0, 1]], axis=-1),
-                jnp.stack([-m[:, 1, 0], m[:, 0, 0]], axis=-1),
-            ],
-            axis=-2,
-        )
-        / det_safe[:, None, None]
-    )
-    inv = jnp.where(ok[:, None, None], inv, jnp.broadcast_to(jnp.eye(2, dtype=m.dtype), inv.shape))
-    return jnp.einsum("nab,nb->na", inv, raw)
+    gx = jnp.where(ok, (myy * bx - mxy * by) / det_safe, bx)
+    gy = jnp.where(ok, (mxx * by - mxy * bx) / det_safe, by)
+    return gx, gy
 
 
-class DeltaSPHDiffusion:
+class DeltaSPHDiffusion(Term):
     """δ-SPH density diffusion (Antuono et al. 2010): D_i = Σ_j ψ_ij n_ij·∇_i W_ij V_j.
 
     ψ_ij = δ c0 ε (2(ρ_j - ρ_i)/r - (⟨∇ρ⟩ᴸ_i + ⟨∇ρ⟩ᴸ_j)·n_ij). A ghost sender has no
@@ -157,52 +203,51 @@ class DeltaSPHDiffusion:
 
     name = "delta-sph"
 
-    def __call__(self, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
-        n_rows = geom.pairs.n_rows
-        grad_rho = renormalised_density_gradient(geom, f)
-        grad_i = grad_rho[geom.pairs.row]
-        j = geom.pairs.j
-        grad_j = jnp.where((j < n_rows)[..., None], grad_rho[jnp.clip(j, 0, n_rows - 1)], grad_i)
-        nij = geom.xij / geom.r[..., None]
-        jump = gather_j(geom, f.rho) - gather_i(geom, f.rho)
-        psi = phys.delta * phys.c0 * phys.eps * (2.0 * jump / geom.r - _dot(grad_i + grad_j, nij))
-        s = reduce(geom.pairs, psi * _dot(nij, geom.grad_w) * gather_j(geom, f.vol))
-        return Rates(s, None)
+    def prepare(self, sum_pairs, points, phys):
+        gx, gy = renormalised_density_gradient(sum_pairs, points)
+        n_rows, m = gx.shape[0], points["x"].shape[0]
+        pad = jnp.zeros((m - n_rows,), gx.dtype)
+        own = jnp.concatenate([jnp.ones((n_rows,), gx.dtype), pad])
+        return {"grad_rho_x": jnp.concatenate([gx, pad]), "grad_rho_y": jnp.concatenate([gy, pad]), "own_grad": own}
+
+    def pair(self, v, phys):
+        own = v.j["own_grad"]
+        gx = v.i["grad_rho_x"] + own * v.j["grad_rho_x"] + (1.0 - own) * v.i["grad_rho_x"]
+        gy = v.i["grad_rho_y"] + own * v.j["grad_rho_y"] + (1.0 - own) * v.i["grad_rho_y"]
+        g_dot_n = (gx * v.dx + gy * v.dy) / v.r
+        psi = phys.delta * phys.c0 * phys.eps * (2.0 * (v.j["rho"] - v.i["rho"]) / v.r - g_dot_n)
+        return PairRates(drho=psi * v.grad * v.r * v.j["vol"])
 
 
-class PressureForce:
+class PressureForce(Term):
     """Du_i/Dt = -(1/ρ_i) Σ_j (P_i + P_j) ∇_i W_ij V_j."""
 
     name = "pressure"
 
-    def __call__(self, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
-        psum = gather_i(geom, f.p) + gather_j(geom, f.p)
-        s = reduce(geom.pairs, (psum * gather_j(geom, f.vol))[..., None] * geom.grad_w)
-        return Rates(None, -s / f.rho[: geom.pairs.n_rows, None])
+    def pair(self, v, phys):
+        s = -(v.i["p"] + v.j["p"]) * v.j["vol"] * v.grad * v.i["inv_rho"]
+        return PairRates(ax=s * v.dx, ay=s * v.dy)
 
 
-class ArtificialViscosity:
+class ArtificialViscosity(Term):
     """Du_i/Dt += α ε c0 ρ0/ρ_i Σ_j π_ij ∇_i W_ij V_j, π_ij = u_ij·x_ij / r² (Monaghan)."""
 
     name = "viscosity"
 
-    def __call__(self, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
-        uij = gather_j(geom, f.u) - gather_i(geom, f.u)
-        pi = _dot(uij, geom.xij) / geom.r**2
-        s = reduce(geom.pairs, (pi * gather_j(geom, f.vol))[..., None] * geom.grad_w)
+    def pair(self, v, phys):
+        pi = ((v.j["u"] - v.i["u"]) * v.dx + (v.j["v"] - v.i["v"]) * v.dy) / v.r**2
         coef = phys.alpha * phys.eps * phys.c0 * phys.rho0
-        return Rates(None, coef * s / f.rho[: geom.pairs.n_rows, None])
+        s = coef * pi * v.j["vol"] * v.grad * v.i["inv_rho"]
+        return PairRates(ax=s * v.dx, ay=s * v.dy)
 
 
-class Gravity:
+class Gravity(Term):
     """Du_i/Dt += (0, -g)."""
 
     name = "gravity"
 
-    def __call__(self, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
-        n = geom.pairs.n_rows
-        g = jnp.stack([jnp.zeros((), f.u.dtype), -jnp.asarray(phys.g, f.u.dtype)])
-        return Rates(None, jnp.broadcast_to(g, (n, 2)))
+    def rows(self, points, phys):
+        return PairRates(ay=jnp.full_like(points["y"], -phys.g))
 
 
 TERMS = {
@@ -216,15 +261,38 @@ TERMS = {
 }
 
 
-def sum_rates(terms: tuple, geom: PairGeometry, f: Fields, phys: Physics) -> Rates:
-    """Adds the contributions of ``terms`` (the scene's tuple) for the receiver rows."""
-    n = geom.pairs.n_rows
-    drho = jnp.zeros((n,), f.rho.dtype)
-    du = jnp.zeros((n, 2), f.u.dtype)
+def _add(total: dict, part: Optional[PairRates]) -> dict:
+    if part is not None:
+        for key, value in part._asdict().items():
+            if value is not None:
+                total[key] = value if key not in total else total[key] + value
+    return total
+
+
+def sum_rates(terms: tuple, pairs: Pairs, f: Fields, phys: Physics, kernel: Kernel) -> Rates:
+    """Adds the contributions of ``terms`` (the scene's tuple) for the receiver rows of
+    ``pairs`` (the first ``pairs.n_rows`` points of ``f``), in one pass over the pairs."""
+    n = pairs.n_rows
+    points = point_values(f)
+
+    def sum_pairs(fn, pts=None):
+        pts = points if pts is None else pts
+        return pair_sum(pairs, {k: a[:n] for k, a in pts.items()}, pts, kernel, phys.eps, fn)
+
     for term in terms:
-        r = term(geom, f, phys)
-        if r.drho is not None:
-            drho = drho + r.drho
-        if r.du is not None:
-            du = du + r.du
+        points = {**points, **term.prepare(sum_pairs, points, phys)}
+
+    def all_pairs(v: PairView) -> dict:
+        total: dict = {}
+        for term in terms:
+            total = _add(total, term.pair(v, phys))
+        return total
+
+    total = sum_pairs(all_pairs, points)
+    receivers = {k: a[:n] for k, a in points.items()}
+    for term in terms:
+        total = _add(total, term.rows(receivers, phys))
+    zero = jnp.zeros((n,), f.rho.dtype)
+    drho = total.get("drho", zero)
+    du = jnp.stack([total.get("ax", zero), total.get("ay", zero)], axis=-1)
     return Rates(drho, du)

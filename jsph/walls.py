@@ -34,7 +34,8 @@ import numpy as np
 
 from jsph import eos as tait
 from jsph import mls
-from jsph.pairs import PairGeometry, gather_j, reduce
+from jsph.kernels import Kernel
+from jsph.pairs import Pairs, PairView, pair_sum
 
 Array = jnp.ndarray
 Motion = Callable[[Any, Any], tuple[Array, Array]]
@@ -288,27 +289,28 @@ def outside_domain(points: Array, normals: Array, x: Array) -> Array:
 
 
 def ghost_values(
-    geom_m: PairGeometry,
+    pairs_m: Pairs,
+    x_fluid: Array,
     ws_t: WallState,
-    n_fluid: int,
     u_fluid: Array,
     p_fluid: Array,
     vol_fluid: Array,
     dx: float,
     eos: tait.Tait,
     g: Optional[Array],
+    kernel: Kernel,
     eps: Array,
 ) -> tuple[Array, Array, Array, Array]:
     """Ghost velocity [G, 2], density [G], pressure [G] and wetness [G] from the fluid.
 
-    ``geom_m`` pairs the mirror points (rows) with fluid senders (index < ``n_fluid``) and
-    ghost senders. Pressure and velocity are fitted linearly around each mirror point over
-    the fluid senders by moving least squares (exact for a linear field, so a wall that
-    cuts the kernel's support does not bias them); where the fit is ill-conditioned the
-    Shepard average replaces it. With gravity ``g`` (m/s², along -y) each sender's
-    pressure is first carried hydrostatically to the ghost's height, P_j + ρ0 g (y_j - y_g),
-    which gives P_g = P_m + ρ0 g (y_m - y_g) and keeps still water exact. ``None`` for
-    ``g`` leaves the correction out.
+    ``pairs_m`` pairs the mirror points (rows) with the fluid particles at ``x_fluid``
+    [N, 2] (m) (senders; ghost senders masked out). Pressure and velocity are fitted
+    linearly around each mirror point over the fluid senders by moving least squares
+    (exact for a linear field, so a wall that cuts the kernel's support does not bias
+    them); where the fit is ill-conditioned the Shepard average replaces it. With
+    gravity ``g`` (m/s², along -y) each sender's pressure is first carried hydrostatically
+    to the ghost's height, P_j + ρ0 g (y_j - y_g), which gives P_g = P_m + ρ0 g (y_m - y_g)
+    and keeps still water exact. ``None`` for ``g`` leaves the correction out.
 
     The wetness φ ∈ [0, 1] of a ghost (its volume is φ δx²) says whether there is fluid
     at its mirror point itself: with the presence s = Σ_fluid exp(-(r_mj / (δx/2))²),
@@ -319,21 +321,28 @@ def ghost_values(
     along it with no jump in the forces, and a thin sheet on a wall (a dam-break front)
     keeps the ghost layer under it.
     """
-    pairs = geom_m.pairs
-    is_fluid = (pairs.j < n_fluid).astype(geom_m.w.dtype)
-    wv = geom_m.w * gather_j(geom_m, vol_fluid) * is_fluid
-    s_fluid = reduce(pairs, wv)
-    presence = reduce(pairs, jnp.exp(-((2.0 * geom_m.r / dx) ** 2)) * geom_m.active * is_fluid)
+    receivers = {
+        "x": ws_t.x_mirror[:, 0],
+        "y": ws_t.x_mirror[:, 1],
+        "lift": ws_t.x_mirror[:, 1] - ws_t.x_ghost[:, 1],  # y_m - y_g
+    }
+    senders = {"x": x_fluid[:, 0], "y": x_fluid[:, 1], "p": p_fluid, "u": u_fluid[:, 0], "v": u_fluid[:, 1]}
+    senders["vol"] = vol_fluid  # ghosts' own values are not known yet: fluid senders only
+
+    def moments(v: PairView):
+        wv = v.w * v.j["vol"]
+        presence = jnp.exp(-((2.0 * v.r / dx) ** 2)) * v.active
+        p_j = v.j["p"]
+        if g is not None:
+            p_j = p_j + eos.rho0 * g * (v.i["lift"] + v.dy)  # P_j + ρ0 g (y_j - y_g)
+        f_j = jnp.stack([p_j, v.j["u"], v.j["v"]], axis=-1)
+        return wv, presence, mls.moment_terms(wv, v.dx / eps, v.dy / eps, f_j)
+
+    s_fluid, presence, sums = pair_sum(pairs_m, receivers, senders, kernel, eps, moments, coincident=True)
     ramp = jnp.clip((presence - DRY_PRESENCE) / (WET_PRESENCE - DRY_PRESENCE), 0.0, 1.0)
     wetness = ramp * ramp * (3.0 - 2.0 * ramp)
     wet = (wetness > 0.0) & (s_fluid > 0.0)
-    p_j = gather_j(geom_m, p_fluid)
-    if g is not None:
-        lift = (ws_t.x_mirror[:, 1] - ws_t.x_ghost[:, 1])[pairs.row] + geom_m.xij[..., 1]  # y_j - y_g
-        p_j = p_j + eos.rho0 * g * lift
-    f_j = jnp.concatenate([p_j[..., None], gather_j(geom_m, u_fluid)], axis=-1)  # S + (3,)
-    rx, ry = geom_m.xij[..., 0] / eps, geom_m.xij[..., 1] / eps
-    f_m, _ = mls.solve(reduce(pairs, mls.moment_terms(wv, rx, ry, f_j)), wet)
+    f_m, _ = mls.solve(sums, wet)
     p_g = jnp.where(wet, f_m[:, 0], 0.0)
     u_m = jnp.where(wet[:, None], f_m[:, 1:], ws_t.u_wall)
     rho_g = tait.density(eos, p_g)

@@ -7,22 +7,25 @@ from helpers import allocate, perturbed_tank
 
 from jsph import oracle, solver, terms
 from jsph.neighbours import pairs_of
-from jsph.pairs import pair_geometry
+from jsph.pairs import all_pairs, pair_sum
 
 
 def _setup(fmt):
     s = perturbed_tank(fmt)
     nbrs = allocate(s)
     m = s.model
-    f, x_all = solver.fields(m, 0.0, s.state, s.params, nbrs.idx)
+    f, _ = solver.fields(m, 0.0, s.state, s.params, nbrs.idx)
     n, g = m.n_fluid, m.n_ghosts
-    geom = pair_geometry(pairs_of(m.neighbours, nbrs.idx, 0, n, n + g), x_all, m.kernel, s.params.physics.eps)
-    return s, f, geom
+    return s, f, pairs_of(m.neighbours, nbrs.idx, 0, n, n + g)
+
+
+def _rates(term, s, f, pairs):
+    return terms.sum_rates((term,), pairs, f, s.params.physics, s.model.kernel)
 
 
 @pytest.mark.parametrize("fmt", ["dense", "sparse"])
 def test_terms_match_all_pairs(fmt):
-    s, f, geom = _setup(fmt)
+    s, f, pairs = _setup(fmt)
     m, ph = s.model, s.params.physics
     n = m.n_fluid
     k, eps = m.kernel, ph.eps
@@ -30,12 +33,12 @@ def test_terms_match_all_pairs(fmt):
     assert m.n_ghosts > 0
     assert float(jnp.sum(f.vol[n:])) > 0.5 * m.n_ghosts * s.dx**2 * 0.5  # many ghosts are wet
 
-    got = terms.Continuity()(geom, f, ph).drho
+    got = _rates(terms.Continuity(), s, f, pairs).drho
     want = oracle.continuity(k, eps, xi, f.u[:n], f.rho[:n], xj, f.u, f.vol)
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
 
     for hydro in (True, False):
-        got = terms.RusanovDiffusion(hydro)(geom, f, ph).drho
+        got = _rates(terms.RusanovDiffusion(hydro), s, f, pairs).drho
         want = oracle.rusanov(
             k, eps, xi, f.rho[:n], f.c[:n], xj, f.rho, f.c, f.vol,
             rho0=ph.rho0, c0=ph.c0, g=ph.g if hydro else None, level=ph.level,
@@ -43,20 +46,45 @@ def test_terms_match_all_pairs(fmt):
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
 
     grad = oracle.density_gradient(k, eps, xi, f.rho[:n], xj, f.rho, f.vol)
-    np.testing.assert_allclose(terms.renormalised_density_gradient(geom, f), grad, rtol=1e-8, atol=1e-6)
-    got = terms.DeltaSPHDiffusion()(geom, f, ph).drho
+    points = terms.point_values(f)
+    receivers = {key: a[:n] for key, a in points.items()}
+    got = terms.renormalised_density_gradient(lambda fn: pair_sum(pairs, receivers, points, k, eps, fn), points)
+    np.testing.assert_allclose(jnp.stack(got, axis=-1), grad, rtol=1e-8, atol=1e-6)
+    got = _rates(terms.DeltaSPHDiffusion(), s, f, pairs).drho
     want = oracle.delta_sph(k, eps, xi, f.rho[:n], grad, xj, f.rho, grad, f.vol, ph.delta, ph.c0)
     np.testing.assert_allclose(got, want, rtol=1e-8, atol=1e-8 * float(jnp.max(jnp.abs(want))))
 
-    got = terms.PressureForce()(geom, f, ph).du
+    got = _rates(terms.PressureForce(), s, f, pairs).du
     want = oracle.pressure_force(k, eps, xi, f.p[:n], f.rho[:n], xj, f.p, f.vol)
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
 
-    got = terms.ArtificialViscosity()(geom, f, ph).du
+    got = _rates(terms.ArtificialViscosity(), s, f, pairs).du
     want = oracle.viscosity(k, eps, xi, f.u[:n], f.rho[:n], xj, f.u, f.vol, ph.alpha, ph.c0, ph.rho0)
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
 
-    np.testing.assert_allclose(terms.Gravity()(geom, f, ph).du, np.tile([0.0, -9.81], (n, 1)))
+    np.testing.assert_allclose(_rates(terms.Gravity(), s, f, pairs).du, np.tile([0.0, -9.81], (n, 1)))
+
+
+def test_one_pass_over_all_terms_equals_the_sum_of_each_term_alone():
+    s, f, pairs = _setup("cells")
+    m, ph = s.model, s.params.physics
+    every = (terms.Continuity(), terms.RusanovDiffusion(), terms.PressureForce(), terms.ArtificialViscosity())
+    every += (terms.Gravity(),)
+    together = terms.sum_rates(every, pairs, f, ph, m.kernel)
+    alone = [_rates(t, s, f, pairs) for t in every]
+    np.testing.assert_allclose(together.drho, sum(r.drho for r in alone), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(together.du, sum(r.du for r in alone), rtol=1e-12, atol=1e-9)
+
+
+def test_all_pairs_layout_equals_the_neighbour_list():
+    s, f, pairs = _setup("cells")
+    m, ph = s.model, s.params.physics
+    n, g = m.n_fluid, m.n_ghosts
+    every = (terms.Continuity(), terms.RusanovDiffusion(), terms.PressureForce())
+    listed = terms.sum_rates(every, pairs, f, ph, m.kernel)
+    full = terms.sum_rates(every, all_pairs(0, n, n + g), f, ph, m.kernel)
+    np.testing.assert_allclose(listed.drho, full.drho, rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(listed.du, full.du, rtol=1e-10, atol=1e-9)
 
 
 def test_dense_and_sparse_rhs_agree():
