@@ -4,7 +4,11 @@ Each case runs in a fresh subprocess so its peak memory is its own. Cases:
 
 - ``block``: a square block of still water, side 1 m, N ≈ n particles, in a walled tank;
 - ``dam-break``: the dam-break scene at spacing dx (column 1 m × 2 m, tank 4 m, c0 = 20√(gH));
-- ``soliton``, ``impact``: the flume scenes at spacing dx, observables included.
+- ``soliton``, ``impact``: the flume scenes at spacing dx, observables included;
+- ``block-jaxmd``: the reference, the same block stepped by a plain jax-md WC-SPH RK4 step
+  written the textbook way (:func:`reference_block`): jax-md ``Sparse`` list, ``[P, 2]`` pair
+  arrays, ``segment_sum``, continuity + pressure + Rusanov + gravity, no walls. It times
+  what jsph's layout (one pass, column by column, structure of arrays) buys on this machine.
 
 A chunk of steps from rest never rebuilds its neighbour list, so the rebuild is timed on
 its own (``rebuild_s``, a forced rebuild) and charged to every step as
@@ -114,6 +118,105 @@ def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dt
     }
 
 
+def reference_block(n: int, steps: int) -> dict:
+    """Times ``steps`` RK4 steps of the plain jax-md reference on a block of about ``n`` particles.
+
+    Same kernel (truncated Gaussian, ε = 1.33 δx, support 3ε), skin δx/2, c0 = 10√(gH) and
+    CFL 0.5 as the ``block`` case; float32. The list is updated after every step (jax-md
+    rebuilds it past half the skin; from rest it does not), and a forced rebuild is timed
+    and charged as in :func:`measure`.
+    """
+    import jax
+    import jax.numpy as jnp
+    import numpy as np
+    from jax_md import partition, space
+
+    from jsph.integrate import rk4_step
+    from jsph.kernels import truncated_gaussian
+
+    side = int(round(math.sqrt(n)))
+    dx = 1.0 / side
+    eps, rho0, g = 1.33 * dx, 1000.0, 9.81
+    c0 = 10.0 * math.sqrt(g * 1.0)
+    dt = 0.5 * eps / c0
+    kernel = truncated_gaussian()
+    grid = (np.stack(np.meshgrid(np.arange(side), np.arange(side), indexing="ij"), -1).reshape(-1, 2) + 0.5) * dx
+    x0 = jnp.asarray(grid + 4.0 * eps, jnp.float32)
+    box = 1.0 + 8.0 * eps
+    displacement, _ = space.free()
+    fns = partition.neighbor_list(
+        displacement, box, r_cutoff=3.0 * eps, dr_threshold=0.5 * dx, format=partition.Sparse, capacity_multiplier=1.25
+    )
+    mass = jnp.full((side * side,), rho0 * dx * dx, jnp.float32)
+
+    def rhs(t, y, idx):
+        x, u, rho = y
+        j, i = idx[0], idx[1]
+        real = (i < x.shape[0]) & (j < x.shape[0])
+        i, j = jnp.where(real, i, 0), jnp.where(real, j, 0)
+        d = x[j] - x[i]
+        r = jnp.sqrt(jnp.sum(d**2, axis=-1) + 1e-12)
+        grad = (kernel.grad_factor(r, eps) * real)[:, None] * d
+        vol = mass / rho
+        p = rho0 * c0**2 / 7.0 * ((rho / rho0) ** 7 - 1.0)
+        c = c0 * (rho / rho0) ** 3
+        cont = -rho[i] * jnp.sum((u[j] - u[i]) * grad, axis=-1) * vol[j]
+        rus = jnp.maximum(c[i], c[j]) * (rho[j] - rho[i]) * jnp.sum(d * grad, axis=-1) / r * vol[j]
+        drho = jax.ops.segment_sum(cont + rus, i, x.shape[0])
+        force = -((p[i] + p[j]) * vol[j] / rho[i])[:, None] * grad
+        du = jax.ops.segment_sum(force, i, x.shape[0]) + jnp.asarray([0.0, -g], jnp.float32)
+        return u, du, drho
+
+    @jax.jit
+    def chunk(y, nbrs):
+        def one(carry, _):
+            y, nbrs = carry
+            y = rk4_step(rhs, 0.0, y, jnp.float32(dt), nbrs.idx)
+            return (y, nbrs.update(y[0])), None
+
+        return jax.lax.scan(one, (y, nbrs), None, length=steps)[0]
+
+    with jax.numpy_rank_promotion("allow"):
+        nbrs = fns.allocate(x0)
+        y = (x0, jnp.zeros_like(x0), jnp.full((x0.shape[0],), rho0, jnp.float32))
+        t0 = time.perf_counter()
+        jax.block_until_ready(chunk(y, nbrs))
+        first = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        y, nbrs = jax.block_until_ready(chunk(y, nbrs))
+        run = time.perf_counter() - t0
+        shift = jnp.zeros_like(x0).at[:, 0].add(0.6 * dx)
+        rebuild = jax.jit(lambda nb, x: nb.update(x + shift).update(x))
+        jax.block_until_ready(rebuild(nbrs, y[0]).idx)
+        t0 = time.perf_counter()
+        for _ in range(3):
+            jax.block_until_ready(rebuild(nbrs, y[0]).idx)
+        rebuild_s = (time.perf_counter() - t0) / 6
+    idx = np.asarray(nbrs.idx)
+    pairs = int(np.sum((idx[0] < x0.shape[0]) & (idx[1] < x0.shape[0])))
+    rebuild_every = max(1.0, 0.5 * dx / (2.0 * dt * MAX_MACH * c0))
+    s_step = run / steps + rebuild_s / rebuild_every
+    return {
+        "case": "block-jaxmd",
+        "n_particles": int(x0.shape[0]),
+        "n_ghosts": 0,
+        "dx": dx,
+        "dtype": "float32",
+        "device": jax.devices()[0].device_kind,
+        "format": "jax-md sparse",
+        "compile_s": max(first - run, 0.0),
+        "s_per_step": s_step,
+        "particle_steps_per_s": x0.shape[0] / s_step,
+        "pair_interactions_per_s": 4 * pairs / s_step,
+        "wall_s_per_sim_s": s_step / dt,
+        "peak_mem_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "rebuild_s": rebuild_s,
+        "rebuild_every": rebuild_every,
+        "mem_per_particle_kb": None,
+        "overflowed": bool(nbrs.did_buffer_overflow),
+    }
+
+
 def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense")) -> list[dict]:
     """Runs every case and format in a subprocess; prints a table; returns the records.
 
@@ -125,6 +228,8 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense")) -> list[di
         if case == "block":
             for nn in n or [10_000, 100_000, 400_000]:
                 jobs += [(case, nn, None, f) for f in formats]
+        elif case == "block-jaxmd":
+            jobs += [(case, nn, None, "jax-md sparse") for nn in n or [10_000, 100_000]]
         else:
             default = {"dam-break": 0.01, "soliton": 0.01, "impact": 0.02}[case]
             jobs += [(case, None, dx or default, f) for f in formats]
@@ -134,10 +239,11 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense")) -> list[di
         f"{'pairs/s':>9s} {'wall s/sim s':>12s} {'peak MB':>8s}"
     )
     for case, nn, d, fmt in jobs:
-        code = (
-            "import json,sys; from jsph.bench import measure; "
-            f"print(json.dumps(measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r})))"
-        )
+        if case == "block-jaxmd":
+            call = f"reference_block({nn!r}, {steps})"
+        else:
+            call = f"measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r})"
+        code = f"import json,sys; from jsph.bench import measure, reference_block; print(json.dumps({call}))"
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ.copy())
         if proc.returncode != 0:
             print(f"{case} {fmt} N={nn}: failed\n{proc.stderr[-2000:]}")

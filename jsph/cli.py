@@ -239,7 +239,8 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_scenes)
 
     b = sub.add_parser("bench", help="throughput benchmark")
-    b.add_argument("cases", nargs="*", choices=["block", "dam-break", "soliton", "impact"], metavar="CASE")
+    cases = ["block", "block-jaxmd", "dam-break", "soliton", "impact"]
+    b.add_argument("cases", nargs="*", choices=cases, metavar="CASE")
     b.add_argument("--n", type=int, nargs="+", help="particle counts for the block")
     b.add_argument("--dx", type=float, help="spacing for the scenes (m; dam break 0.01, soliton 0.01, impact 0.02)")
     b.add_argument("--steps", type=int, default=5)

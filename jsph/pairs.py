@@ -31,9 +31,9 @@ from jsph.kernels import Kernel
 
 Array = jnp.ndarray
 
-# Slots of the dense table handled per scan iteration (measured: 3 is 13 % faster than 1
-# on the 10⁵-particle block, more only lengthens the compile).
-DENSE_UNROLL = 3
+# Slots of the dense table handled per scan iteration. Measured on the 10⁵-particle block
+# (pair terms, 2-core Xeon): unroll 1: 77–102 ms, 2: 142 ms, 3: 111–114 ms, 6: 108 ms.
+DENSE_UNROLL = 1
 
 
 class Pairs(NamedTuple):

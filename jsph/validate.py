@@ -146,6 +146,52 @@ def _row(case: str, variant: str, base: dict, *measures: Measure) -> dict:
 # Still water
 
 
+# The terms whose work the energy budget counts: everything else in a scene (continuity,
+# pressure, gravity, the slip walls) conserves kinetic + potential + elastic energy.
+NON_CONSERVATIVE = ("rusanov", "rusanov-plain", "delta-sph", "viscosity")
+
+
+def term_power(setup, snapshots: list) -> np.ndarray:
+    """[K] power (W/m) of the scene's non-conservative terms at each snapshot:
+    Σ_i m_i (P_i/ρ_i²) D_i for a density diffusion D (the rate of the elastic energy
+    Σ m e(ρ), de/dρ = P/ρ²) plus Σ_i m_i u_i·a_i for the artificial viscosity's a."""
+    import jax
+    import jax.numpy as jnp
+
+    from jsph import solver, terms
+    from jsph.neighbours import allocate, neighbour_fns, pairs_of, to_box, update
+
+    m, params = setup.model, setup.params
+    chosen = tuple(t for t in m.terms if t.name in NON_CONSERVATIVE)
+    if not chosen:
+        return np.zeros(len(snapshots))
+    n, g = m.n_fluid, m.n_ghosts
+    law = tait.Tait(params.physics.rho0, params.physics.c0, params.physics.gamma)
+
+    @jax.jit
+    def power(t, state, nbrs):
+        nbrs = update(nbrs, to_box(m.neighbours, solver.point_positions(m, t, state.x, params)))
+        f, _ = solver.fields(m, t, state, params, nbrs.idx)
+        rates = terms.sum_rates(chosen, pairs_of(m.neighbours, nbrs.idx, 0, n, n + g), f, params.physics, m.kernel)
+        elastic = jnp.sum(params.mass * tait.pressure(law, state.rho) / state.rho**2 * rates.drho)
+        return elastic + jnp.sum(params.mass[:, None] * state.u * rates.du), nbrs
+
+    fns = neighbour_fns(m.neighbours, n, g)
+    out, nbrs = [], None
+    dtype = setup.state.x.dtype
+    for snap in snapshots:
+        state = solver.State(*(jnp.asarray(snap[k], dtype) for k in ("x", "u", "rho")))
+        t = jnp.asarray(snap["t"], dtype)
+        if nbrs is None:
+            nbrs = allocate(fns, to_box(m.neighbours, solver.point_positions(m, t, state.x, params)))
+        p, new = power(t, state, nbrs)
+        if bool(new.did_buffer_overflow):
+            nbrs = allocate(fns, to_box(m.neighbours, solver.point_positions(m, t, state.x, params)))
+            p, new = power(t, state, nbrs)
+        out.append(float(p))
+    return np.asarray(out)
+
+
 def still_water(tier: str) -> Case:
     """A tank at rest, H = 0.5 m, 0.5 m wide: hydrostatic pressure, spurious motion, energy
     drift, with the Δρ term on and off, with/without artificial viscosity, and with no density
@@ -162,10 +208,11 @@ def still_water(tier: str) -> Case:
         ("δ-SPH, viscosity", {"diffusion": "delta-sph", "viscosity": True}, False),
     ]
     case = Case("still-water", f"Still water, H = {H} m, {t_end:g} s")
-    series = {}
+    series, energy_t = {}, {}
     for label, extra, judged in variants:
-        cfg = {"length": H, "h": H, "dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0, **extra}
-        s, r, base = run_scene("still-water", cfg)
+        every = {"quick": 0.05, "standard": 0.1, "paper": 0.1}[tier]
+        cfg = {"length": H, "h": H, "dx": dx, "t_end": t_end, "snapshot_every": every, "cfl": 1.0, **extra}
+        s, r, base = run_scene("still-water", cfg, keep_snapshots=True)
         if not judged:  # a variant shown for comparison: its instability is a finding, not a failure
             base["measures"][0].passed = None
         x = np.asarray(r.state.x, dtype=float)
@@ -186,6 +233,21 @@ def still_water(tier: str) -> Case:
             for st in (s.state, r.state)
         ]
         drift = float((e[-1] + e_int[1] - e[0] - e_int[0]) / (m_total * 9.81 * H))
+        # the budget: what the diffusion and viscosity did, integrated over the snapshots
+        snaps = [sn for sn in r.snapshots if sn["t"] <= r.t + 1e-9]
+        t_snap = np.array([sn["t"] for sn in snaps])
+        work = term_power(s, snaps)
+        made = float(np.trapezoid(work, t_snap) / (m_total * 9.81 * H)) if len(snaps) > 1 else 0.0
+        td = np.asarray(d["t"])
+        e_snap = np.array(
+            [
+                np.interp(sn["t"], td, e)
+                + float(np.sum(mass * np.asarray(tait.internal_energy(law, np.asarray(sn["rho"], dtype=float)))))
+                for sn in snaps
+            ]
+        )
+        cum = np.concatenate([[0.0], np.cumsum(np.diff(t_snap) * 0.5 * (work[1:] + work[:-1]))])
+        energy_t[label] = (t_snap, (e_snap - e_snap[0]) / (m_total * 9.81 * H), cum / (m_total * 9.81 * H))
         ke = float(np.max(np.asarray(d["kinetic_energy"])) / (m_total * 9.81 * H))
         quarter = max(1, len(speed) // 4)
         growth = float(np.max(speed[-quarter:]) / max(np.max(speed[quarter : 2 * quarter]), 1e-30))
@@ -228,9 +290,27 @@ def still_water(tier: str) -> Case:
                     drift,
                     0.0,
                     "-",
-                    "slip walls conserve it; diffusion and viscosity only dissipate",
-                    "< 1e-4 (no energy made)",
-                    drift < 1e-4 if judged else None,
+                    "rest; the Rusanov flux with Δρ makes energy (see the budget)",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    "work of diffusion + viscosity, ∫ Σ m (P/ρ² D + u·a_visc) dt / (M g H)",
+                    made,
+                    0.0,
+                    "-",
+                    "trapezoid over the snapshots",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    "energy budget residual |ΔE - work| / (M g H)",
+                    abs(drift - made),
+                    0.0,
+                    "-",
+                    "continuity, pressure, gravity and slip walls conserve the energy",
+                    "< 1e-4",
+                    abs(drift - made) < 1e-4 if judged else None,
                 ),
                 Measure(
                     "speed growth (last quarter / second quarter)",
@@ -246,11 +326,22 @@ def still_water(tier: str) -> Case:
         series[label] = (np.asarray(d["t"]), speed)
 
     def figure(ax):
+        fig = ax.figure
+        ax.remove()
+        fig.set_size_inches(10, 3.6)
+        left, right = fig.subplots(1, 2)
         for label, (t, v) in series.items():
-            ax.semilogy(t, np.maximum(v, 1e-8), label=label)
-        ax.set_xlabel("t (s)")
-        ax.set_ylabel("max |u| / √(gH)")
-        ax.legend(fontsize=7)
+            left.semilogy(t, np.maximum(v, 1e-8), label=label)
+        left.set_xlabel("t (s)")
+        left.set_ylabel("max |u| / √(gH)")
+        left.legend(fontsize=6)
+        for k, (label, (t, de, work)) in enumerate(energy_t.items()):
+            right.plot(t, de, color=f"C{k}", label=label)
+            right.plot(t, work, color=f"C{k}", ls=":")
+        right.set_yscale("symlog", linthresh=1e-5)
+        right.set_xlabel("t (s)")
+        right.set_ylabel("ΔE / (M g H): total (—), work of diffusion + viscosity (···)")
+        right.yaxis.label.set_fontsize(7)
 
     case.figure = figure
     return case
