@@ -49,8 +49,10 @@ KEYS = (
 MAX_MACH = 0.1
 
 
-def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dtype: str = "float32") -> dict:
-    """Times ``steps`` RK4 steps of one case in this process."""
+def measure(
+    case: str, n: int | None, dx: float | None, steps: int, fmt: str, dtype: str = "float32", cfl: float | None = None
+) -> dict:
+    """Times ``steps`` RK4 steps of one case in this process (at the scene's CFL unless ``cfl``)."""
     import jax
     import numpy as np
 
@@ -59,6 +61,8 @@ def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dt
     from jsph.solver import make_chunk, point_positions
 
     common = {"neighbour_format": fmt, "dtype": dtype, "t_end": 1.0, "snapshot_every": 1.0}
+    if cfl is not None:
+        common["cfl"] = cfl
     if case == "block":
         dx = 1.0 / math.sqrt(n)
         setup = scenes.build("still-water", {**common, "length": 1.0, "h": 1.0, "dx": dx})
@@ -115,6 +119,7 @@ def measure(case: str, n: int | None, dx: float | None, steps: int, fmt: str, dt
         "rebuild_every": rebuild_every,
         "mem_per_particle_kb": None,
         "overflowed": bool(out.nbrs.did_buffer_overflow),
+        "cfl": float(setup.config["cfl"]),
     }
 
 
@@ -214,10 +219,11 @@ def reference_block(n: int, steps: int) -> dict:
         "rebuild_every": rebuild_every,
         "mem_per_particle_kb": None,
         "overflowed": bool(nbrs.did_buffer_overflow),
+        "cfl": 0.5,
     }
 
 
-def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense")) -> list[dict]:
+def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None) -> list[dict]:
     """Runs every case and format in a subprocess; prints a table; returns the records.
 
     ``mem_per_particle_kb`` is the growth of peak memory per particle between the
@@ -242,7 +248,7 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense")) -> list[di
         if case == "block-jaxmd":
             call = f"reference_block({nn!r}, {steps})"
         else:
-            call = f"measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r})"
+            call = f"measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r}, cfl={cfl!r})"
         code = f"import json,sys; from jsph.bench import measure, reference_block; print(json.dumps({call}))"
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ.copy())
         if proc.returncode != 0:

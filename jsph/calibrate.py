@@ -503,7 +503,8 @@ def fit(
     theta0.update(init or {})
     if not (theta0["a"] > 0 and theta0["h"] > 0 and theta0["a"] / theta0["h"] < A_OVER_H_MAX):
         raise ConfigError(f"--init a={theta0['a']}, h={theta0['h']}: needs a > 0, h > 0, a/h < {A_OVER_H_MAX}")
-    t_end = float(win.t[-1] - min(theta0["t0"], 0.0)) + 0.05
+    # simulated time needed: the window's end in the model's clock, t - t0, with a margin for t0 to move
+    t_end = max(float(win.t[-1] - theta0["t0"]), 0.0) + max(0.05, 0.1 * float(win.t[-1] - win.t[0]))
     fm = forward_model(scene, gauge_x, t_end, theta0, overrides)
     names = tuple(fit_params)
     residual = residual_fn(fm, win, names, theta0, checkpoint=(mode == "reverse"))

@@ -118,7 +118,9 @@ def cmd_scenes(args) -> int:
 def cmd_bench(args) -> int:
     from jsph import bench
 
-    records = bench.main(args.cases or ["block"], n=args.n, dx=args.dx, steps=args.steps, formats=args.format)
+    records = bench.main(
+        args.cases or ["block"], n=args.n, dx=args.dx, steps=args.steps, formats=args.format, cfl=args.cfl
+    )
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(records, fh, indent=1)
@@ -244,6 +246,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--n", type=int, nargs="+", help="particle counts for the block")
     b.add_argument("--dx", type=float, help="spacing for the scenes (m; dam break 0.01, soliton 0.01, impact 0.02)")
     b.add_argument("--steps", type=int, default=5)
+    b.add_argument("--cfl", type=float, help="time step as CFL = δt c0 / ε (default: the scene's)")
     b.add_argument(
         "--format",
         nargs="+",

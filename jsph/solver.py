@@ -5,7 +5,8 @@ list. One right-hand-side evaluation
 
 1. places walls, ghosts and mirror points at time t (:func:`jsph.walls.wall_state`);
 2. interpolates the fluid at the mirror points and gives the ghosts their values;
-3. sums the scene's terms over the fluid rows, with fluid and ghost senders.
+3. sums the scene's terms over the fluid rows, with fluid and ghost senders, and adds the
+   walls' contact force (:func:`jsph.walls.contact_acceleration`).
 
 Everything that sets a shape (N, G, the list's capacity, the terms) is static in
 :class:`Model`; everything a calibration may move (c0, g, the wall motion's parameters,
@@ -143,7 +144,8 @@ def rhs(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> Sta
     f, x_all = fields(model, t, state, params, idx)
     pairs_f = pairs_of(model.neighbours, idx, 0, n, n + g)
     rates = sum_rates(model.terms, pairs_f, f, params.physics, model.kernel)
-    du = rates.du
+    ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
+    du = rates.du + wl.contact_acceleration(ws_t, state.x, model.walls.dx, params.physics.c0)
     if model.damping is not None:
         end, length = model.damping
         du = du * damping_factor(state.x[:, 0], end, length)[:, None]

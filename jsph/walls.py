@@ -260,6 +260,37 @@ def mirror_velocity(points: Array, normals: Array, velocity: Array, proj: Array,
     return jnp.stack([c * r[:, 0] - b * r[:, 1], a * r[:, 1] - b * r[:, 0]], axis=-1) / det[:, None]
 
 
+# The wall contact force (see :func:`contact_acceleration`): its reach, as a fraction of δx,
+# and its strength at the wall, as a fraction of c0²/δx.
+CONTACT_REACH = 0.25
+CONTACT_STIFFNESS = 0.08
+
+
+def contact_acceleration(ws_t: WallState, x: Array, dx: float, c0: Array) -> Array:
+    """[N, 2] acceleration (m/s²) pushing a fluid particle away from a wall it nears closer
+    than δx/4: a = A (1 - d/(δx/4))³ n, d its distance to the wall, A = 0.08 c0²/δx.
+
+    The ghosts keep the fluid off the walls but fade out where the fluid's free surface
+    meets a wall (their wetness goes to zero there), and a surface particle at a wall can
+    creep into it. The hard reflection of :func:`reflect_into_domain` then puts it back,
+    but that is a jump in the state at a step that depends on every input, so the run is
+    no longer a differentiable map of (a, h): tangents and finite differences part at the
+    first such event. This force stops the particle first, smoothly (it and its first
+    two derivatives vanish at d = δx/4, half way from the wall to where the lattice puts
+    the first row, so a fluid at rest, and a run-up against a wall whose ghosts hold, do
+    not feel it; with a reach of δx/2 it thinned the soliton's run-up column by 2 %); it
+    derives from a potential in the wall's frame, so at a fixed wall it does no net work
+    over an approach and return. It stops a particle heading into the wall at up to 0.1 c0
+    (its potential A δx/16 = 0.005 c0² against u²/2), the bound of weak compressibility; its stiffness
+    3A/(δx/4) = 0.96 c0²/δx² gives ω δt = 1.3 CFL, inside RK4's stability interval (2.8 on
+    the imaginary axis) for every CFL the run-time check allows (≤ 1.2).
+    """
+    reach = CONTACT_REACH * dx
+    sd = x @ ws_t.normals.T - jnp.sum(ws_t.points * ws_t.normals, axis=-1)[None, :]  # [N, W]
+    push = jnp.clip(1.0 - sd / reach, 0.0, 1.0) ** 3
+    return CONTACT_STIFFNESS * c0**2 / dx * push @ ws_t.normals
+
+
 def reflect_into_domain(ws_t: WallState, x: Array, u: Array) -> tuple[Array, Array, Array]:
     """Puts back a fluid particle that ended a step behind a wall: a last line of defence.
 

@@ -83,6 +83,37 @@ def test_reflection_puts_particles_back():
     assert list(np.asarray(hit)) == [True, True, False]
 
 
+def test_contact_force_is_smooth_zero_beyond_its_reach_and_stops_an_approach():
+    p, n = _arrays(BOX)
+    st = wl.WallState(p, n, jnp.zeros_like(p), None, None, None, None)
+    dx, c0 = 0.02, 10.0
+    a_max = wl.CONTACT_STIFFNESS * c0**2 / dx
+    reach = wl.CONTACT_REACH * dx
+    # on the lattice (first row dx/2 from each wall), at its reach and beyond: no force
+    x = jnp.asarray([[1.0, 0.5 * dx], [reach, 0.3], [1.0, 0.5]])
+    np.testing.assert_array_equal(wl.contact_acceleration(st, x, dx, c0), 0.0)
+    # closer: along the wall's normal, (1 - d/reach)³ of the maximum
+    x = jnp.asarray([[1.0, 0.5 * reach], [2.0 - 0.2 * reach, 0.3]])
+    want = [[0.0, a_max / 8], [-a_max * 0.8**3, 0.0]]
+    np.testing.assert_allclose(wl.contact_acceleration(st, x, dx, c0), want, rtol=1e-6, atol=1e-9 * a_max)
+
+    def a_of(d):
+        return float(wl.contact_acceleration(st, jnp.asarray([[1.0, d]]), dx, c0)[0, 1])
+
+    # C²: its slope vanishes at the reach (a one-sided difference from inside is O(h²))
+    h = 1e-3 * reach
+    assert abs(a_of(reach - h) - a_of(reach)) / h < 1e-5 * a_max / reach
+    # a particle heading into the bottom at 0.07 c0 from the reach turns round before it
+    # (the potential A reach/4 = 0.005 c0² stops up to 0.1 c0)
+    y, v, dt = reach, -0.07 * c0, 1e-5
+    lowest = y
+    for _ in range(2000):
+        v += dt * a_of(y)
+        y += dt * v
+        lowest = min(lowest, y)
+    assert 0.0 < lowest < reach and v > 0.0
+
+
 def test_projection_of_a_moved_wall_survives_float32_round_off():
     """A ghost behind a piston that has moved a little mirrors across the piston, not
     through the corner with the bottom (a float32 round-off once sent it there)."""

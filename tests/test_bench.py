@@ -1,0 +1,32 @@
+"""The benchmark harness returns its contract's keys with sane figures (tiny sizes)."""
+
+import math
+
+import numpy as np
+
+from jsph import bench
+
+
+def _check(rec):
+    for key in bench.KEYS:
+        assert key in rec, key
+    assert rec["s_per_step"] > 0 and rec["compile_s"] >= 0
+    assert math.isclose(rec["particle_steps_per_s"], rec["n_particles"] / rec["s_per_step"], rel_tol=1e-9)
+    assert not rec["overflowed"]
+
+
+def test_block_and_its_jax_md_reference_report_every_key():
+    ours = bench.measure("block", 400, None, 2, "cells")
+    ref = bench.reference_block(400, 2)
+    _check(ours)
+    _check(ref)
+    assert ours["n_particles"] == ref["n_particles"] == 400
+    # both count the ordered pairs inside cutoff + skin = (3 · 1.33 + 0.5) δx: the reference
+    # exactly the lattice's (brute force), jsph's those and the walls' ghosts as senders
+    lattice = np.stack(np.meshgrid(np.arange(20), np.arange(20), indexing="ij"), -1).reshape(-1, 2)
+    d = np.linalg.norm(lattice[:, None, :] - lattice[None, :, :], axis=-1)
+    brute = int(np.sum((d > 0) & (d < 3 * 1.33 + 0.5)))
+    pairs_ref = ref["pair_interactions_per_s"] * ref["s_per_step"] / 4
+    pairs_ours = ours["pair_interactions_per_s"] * ours["s_per_step"] / 4
+    assert round(pairs_ref) == brute
+    assert pairs_ours > brute
