@@ -27,8 +27,9 @@ DATA = HERE.parents[1].parent / "shared" / "data" / "composite_beach_incident" /
 STATED = {"d": 0.218, "H_over_d": 0.264}
 GAUGE_X = 14.06  # m from the paddle's rest position
 WINDOW = (268.5, 271.5)  # s, laboratory clock: the incident crest only
-DX = float(sys.argv[1]) if len(sys.argv) > 1 else STATED["d"] / 6
-SCENE = {"dx": DX, "length": 15.5, "cfl": 1.0}
+DX = float(sys.argv[1]) if len(sys.argv) > 1 else STATED["d"] / 8  # the scene's coarsest: 8 over the depth
+# c0 = 6 √(g(h + a)) (flow speeds stay below 0.05 c0) and CFL 1.2 keep the run to ~2600 steps
+SCENE = {"dx": DX, "length": 15.5, "cfl": 1.2, "c0_factor": 6.0}
 
 
 def main():
@@ -37,6 +38,8 @@ def main():
     print(f"analytic guess: a = {guess['a']:.5f} m, h = {guess['h']:.5f} m, t0 = {guess['t0']:.3f} s", flush=True)
     stamps = [time.perf_counter()]
 
+    history = []
+
     def progress(k, loss, theta):
         stamps.append(time.perf_counter())
         print(
@@ -44,6 +47,11 @@ def main():
             f" ({stamps[-1] - stamps[-2]:.0f} s)",
             flush=True,
         )
+        # what is known so far, in case the run is stopped before the fit ends
+        history.append({"iteration": k, "loss": loss, **{key: float(v) for key, v in theta.items()}})
+        partial = {"status": "in progress", "config": SCENE, "analytic_guess": guess, "iterations_so_far": history}
+        partial["iteration_wall_times_s"] = list(np.diff(stamps))
+        (HERE / "partial.json").write_text(json.dumps(partial, indent=1))
 
     res = cal.fit(
         trace,
@@ -53,7 +61,7 @@ def main():
         overrides=SCENE,
         window=WINDOW,
         progress=progress,
-        max_iterations=6,
+        max_iterations=4,
     )
     a_stated = STATED["H_over_d"] * STATED["d"]
     out = {
