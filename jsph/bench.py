@@ -49,6 +49,20 @@ KEYS = (
 MAX_MACH = 0.1
 
 
+def _rebuild_seconds(update, nbrs, x_box, skin: float) -> float:
+    """Seconds per forced rebuild of ``nbrs``: every point moved by 0.6 skin and back (two
+    rebuilds per call, timed over three calls after compiling)."""
+    import jax
+
+    shift = jax.numpy.zeros_like(x_box).at[:, 0].add(0.6 * skin)
+    rebuild = jax.jit(lambda nb, x: update(update(nb, x + shift), x))
+    jax.block_until_ready(rebuild(nbrs, x_box).idx)
+    t0 = time.perf_counter()
+    for _ in range(3):
+        jax.block_until_ready(rebuild(nbrs, x_box).idx)
+    return (time.perf_counter() - t0) / 6
+
+
 def measure(
     case: str, n: int | None, dx: float | None, steps: int, fmt: str, dtype: str = "float32", cfl: float | None = None
 ) -> dict:
@@ -90,13 +104,7 @@ def measure(
     jax.block_until_ready(out.state)
     run = time.perf_counter() - t0
     x_box = to_box(m.neighbours, point_positions(m, 0.0, out.state.x, setup.params))
-    shift = jax.numpy.zeros_like(x_box).at[:, 0].add(0.6 * m.neighbours.skin)
-    rebuild = jax.jit(lambda nb, x: update(update(nb, x + shift), x))
-    jax.block_until_ready(rebuild(nbrs, x_box).idx)
-    t0 = time.perf_counter()
-    for _ in range(3):
-        jax.block_until_ready(rebuild(nbrs, x_box).idx)
-    rebuild_s = (time.perf_counter() - t0) / 6
+    rebuild_s = _rebuild_seconds(update, nbrs, x_box, m.neighbours.skin)
     rebuild_every = max(1.0, m.neighbours.skin / (2.0 * setup.dt * MAX_MACH * setup.c0))
     s_step = run / steps + rebuild_s / rebuild_every
     n_fluid = m.n_fluid
@@ -190,13 +198,7 @@ def reference_block(n: int, steps: int) -> dict:
         t0 = time.perf_counter()
         y, nbrs = jax.block_until_ready(chunk(y, nbrs))
         run = time.perf_counter() - t0
-        shift = jnp.zeros_like(x0).at[:, 0].add(0.6 * dx)
-        rebuild = jax.jit(lambda nb, x: nb.update(x + shift).update(x))
-        jax.block_until_ready(rebuild(nbrs, y[0]).idx)
-        t0 = time.perf_counter()
-        for _ in range(3):
-            jax.block_until_ready(rebuild(nbrs, y[0]).idx)
-        rebuild_s = (time.perf_counter() - t0) / 6
+        rebuild_s = _rebuild_seconds(lambda nb, x: nb.update(x), nbrs, y[0], 0.5 * dx)
     idx = np.asarray(nbrs.idx)
     pairs = int(np.sum((idx[0] < x0.shape[0]) & (idx[1] < x0.shape[0])))
     rebuild_every = max(1.0, 0.5 * dx / (2.0 * dt * MAX_MACH * c0))

@@ -275,9 +275,8 @@ def sum_rates(terms: tuple, pairs: Pairs, f: Fields, phys: Physics, kernel: Kern
     n = pairs.n_rows
     points = point_values(f)
 
-    def sum_pairs(fn, pts=None):
-        pts = points if pts is None else pts
-        return pair_sum(pairs, {k: a[:n] for k, a in pts.items()}, pts, kernel, phys.eps, fn)
+    def sum_pairs(fn):  # over the current ``points``, the receivers their first n rows
+        return pair_sum(pairs, {k: a[:n] for k, a in points.items()}, points, kernel, phys.eps, fn)
 
     for term in terms:
         points = {**points, **term.prepare(sum_pairs, points, phys)}
@@ -288,7 +287,7 @@ def sum_rates(terms: tuple, pairs: Pairs, f: Fields, phys: Physics, kernel: Kern
             total = _add(total, term.pair(v, phys))
         return total
 
-    total = sum_pairs(all_pairs, points)
+    total = sum_pairs(all_pairs)
     receivers = {k: a[:n] for k, a in points.items()}
     for term in terms:
         total = _add(total, term.rows(receivers, phys))
