@@ -183,6 +183,7 @@ def _assemble(
     patches: list,
     water: np.ndarray,
     cell_area: float,
+    ghost_spacing: tuple[float, float],
     level: float,
     c0: float,
     lower: tuple[float, float],
@@ -192,10 +193,11 @@ def _assemble(
     observers=None,
 ) -> Setup:
     """The :class:`Setup` of fluid ``water`` [N, 2] at rest (hydrostatic below ``level``, m)
-    between ``walls`` with ghost ``patches``; the neighbour box spans [lower, upper] (m)."""
+    between ``walls`` with ghost ``patches`` of lattice ``ghost_spacing`` (s_x, s_y) (m); the
+    neighbour box spans [lower, upper] (m)."""
     dtype, kernel, eps, support = _numerics(cfg)
     dx = cfg["dx"]
-    wall_set = wl.make_wall_set(walls, patches, dx)
+    wall_set = wl.make_wall_set(walls, patches, math.sqrt(ghost_spacing[0] * ghost_spacing[1]))
     eos = tait.Tait(cfg["rho0"], c0, 7.0)
     rho = np.asarray(tait.hydrostatic_density(eos, cfg["g"], jnp.asarray(level - water[:, 1])), dtype=float)
     mass = rho * cell_area
@@ -261,7 +263,10 @@ def _tank(
     margin = support + dx
     lower = (-margin, -margin)
     upper = (length + margin, box_height)
-    ghosts = wl.ghost_lattice(walls, dx, support, lower, (upper[0], min(wall_height, box_height)))
+    # the ghost columns sit half a cell behind both side walls, the rows half the fluid's row
+    # spacing under the bottom: each wall then mirrors the fluid lattice next to it
+    spacing = (length / max(1, round(length / dx)), hy)
+    ghosts = wl.ghost_lattice(walls, spacing, support, lower, (upper[0], min(wall_height, box_height)))
     c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * depth)
     return _assemble(
         cfg,
@@ -269,6 +274,7 @@ def _tank(
         patches=[ghosts],
         water=water,
         cell_area=hx * hy,
+        ghost_spacing=spacing,
         level=depth,
         c0=c0,
         lower=lower,
@@ -372,8 +378,11 @@ def _flume(
     margin = support + dx
     lower = (stroke_range[0] - margin, -margin)
     upper = (length + margin, box)
-    bed_ghosts = wl.ghost_lattice(fixed, dx, support, lower, (upper[0], top))
-    piston_ghosts = wl.ghost_lattice((walls[1],), dx, support, (-margin, 0.0), (0.0, top), owner=1)
+    water, hx, hy = _flume_water(length, h, dx, beach_start, slope)
+    # the ghost lattice is the fluid's (h_x = length / n_x, h_y = h / n_y): the piston at
+    # rest, the end wall and the flat bed each lie half a cell from the fluid next to them
+    bed_ghosts = wl.ghost_lattice(fixed, (hx, hy), support, lower, (upper[0], top))
+    piston_ghosts = wl.ghost_lattice((walls[1],), (hx, hy), support, (-margin, 0.0), (0.0, top), owner=1)
 
     gauges = cfg["gauges"] if "gauges" in observables else []
     probe_heights = cfg["probes"] if "probes" in observables else []
@@ -400,13 +409,13 @@ def _flume(
         wall_line=(bed_wall, top) if "wall" in observables else None,
         probe_average=cfg["probe_average"] if "probes" in observables else 1,
     )
-    water, hx, hy = _flume_water(length, h, dx, beach_start, slope)
     return _assemble(
         cfg,
         walls=walls,
         patches=[bed_ghosts, piston_ghosts],
         water=water,
         cell_area=hx * hy,
+        ghost_spacing=(hx, hy),
         level=h,
         c0=c0,
         lower=lower,

@@ -64,7 +64,7 @@ class WallSet(NamedTuple):
       walls: the walls.
       ghost_base: [G, 2] ghost positions with every wall at rest (m).
       ghost_owner: [G] index of the wall each ghost moves with.
-      dx: lattice spacing (m); a ghost's volume is dx².
+      dx: the lattice's mean spacing √(s_x s_y) (m); a ghost's volume is dx².
     """
 
     walls: tuple[Wall, ...]
@@ -93,20 +93,27 @@ def signed_distances(walls: tuple[Wall, ...], x: np.ndarray) -> np.ndarray:
 
 def ghost_lattice(
     walls: tuple[Wall, ...],
-    dx: float,
+    spacing,
     depth: float,
     lower: tuple[float, float],
     upper: tuple[float, float],
     origin: tuple[float, float] = (0.0, 0.0),
     owner: int = 0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Ghost points of the lattice origin + (k + 1/2) dx inside the box [lower, upper].
+    """Ghost points of the lattice origin + (k + 1/2) s inside the box [lower, upper].
 
-    Keeps the points outside the domain of ``walls`` that lie within ``depth`` (m) of it.
-    Returns (points [G, 2], owner index [G]).
+    ``spacing`` is s (m), one number or (s_x, s_y). A wall at rest is mirrored exactly by
+    the fluid lattice next to it when it lies on a line of the ghost lattice (origin + k s)
+    and s is the fluid's spacing: give the fluid's (h_x, h_y), with the walls a whole number
+    of cells apart. Keeps the points outside the domain of ``walls`` that lie within
+    ``depth`` (m) of it. Returns (points [G, 2], owner index [G]).
     """
-    ks = [np.arange(np.floor((lo - o) / dx) - 1, np.ceil((hi - o) / dx) + 1) for lo, hi, o in zip(lower, upper, origin)]
-    gx, gy = np.meshgrid(origin[0] + (ks[0] + 0.5) * dx, origin[1] + (ks[1] + 0.5) * dx, indexing="ij")
+    sx, sy = (spacing, spacing) if np.isscalar(spacing) else spacing
+    ks = [
+        np.arange(np.floor((lo - o) / s) - 1, np.ceil((hi - o) / s) + 1)
+        for lo, hi, o, s in zip(lower, upper, origin, (sx, sy))
+    ]
+    gx, gy = np.meshgrid(origin[0] + (ks[0] + 0.5) * sx, origin[1] + (ks[1] + 0.5) * sy, indexing="ij")
     pts = np.stack([gx.ravel(), gy.ravel()], axis=1)
     inbox = np.all((pts >= np.array(lower)) & (pts <= np.array(upper)), axis=1)
     pts = pts[inbox]

@@ -1,8 +1,9 @@
 import jax.numpy as jnp
 import numpy as np
+import pytest
 from helpers import allocate
 
-from jsph import scenes, solver
+from jsph import runner, scenes, solver
 from jsph import walls as wl
 
 BOX = (
@@ -134,3 +135,39 @@ def test_corner_of_a_moving_piston_slides_with_it():
     np.testing.assert_allclose(np.asarray(v[0]), [0.2, 0.0], atol=1e-3 * 0.2)
     np.testing.assert_allclose(np.asarray(v[1]), [0.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(np.asarray(v[2]), [0.2, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("scene", ["still-water", "soliton"])
+def test_ghosts_mirror_the_fluid_when_the_walls_are_not_a_whole_number_of_dx_apart(scene):
+    # 0.49 m / 0.03 m = 16.3 cells and 0.29 m / 0.03 m = 9.7 rows: the fluid's lattice is
+    # stretched to whole cells, and the ghosts behind each wall must be its mirror image
+    extra = {"gauges": [0.2], "probes": []} if scene == "soliton" else {}
+    s = scenes.build(scene, {"dtype": "float64", "length": 0.49, "h": 0.29, "dx": 0.03, **extra})
+    x = np.asarray(s.state.x)
+    g = np.asarray(s.model.walls.ghost_base)
+    for axis, at in ((0, 0.0), (0, 0.49), (1, 0.0)):
+        other = 1 - axis
+        behind = (np.abs(g[:, axis] - at) < 0.05) & (g[:, other] > 0.0) & (g[:, other] < (0.49 if axis else 0.29))
+        behind &= (g[:, axis] - at) * (1.0 if at > 0.0 else -1.0) > 0.0
+        mirror = g[behind].copy()
+        mirror[:, axis] = 2.0 * at - mirror[:, axis]
+        gap = np.min(np.linalg.norm(mirror[:, None, :] - x[None, :, :], axis=-1), axis=1)
+        assert behind.sum() >= 8 and np.max(gap) < 1e-9, (axis, at)
+    assert abs(s.model.walls.dx**2 - s.params.mass[0] / s.state.rho[0]) < 1e-12  # a ghost's volume is the cell's
+
+
+def test_still_flume_stays_still_when_its_length_is_not_a_whole_number_of_dx():
+    # the soliton flume at rest (a → 0), 2 m / 0.012 m = 166.7 cells: with the ghost lattice
+    # not aligned with the end wall, the fluid there circulated at 0.17 m/s within 0.9 s (this
+    # 0.994 m flume: 0.083 m/s at 0.5 s); the bound is test_still_water's float64 one
+    cfg = {"dx": 0.012, "length": 0.994, "h": 0.097, "a": 1e-6, "cfl": 1.0, "dtype": "float64"}
+    s = scenes.build("soliton", {**cfg, "gauges": [0.5], "probes": [], "t_end": 0.5, "snapshot_every": 0.5})
+    r = runner.run(s)
+    assert r.status == "completed"
+    x0, x1 = np.asarray(s.state.x), np.asarray(r.state.x)
+    near_end = x0[:, 0] > 0.994 - 0.1
+    below_surface = x0[:, 1] < 0.097 - 0.02  # the surface corner's ghosts fade (see walls.ghost_values)
+    speed = np.linalg.norm(np.asarray(r.state.u), axis=1)
+    assert np.max(speed[near_end & below_surface]) < 0.01 * np.sqrt(9.81 * 0.097)
+    # the lattice settles by a fraction of a cell (1.2 mm here); a circulation carries particles cells away
+    assert np.max(np.linalg.norm(x1 - x0, axis=1)[near_end & below_surface]) < 0.25 * 0.012
