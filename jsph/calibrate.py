@@ -23,6 +23,7 @@ kept by a transform: h = exp(z_h), a = 0.78 h σ(z_a) (0 < a/h < 0.78).
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -391,6 +392,20 @@ class FitResult:
             "loss_history": self.loss_history,
             "init": self.init,
         }
+
+    def write_hdf5(self, path: str, **attrs) -> None:
+        """Writes the window's times ``t`` (s), ``eta_measured`` and ``eta_fitted`` (m), the
+        ``loss_history`` (m²) and, as attributes, ``result`` (the JSON of :meth:`to_json`)
+        and ``attrs`` (such as the trace's path and the scene's name)."""
+        import h5py
+
+        with h5py.File(path, "w") as f:
+            for k in ("t", "eta_measured", "eta_fitted"):
+                f[k] = np.asarray(getattr(self, k))
+            f["loss_history"] = np.asarray(self.loss_history)
+            f.attrs["result"] = json.dumps(self.to_json())
+            for k, v in attrs.items():
+                f.attrs[k] = v
 
 
 def residual_fn(fm: ForwardModel, trace: Trace, names: Sequence[str], fixed: dict, *, checkpoint=False):

@@ -7,8 +7,6 @@ import json
 import logging
 import sys
 
-import numpy as np
-
 from jsph.config import ConfigError, parse_assignment
 
 
@@ -196,15 +194,7 @@ def cmd_calibrate(args) -> int:
         with open(args.json, "w") as fh:
             json.dump(summary, fh, indent=1)
     if args.out:
-        import h5py
-
-        with h5py.File(args.out, "w") as f:
-            for k in ("t", "eta_measured", "eta_fitted"):
-                f[k] = getattr(result, k)
-            f["loss_history"] = np.asarray(result.loss_history)
-            f.attrs["result"] = json.dumps(summary)
-            f.attrs["trace"] = args.trace
-            f.attrs["scene"] = args.scene
+        result.write_hdf5(args.out, trace=args.trace, scene=args.scene)
     return 0
 
 

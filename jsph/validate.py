@@ -696,16 +696,26 @@ def rebound(tier: str) -> Case:
                 case.name,
                 f"a/h = {e}",
                 base,
+                # judged against the third order: the second order leaves out 3ε³/4, which at
+                # ε = 0.5 is 0.09 h, as large as the 10 % tolerance itself
                 Measure(
                     "run-up R (m)",
                     runup,
+                    r3,
+                    "m",
+                    "Su & Mirie (1980), third order R/h = 2ε + ε²/2 + 3ε³/4, arriving crest (1 m gauge)",
+                    "within 0.5 δx + 10 %",
+                    abs(runup - r3) < 0.5 * dx + 0.1 * r3,
+                ),
+                Measure(
+                    "run-up against second order (m)",
+                    runup,
                     r2,
                     "m",
-                    "Su & Mirie (1980), second order, arriving crest (1 m gauge)",
-                    "within 0.5 δx + 10 %",
-                    abs(runup - r2) < 0.5 * dx + 0.1 * r2,
+                    "R/h = 2ε + ε²/2 (Su & Mirie 1980; the issue's reference)",
+                    "reported",
+                    None,
                 ),
-                Measure("run-up against third order (m)", runup, r3, "m", "R/h = 2ε + ε²/2 + 3ε³/4", "reported", None),
                 Measure("arriving crest a/h", eps, e, "-", "the wave made", "reported", None),
             )
         )

@@ -185,7 +185,97 @@ print(f"gauge peak {g['eta'].max():.4f} m; largest probe pressure {max(p[k]['p']
     ],
 )
 
+CAL_SETUP = """import json
+import os
+import time
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import jsph
+from jsph import calibrate as cal
+
+SIZE = os.environ.get("JSPH_NOTEBOOK_SIZE", "laptop")
+assert SIZE in ("laptop", "tiny"), f"JSPH_NOTEBOOK_SIZE={SIZE!r}: allowed laptop, tiny"
+REPO = Path(jsph.__file__).resolve().parents[1]
+TRACE = REPO.parent / "shared" / "data" / "composite_beach_incident" / "case_b_gauge4.csv"
+STATED = {"d": 0.218, "a": 0.264 * 0.218}  # still-water depth and H/d of case b (the data's README)
+"""
+
+CALIBRATION = new_notebook(
+    cells=[
+        new_markdown_cell(
+            "# Calibrating a and h to a laboratory gauge\n\n"
+            "The incident gauge G4 (x = 14.06 m) of the USACE composite-beach solitary waves, case b "
+            "(Briggs et al. 1996; `../shared/data/composite_beach_incident`, with its provenance). "
+            "The soliton's amplitude a, depth h and a time shift t0 are fitted to the incident crest by "
+            "Gauss–Newton with forward-mode Jacobians through the whole SPH flume, from the analytic "
+            "sech² guess. The `laptop` size is the committed fit of `calibration/composite_beach` "
+            "(dx = d/8 over a 15.5 m flume: about 10 minutes per iteration on 2 cores); "
+            "`JSPH_NOTEBOOK_SIZE=tiny` puts the gauge 1 m from the piston of a 2 m flume and takes one "
+            "iteration (a smoke run of the same code, not a fit)."
+        ),
+        new_code_cell(CAL_SETUP),
+        new_markdown_cell("## The trace and its analytic guess"),
+        new_code_cell(
+            """trace = cal.read_trace(str(TRACE))
+WINDOW = {"laptop": (268.5, 271.5), "tiny": (269.5, 270.5)}[SIZE]
+GAUGE_X = {"laptop": 14.06, "tiny": 1.0}[SIZE]
+window = trace.window(*WINDOW)
+guess = cal.analytic_guess(window, GAUGE_X)
+print(f"analytic guess: a = {guess['a']:.5f} m, h = {guess['h']:.5f} m, t0 = {guess['t0']:.3f} s")
+print(f"stated:         a = {STATED['a']:.5f} m, h = {STATED['d']:.5f} m")
+fig, ax = plt.subplots(figsize=(10, 3))
+ax.plot(trace.t, trace.eta, lw=0.8, label="G4, measured")
+ax.axvspan(*WINDOW, color="0.9", label="fitted window")
+ax.set_xlabel("t (s, laboratory clock)"); ax.set_ylabel("η (m)"); ax.legend()
+plt.show()"""
+        ),
+        new_markdown_cell("## The fit"),
+        new_code_cell(
+            """SCENE = {
+    "laptop": {"dx": STATED["d"] / 8, "length": 15.5, "cfl": 1.2, "c0_factor": 6.0},
+    "tiny": {"dx": STATED["d"] / 8, "length": 2.0, "cfl": 1.2, "c0_factor": 6.0},
+}[SIZE]
+ITERATIONS = {"laptop": 3, "tiny": 1}[SIZE]
+t_start = time.perf_counter()
+def progress(k, loss, theta):
+    print(f"iteration {k}: loss {loss:.4g} m², " + ", ".join(f"{n} = {v:.5f}" for n, v in theta.items())
+          + f" ({time.perf_counter() - t_start:.0f} s)", flush=True)
+result = cal.fit(trace, "soliton", gauge_x=GAUGE_X, init=guess, fit_params=("a", "h", "t0"), overrides=SCENE,
+                 window=WINDOW, max_iterations=ITERATIONS, progress=progress)
+for n in ("a", "h", "t0"):
+    print(f"{n:>2} = {result.params[n]:.5f} ± {result.stderr[n]:.2g}")
+print(f"RMS residual {1000 * result.rms_residual:.2f} mm ({100 * result.rms_residual / STATED['a']:.0f} % of the stated a); "
+      f"{result.iterations} iterations in {result.wall_time_s:.0f} s")
+print(f"against the stated values: a {100 * (result.params['a'] / STATED['a'] - 1):+.1f} %, "
+      f"h {100 * (result.params['h'] / STATED['d'] - 1):+.1f} %")
+result.write_hdf5("calibration.h5", trace=str(TRACE), scene="soliton")"""
+        ),
+        new_code_cell(
+            """fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 3.5))
+a1.plot(result.t, result.eta_measured, "k.", ms=3, label="measured")
+a1.plot(result.t, result.eta_fitted, "C1-", label="jsph, fitted")
+a1.set_xlabel("t (s)"); a1.set_ylabel("η (m)"); a1.legend()
+a2.semilogy(result.loss_history, "o-"); a2.set_xlabel("iteration"); a2.set_ylabel("½ Σ r² (m²)")
+plt.show()"""
+        ),
+        new_markdown_cell(
+            "## The committed result\n\n"
+            "What `python calibration/composite_beach/run.py` wrote (the `laptop` fit above, run once "
+            "and committed), so the numbers can be read without running anything."
+        ),
+        new_code_cell(
+            """committed = json.loads((REPO / "calibration" / "composite_beach" / "result.json").read_text())
+print(json.dumps({k: committed.get(k) for k in ("params", "stderr", "rms_residual", "iterations", "wall_time_s", "vs_stated")}, indent=1))"""
+        ),
+    ]
+)
+CALIBRATION.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+
 if __name__ == "__main__":
-    for name, nb in (("regular_waves", REGULAR), ("soliton", SOLITON), ("impact", IMPACT)):
+    notebooks = (("regular_waves", REGULAR), ("soliton", SOLITON), ("impact", IMPACT), ("calibration", CALIBRATION))
+    for name, nb in notebooks:
         nbformat.write(nb, f"{name}.ipynb")
         print(f"wrote {name}.ipynb")
