@@ -212,7 +212,7 @@ CALIBRATION = new_notebook(
             "The soliton's amplitude a, depth h and a time shift t0 are fitted to the incident crest by "
             "Gauss–Newton with forward-mode Jacobians through the whole SPH flume, from the analytic "
             "sech² guess. The `laptop` size is the committed fit of `calibration/composite_beach` "
-            "(dx = d/8 over a 15.5 m flume: about 10 minutes per iteration on 2 cores); "
+            "(dx = d/8 over a 17 m flume: about 10 minutes per iteration on 2 cores); "
             "`JSPH_NOTEBOOK_SIZE=tiny` puts the gauge 1 m from the piston of a 2 m flume and takes one "
             "iteration (a smoke run of the same code, not a fit)."
         ),
@@ -235,7 +235,7 @@ plt.show()"""
         new_markdown_cell("## The fit"),
         new_code_cell(
             """SCENE = {
-    "laptop": {"dx": STATED["d"] / 8, "length": 15.5, "cfl": 1.2, "c0_factor": 6.0},
+    "laptop": {"dx": STATED["d"] / 8, "length": 17.0, "cfl": 1.2, "c0_factor": 6.0},
     "tiny": {"dx": STATED["d"] / 8, "length": 2.0, "cfl": 1.2, "c0_factor": 6.0},
 }[SIZE]
 ITERATIONS = {"laptop": 3, "tiny": 1}[SIZE]
