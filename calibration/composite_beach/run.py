@@ -4,8 +4,9 @@ The trace is gauge G4 at x = 14.06 m in the flat part of the flume (still-water 
 d = 0.218 m stated, H/d = 0.264 measured: a = 0.0576 m), from
 ``../shared/data/composite_beach_incident/case_b_gauge4.csv`` (see that folder's README for
 the provenance). The scene is jsph's ``soliton`` flume (a Goring piston at x = 0, a flat bed,
-a vertical wall at its end) cut to 15.5 m: the wall's reflection reaches the gauge 1.8 s
-after the crest, past the window. (a, h, t0) are fitted by Gauss–Newton with forward-mode
+a vertical wall at its end) cut to 17 m: the wall's reflected crest reaches the gauge 3.5 s
+after the incident one (its front 2.9 s), past the window (at 15.5 m, session 5, the front
+of the reflection came back 1.2 s after the crest, inside it). (a, h, t0) are fitted by Gauss–Newton with forward-mode
 Jacobians from the analytic sech² guess, over the incident crest's window 268.5–271.5 s of
 the laboratory clock.
 
@@ -29,7 +30,7 @@ GAUGE_X = 14.06  # m from the paddle's rest position
 WINDOW = (268.5, 271.5)  # s, laboratory clock: the incident crest only
 DX = float(sys.argv[1]) if len(sys.argv) > 1 else STATED["d"] / 8  # the scene's coarsest: 8 over the depth
 # c0 = 6 √(g(h + a)) (flow speeds stay below 0.05 c0) and CFL 1.2 keep the run to ~2600 steps
-SCENE = {"dx": DX, "length": 15.5, "cfl": 1.2, "c0_factor": 6.0}
+SCENE = {"dx": DX, "length": 17.0, "cfl": 1.2, "c0_factor": 6.0}
 
 
 def main():
