@@ -211,8 +211,8 @@ CALIBRATION = new_notebook(
             "(Briggs et al. 1996; `../shared/data/composite_beach_incident`, with its provenance). "
             "The soliton's amplitude a, depth h and a time shift t0 are fitted to the incident crest by "
             "Gauss–Newton with forward-mode Jacobians through the whole SPH flume, from the analytic "
-            "sech² guess. The `laptop` size is the committed fit of `calibration/composite_beach` "
-            "(dx = d/8 over a 17 m flume: about 10 minutes per iteration on 2 cores); "
+            "sech² guess. The `laptop` size is the configuration of `calibration/composite_beach/run.py` "
+            "(dx = d/8 over a 17 m flume: 10–35 minutes per iteration on 2 cores); "
             "`JSPH_NOTEBOOK_SIZE=tiny` puts the gauge 1 m from the piston of a 2 m flume and takes one "
             "iteration (a smoke run of the same code, not a fit)."
         ),
@@ -238,7 +238,7 @@ plt.show()"""
     "laptop": {"dx": STATED["d"] / 8, "length": 17.0, "cfl": 1.2, "c0_factor": 6.0},
     "tiny": {"dx": STATED["d"] / 8, "length": 2.0, "cfl": 1.2, "c0_factor": 6.0},
 }[SIZE]
-ITERATIONS = {"laptop": 3, "tiny": 1}[SIZE]
+ITERATIONS = {"laptop": 4, "tiny": 1}[SIZE]
 t_start = time.perf_counter()
 def progress(k, loss, theta):
     print(f"iteration {k}: loss {loss:.4g} m², " + ", ".join(f"{n} = {v:.5f}" for n, v in theta.items())
@@ -263,8 +263,9 @@ plt.show()"""
         ),
         new_markdown_cell(
             "## The committed result\n\n"
-            "What `python calibration/composite_beach/run.py` wrote (the `laptop` fit above, run once "
-            "and committed), so the numbers can be read without running anything."
+            "What `python calibration/composite_beach/run.py` last wrote and committed, so the numbers "
+            "can be read without running anything (see `calibration/README.md` for which session and "
+            "flume made it: the committed fit is session 5's, on a 15.5 m flume)."
         ),
         new_code_cell(
             """committed = json.loads((REPO / "calibration" / "composite_beach" / "result.json").read_text())

@@ -6,9 +6,9 @@ d = 0.218 m stated, H/d = 0.264 measured: a = 0.0576 m), from
 the provenance). The scene is jsph's ``soliton`` flume (a Goring piston at x = 0, a flat bed,
 a vertical wall at its end) cut to 17 m: the wall's reflected crest reaches the gauge 3.5 s
 after the incident one (its front 2.9 s), past the window (at 15.5 m, session 5, the front
-of the reflection came back 1.2 s after the crest, inside it). (a, h, t0) are fitted by Gauss–Newton with forward-mode
-Jacobians from the analytic sech² guess, over the incident crest's window 268.5–271.5 s of
-the laboratory clock.
+of the reflection came back 1.2 s after the crest, inside it). (a, h, t0) are fitted by
+Gauss–Newton with forward-mode Jacobians from the analytic sech² guess, over the incident
+crest's window 268.5–271.5 s of the laboratory clock.
 
 Run from the repository root:  python calibration/composite_beach/run.py [DX]
 Writes calibration/composite_beach/result.json and fit.png.
