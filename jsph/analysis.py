@@ -56,3 +56,34 @@ def runup_theory(a: float, h: float) -> float:
     R/h = 2 (a/h) + (a/h)²/2 (Su & Mirie 1980)."""
     e = a / h
     return h * (2.0 * e + 0.5 * e**2)
+
+
+def impact_pressure(
+    t: np.ndarray,
+    p: np.ndarray,
+    *,
+    wet: float = 1000.0,
+    peak_window: float = 0.005,
+    plateau: tuple[float, float] = (0.005, 0.025),
+) -> dict:
+    """The first peak and the plateau of a wall-pressure record, read as Lu et al. (2021,
+    sec. 5.3–5.4) read theirs.
+
+    The impact starts at ``t_i``, the first sample where the pressure exceeds ``wet`` (Pa;
+    the probes sit above the still water, so they read 0 before the wave arrives). The first
+    peak is the largest pressure in [t_i, t_i + ``peak_window``]; the plateau is the median
+    pressure over [t_i + plateau[0], t_i + plateau[1]] (the paper's 0.005–0.025 s after the
+    first impact, when the water spike's dynamic pressure ρV² acts). Returns a dict with
+    ``t_impact`` (s), ``first_peak`` (Pa), ``t_peak`` (s), ``plateau`` (Pa), or NaNs where
+    the record never exceeds ``wet``.
+    """
+    t, p = np.asarray(t, float), np.asarray(p, float)
+    above = np.where(p > wet)[0]
+    if len(above) == 0:
+        return {"t_impact": np.nan, "first_peak": np.nan, "t_peak": np.nan, "plateau": np.nan}
+    ti = t[above[0]]
+    first = (t >= ti) & (t <= ti + peak_window)
+    k = np.where(first)[0][np.argmax(p[first])]
+    flat = (t >= ti + plateau[0]) & (t <= ti + plateau[1])
+    plateau_p = float(np.median(p[flat])) if flat.any() else np.nan
+    return {"t_impact": float(ti), "first_peak": float(p[k]), "t_peak": float(t[k]), "plateau": plateau_p}

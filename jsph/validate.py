@@ -788,10 +788,15 @@ def breaking(tier: str) -> Case:
 
 
 def convergence(tier: str) -> Case:
-    """The soliton at four δx, per formulation: the crest's loss at 2 m against δx and wall time."""
+    """The soliton (a/h = 0.25) at four δx, per formulation: the crest's loss after 1.5 m of
+    travel against δx and wall time, in a 2 m flume run until the crest is 0.2 s from the wall.
+
+    The standard tier stops at h/18: the run's cost grows as δx⁻³ (N × steps), and h/40
+    (2.6·10⁸ particle-steps) would take about an hour per formulation on 2 CPU cores; the
+    paper tier goes to h/80 for a GPU."""
     dxs = {
         "quick": [0.0125, 0.01],
-        "standard": [0.01, 0.0067, 0.005, 0.0025],
+        "standard": [0.01, 0.0083, 0.0067, 0.0056],  # h/10, h/12, h/15, h/18
         "paper": [0.005, 0.0033, 0.0025, 0.00125],
     }[tier]
     forms = {
@@ -802,21 +807,29 @@ def convergence(tier: str) -> Case:
     }
     if tier == "quick":
         forms = {k: forms[k] for k in ("Rusanov + Δρ", "δ-SPH")}
-    a, h, length = 0.025, 0.1, 2.5
-    case = Case("convergence", "Soliton convergence: crest loss at 2 m against δx and wall time")
+    a, h, length, x_gauge = 0.025, 0.1, 2.0, 1.5
+    case = Case("convergence", f"Soliton convergence: crest loss at {x_gauge} m against δx and wall time")
     curves = {}
     t_wall = wm.goring_crest_time(length, a, h)
     for label, extra in forms.items():
         for dx in dxs:
             s, r, base, gauges = _soliton_run(a, dx, length, t_wall - 0.2, extra)
             o = r.observables
-            err = abs(1.0 - analysis.crest(o["t"], o["eta"][:, 3])[1] / a)
+            err = abs(1.0 - analysis.crest(o["t"], o["eta"][:, gauges.index(x_gauge)])[1] / a)
             case.rows.append(
                 _row(
                     case.name,
                     f"{label}, δx = {dx}",
                     base,
-                    Measure("|1 - a(2 m)/a|", float(err), 0.0, "-", "a soliton keeps its amplitude", "reported", None),
+                    Measure(
+                        f"|1 - a({x_gauge} m)/a|",
+                        float(err),
+                        0.0,
+                        "-",
+                        "a soliton keeps its amplitude",
+                        "reported",
+                        None,
+                    ),
                 )
             )
             curves.setdefault(label, []).append((dx, base["wall_time_s"], err))
@@ -825,7 +838,7 @@ def convergence(tier: str) -> Case:
         for label, pts in curves.items():
             ax.loglog([p[1] for p in pts], [p[2] for p in pts], "o-", label=label)
         ax.set_xlabel("wall time (s)")
-        ax.set_ylabel("|1 - a(2 m)/a|")
+        ax.set_ylabel(f"|1 - a({x_gauge} m)/a|")
         ax.legend(fontsize=7)
 
     case.figure = figure
@@ -972,32 +985,61 @@ def precision(tier: str) -> Case:
 
 def impact(tier: str) -> Case:
     """The impact flume (h = 0.713 m, a = 0.0864 m, beach 1:14.85, wall): the gauge at 2.8 m and
-    the wall probes; first peak and plateau against the paper's measured 170 and 50 mbar."""
+    the three wall probes (53, 73, 93 mm above the beach), each read by
+    :func:`jsph.analysis.impact_pressure`; the 73 mm probe's first peak and plateau against the
+    paper's measured 170 and 50 mbar (its sec. 5.4 compares them at that probe)."""
     dx = {"quick": 0.08, "standard": 0.02, "paper": 0.0025}[tier]
     t_end = {"quick": 2.0, "standard": 12.0, "paper": 12.0}[tier]
     case = Case("impact", f"Wave impact, δx = {dx} m, {t_end:g} s")
     s, r, base = run_scene("impact", {"dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0})
     o = r.observables
-    g_crest = analysis.crest(o["t"], o["eta"][:, 0])[1]
-    p = np.asarray(o["probes"]) / 100.0  # Pa → mbar
-    first_peak = float(np.max(p[:, 0])) if len(p) else float("nan")
-    case.rows.append(
-        _row(
-            case.name,
-            "Rusanov + Δρ",
-            base,
-            Measure("crest at the 2.8 m gauge (m)", g_crest, s.config["a"], "m", "the wave made", "reported", None),
+    t = np.asarray(o["t"])
+    g_crest = analysis.crest(t, np.asarray(o["eta"])[:, 0])[1]
+    p = np.asarray(o["probes"]).reshape(len(t), -1)  # Pa
+    heights = s.config["probes"]
+    reads = [analysis.impact_pressure(t, p[:, j]) for j in range(p.shape[1])]
+    measures = [Measure("crest at the 2.8 m gauge (m)", g_crest, s.config["a"], "m", "the wave made", "reported", None)]
+    for zj, rd in zip(heights, reads):
+        at_73 = abs(zj - 0.073) < 1e-9
+        paper = "Lu et al. (2021) sec. 5.4, measured at 73 mm"
+        measures += [
+            Measure(f"impact time at {zj * 1000:.0f} mm (s)", rd["t_impact"], None, "s", "-", "reported", None),
             Measure(
-                "first peak at P1 (mbar)",
-                first_peak,
-                PAPER_IMPACT["first_peak_mbar"],
+                f"first peak at {zj * 1000:.0f} mm (mbar)",
+                rd["first_peak"] / 100.0,
+                PAPER_IMPACT["first_peak_mbar"] if at_73 else None,
                 "mbar",
-                "Lu et al. (2021), measured",
+                paper if at_73 else "-",
                 "reported",
                 None,
             ),
-        )
-    )
+            Measure(
+                f"plateau at {zj * 1000:.0f} mm (mbar)",
+                rd["plateau"] / 100.0,
+                PAPER_IMPACT["plateau_mbar"] if at_73 else None,
+                "mbar",
+                paper if at_73 else "-",
+                "reported",
+                None,
+            ),
+        ]
+    case.rows.append(_row(case.name, "Rusanov + Δρ", base, *measures))
+    ti = next((rd["t_impact"] for rd in reads if np.isfinite(rd["t_impact"])), None)
+
+    def figure(ax):
+        if ti is None:
+            ax.text(0.5, 0.5, "no probe wetted", transform=ax.transAxes, ha="center")
+            return
+        near = (t > ti - 0.05) & (t < ti + 0.1)
+        for j, zj in enumerate(heights):
+            ax.plot(t[near] - ti, p[near, j] / 100.0, label=f"{zj * 1000:.0f} mm")
+        ax.axhline(PAPER_IMPACT["first_peak_mbar"], color="k", ls=":", lw=0.8, label="measured first peak")
+        ax.axhline(PAPER_IMPACT["plateau_mbar"], color="k", ls="--", lw=0.8, label="measured plateau")
+        ax.set_xlabel("t - t_impact (s)")
+        ax.set_ylabel("wall pressure (mbar)")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
     return case
 
 

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from jsph import validate as val
@@ -56,3 +57,19 @@ def test_unknown_case_and_tier_are_refused(capsys):
     assert "unknown case" in capsys.readouterr().err
     with pytest.raises(ValueError, match="tier"):
         val.validate(["cfl"], "huge")
+
+
+def test_impact_pressure_reads_first_peak_and_plateau_of_a_synthetic_record():
+    """A dry probe (0 Pa), then at t = 1 s a 3 ms spike to 17 kPa over a 5 kPa plateau that
+    lasts 30 ms, then dry again: the reading gives back exactly those numbers."""
+    from jsph import analysis
+
+    t = np.arange(0.0, 1.2, 1e-4)
+    p = np.where((t >= 1.0) & (t < 1.03), 5000.0, 0.0)
+    p = p + np.where((t >= 1.001) & (t < 1.003), 12000.0 * np.sin(np.pi * (t - 1.001) / 0.002), 0.0)
+    rd = analysis.impact_pressure(t, p)
+    assert abs(rd["t_impact"] - 1.0) < 1e-4 + 1e-12
+    assert abs(rd["first_peak"] - 17000.0) < 1.0  # the sine's top falls on a sample to 1e-4 s
+    assert abs(rd["t_peak"] - 1.002) < 1e-4
+    assert rd["plateau"] == 5000.0
+    assert np.isnan(analysis.impact_pressure(t, 0.0 * p)["first_peak"])  # never wetted
