@@ -482,6 +482,7 @@ def fit(
     max_iterations: int = 15,
     tol: float = 1e-4,
     step_tol: float = 0.1,
+    max_rejections: int = 4,
     learning_rate: float = 0.05,
     progress: Optional[Callable[[int, float, dict], None]] = None,
 ) -> FitResult:
@@ -501,6 +502,8 @@ def fit(
         the loss falls below ``tol``.
       step_tol: Gauss–Newton also stops when a step moves every fitted parameter by less
         than ``step_tol`` of its standard error (the data cannot tell the two apart).
+      max_rejections: ... and when that many damped retries (λ × 10 each, the value alone)
+        in a row find no lower loss: the linearised model no longer predicts the run.
     """
     bad_names = [p for p in fit_params if p not in FITTABLE]
     if bad_names:
@@ -540,17 +543,27 @@ def fit(
         r, J, bad = step_fn(zv)
         _check(bad)
         history.append(loss_of(r))
+        residual_only = None  # compiled at the first rejected step: a retry needs no Jacobian
         for iterations in range(1, max_iterations + 1):
             JtJ, g = J.T @ J, J.T @ r
             theta_old = _theta_of(zv, names, theta0)
+            first_try, rejected = True, 0
             while True:
                 dz = -jnp.linalg.solve(JtJ + lam * jnp.diag(jnp.diag(JtJ) + 1e-12), g)
-                r_new, J_new, bad = step_fn(zv + dz)
+                if first_try:  # usually accepted: value and Jacobian in one run
+                    r_new, J_new, bad = step_fn(zv + dz)
+                else:  # after a rejection, try the value alone (no tangents through the run)
+                    r_new, bad = residual_only(zv + dz)
                 if not bool(bad) and loss_of(r_new) <= history[-1]:
-                    zv, r, J, lam = zv + dz, r_new, J_new, max(lam / 3.0, 1e-9)
+                    zv, lam = zv + dz, max(lam / 3.0, 1e-9)
+                    r, J, bad = (r_new, J_new, bad) if first_try else step_fn(zv)
                     break
+                if residual_only is None:
+                    residual_only = jax.jit(residual)
+                first_try = False
                 lam *= 10.0
-                if lam > 1e8:
+                rejected += 1
+                if lam > 1e8 or rejected > max_rejections:
                     break
             history.append(loss_of(r))
             theta_new = _theta_of(zv, names, theta0)
@@ -558,7 +571,8 @@ def fit(
                 progress(iterations, history[-1], theta_new)
             se = _stderr(J, r, zv, names, theta0)
             small_step = all(abs(theta_new[k] - theta_old[k]) < step_tol * se[k] for k in names)
-            if lam > 1e8 or small_step or abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
+            stuck = lam > 1e8 or rejected > max_rejections
+            if stuck or small_step or abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
                 break
     else:
         import optax

@@ -211,17 +211,19 @@ CALIBRATION = new_notebook(
             "(Briggs et al. 1996; `../shared/data/composite_beach_incident`, with its provenance). "
             "The soliton's amplitude a, depth h and a time shift t0 are fitted to the incident crest by "
             "Gauss–Newton with forward-mode Jacobians through the whole SPH flume, from the analytic "
-            "sech² guess. The `laptop` size is the configuration of `calibration/composite_beach/run.py` "
-            "(dx = d/8 over a 17 m flume: 10–35 minutes per iteration on 2 cores); "
-            "`JSPH_NOTEBOOK_SIZE=tiny` puts the gauge 1 m from the piston of a 2 m flume and takes one "
-            "iteration (a smoke run of the same code, not a fit)."
+            "sech² guess. The `laptop` size is the configuration of `calibration/composite_beach/run.py`: "
+            "its model flume `calibration/composite_beach/flume.toml` (dx = d/8, the gauge 4 m from the "
+            "piston, a damping zone before the end wall; t0 takes up the 10.06 m of the laboratory flume "
+            "that are not simulated, and `calibration/README.md` says why), 2–6 minutes per iteration on "
+            "2 cores; `JSPH_NOTEBOOK_SIZE=tiny` puts the gauge 1 m from the piston of a 2 m flume and takes "
+            "one iteration (a smoke run of the same code, not a fit)."
         ),
         new_code_cell(CAL_SETUP),
         new_markdown_cell("## The trace and its analytic guess"),
         new_code_cell(
             """trace = cal.read_trace(str(TRACE))
 WINDOW = {"laptop": (268.5, 271.5), "tiny": (269.5, 270.5)}[SIZE]
-GAUGE_X = {"laptop": 14.06, "tiny": 1.0}[SIZE]
+GAUGE_X = {"laptop": 4.0, "tiny": 1.0}[SIZE]  # m from the model's piston (the laboratory's G4: 14.06 m)
 window = trace.window(*WINDOW)
 guess = cal.analytic_guess(window, GAUGE_X)
 print(f"analytic guess: a = {guess['a']:.5f} m, h = {guess['h']:.5f} m, t0 = {guess['t0']:.3f} s")
@@ -234,16 +236,14 @@ plt.show()"""
         ),
         new_markdown_cell("## The fit"),
         new_code_cell(
-            """SCENE = {
-    "laptop": {"dx": STATED["d"] / 8, "length": 17.0, "cfl": 1.2, "c0_factor": 6.0},
-    "tiny": {"dx": STATED["d"] / 8, "length": 2.0, "cfl": 1.2, "c0_factor": 6.0},
-}[SIZE]
-ITERATIONS = {"laptop": 4, "tiny": 1}[SIZE]
+            """FLUME = str(REPO / "calibration" / "composite_beach" / "flume.toml")
+SCENE = {"laptop": {}, "tiny": {"length": 2.0, "damping_length": 0.5}}[SIZE]  # the rest from flume.toml
+ITERATIONS = {"laptop": 8, "tiny": 1}[SIZE]
 t_start = time.perf_counter()
 def progress(k, loss, theta):
     print(f"iteration {k}: loss {loss:.4g} m², " + ", ".join(f"{n} = {v:.5f}" for n, v in theta.items())
           + f" ({time.perf_counter() - t_start:.0f} s)", flush=True)
-result = cal.fit(trace, "soliton", gauge_x=GAUGE_X, init=guess, fit_params=("a", "h", "t0"), overrides=SCENE,
+result = cal.fit(trace, FLUME, gauge_x=GAUGE_X, init=guess, fit_params=("a", "h", "t0"), overrides=SCENE,
                  window=WINDOW, max_iterations=ITERATIONS, progress=progress)
 for n in ("a", "h", "t0"):
     print(f"{n:>2} = {result.params[n]:.5f} ± {result.stderr[n]:.2g}")
@@ -251,7 +251,7 @@ print(f"RMS residual {1000 * result.rms_residual:.2f} mm ({100 * result.rms_resi
       f"{result.iterations} iterations in {result.wall_time_s:.0f} s")
 print(f"against the stated values: a {100 * (result.params['a'] / STATED['a'] - 1):+.1f} %, "
       f"h {100 * (result.params['h'] / STATED['d'] - 1):+.1f} %")
-result.write_hdf5("calibration.h5", trace=str(TRACE), scene="soliton")"""
+result.write_hdf5("calibration.h5", trace=str(TRACE), scene=FLUME)"""
         ),
         new_code_cell(
             """fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 3.5))
@@ -264,12 +264,13 @@ plt.show()"""
         new_markdown_cell(
             "## The committed result\n\n"
             "What `python calibration/composite_beach/run.py` last wrote and committed, so the numbers "
-            "can be read without running anything (see `calibration/README.md` for which session and "
-            "flume made it: the committed fit is session 5's, on a 15.5 m flume)."
+            "can be read without running anything (`calibration/README.md` says which session made it), "
+            "with the check of the fitted t0 against the laboratory's recorded paddle motion."
         ),
         new_code_cell(
             """committed = json.loads((REPO / "calibration" / "composite_beach" / "result.json").read_text())
-print(json.dumps({k: committed.get(k) for k in ("params", "stderr", "rms_residual", "iterations", "wall_time_s", "vs_stated")}, indent=1))"""
+keys = ("params", "stderr", "rms_residual", "iterations", "wall_time_s", "vs_stated", "celerity_check")
+print(json.dumps({k: committed.get(k) for k in keys}, indent=1))"""
         ),
     ]
 )

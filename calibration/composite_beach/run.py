@@ -3,15 +3,23 @@
 The trace is gauge G4 at x = 14.06 m in the flat part of the flume (still-water depth
 d = 0.218 m stated, H/d = 0.264 measured: a = 0.0576 m), from
 ``../shared/data/composite_beach_incident/case_b_gauge4.csv`` (see that folder's README for
-the provenance). The scene is jsph's ``soliton`` flume (a Goring piston at x = 0, a flat bed,
-a vertical wall at its end) cut to 17 m: the wall's reflected crest reaches the gauge 3.5 s
-after the incident one (its front 2.9 s), past the window (at 15.5 m, session 5, the front
-of the reflection came back 1.2 s after the crest, inside it). (a, h, t0) are fitted by
-Gauss–Newton with forward-mode Jacobians from the analytic sech² guess, over the incident
-crest's window 268.5–271.5 s of the laboratory clock.
+the provenance). (a, h, t0) are fitted by Gauss–Newton with forward-mode Jacobians from the
+analytic sech² guess, over the incident crest's window 268.5–271.5 s of the laboratory clock.
 
-Run from the repository root:  python calibration/composite_beach/run.py [DX]
-Writes calibration/composite_beach/result.json and fit.png.
+The model flume is ``flume.toml`` beside this script: jsph's soliton flume (Goring piston,
+flat bed, dx = d/8, c0 = 6 √(g(h + a)), CFL 1.2) with the gauge 4 m from the piston and a
+2 m damping zone from 6.5 m to the end wall at 8.5 m. Why not the laboratory's 14.06 m: the forward
+tangents of an SPH run at 8 particles over the depth grow exponentially at the free-surface
+corners by the walls (e-folding 0.4-0.7 s; session 6 and 7 figures in calibration/README.md),
+so over the 11 s a 14 m flume needs, ∂η/∂h is noise (session 6: h never moved). With t0
+fitted, the 10.06 m not simulated only shift the clock; the script checks that shift against
+the laboratory's recorded paddle motion (``paddle_stroke.csv``): the paddle's mid-stroke time
+the fit implies, t0 + (λ + A)/c - (14.06 m - 4 m)/c with Goring's λ, A and c = √(g(h + a))
+(eq. 16), against the recorded one.
+
+Run from the repository root:  python calibration/composite_beach/run.py [DX] [--resume]
+Writes calibration/composite_beach/result.json and fit.png (partial.json after each iteration;
+``--resume`` starts from partial.json's last iteration and keeps its record).
 """
 
 import json
@@ -22,26 +30,69 @@ from pathlib import Path
 import numpy as np
 
 from jsph import calibrate as cal
+from jsph import wavemaker as wm
 
 HERE = Path(__file__).parent
-DATA = HERE.parents[1].parent / "shared" / "data" / "composite_beach_incident" / "case_b_gauge4.csv"
+DATA_DIR = HERE.parents[1].parent / "shared" / "data" / "composite_beach_incident"
+DATA = DATA_DIR / "case_b_gauge4.csv"
 STATED = {"d": 0.218, "H_over_d": 0.264}
-GAUGE_X = 14.06  # m from the paddle's rest position
+LAB_GAUGE_X = 14.06  # m from the laboratory paddle's rest position
+MODEL_GAUGE_X = 4.0  # m from the model's piston (flume.toml)
 WINDOW = (268.5, 271.5)  # s, laboratory clock: the incident crest only
-DX = float(sys.argv[1]) if len(sys.argv) > 1 else STATED["d"] / 8  # the scene's coarsest: 8 over the depth
-# c0 = 6 √(g(h + a)) (flow speeds stay below 0.05 c0) and CFL 1.2 keep the run to ~2600 steps
-SCENE = {"dx": DX, "length": 17.0, "cfl": 1.2, "c0_factor": 6.0}
+SCENE_FILE = HERE / "flume.toml"
+ARGS = [a for a in sys.argv[1:] if a != "--resume"]
+RESUME = "--resume" in sys.argv[1:]
+SCENE = {"dx": float(ARGS[0])} if ARGS else {}  # flume.toml's own values otherwise
+MAX_ITERATIONS = 8
+
+
+def recorded_mid_stroke() -> float:
+    """Laboratory time (s) at which the case-b paddle had moved half its stroke."""
+    d = np.genfromtxt(DATA_DIR / "paddle_stroke.csv", delimiter=",", names=True)
+    x = d["case_b"] - d["case_b"][0]
+    k = int(np.argmax(x >= 0.5 * x.max()))
+    return float(np.interp(0.5 * x.max(), x[k - 1 : k + 1], d["t"][k - 1 : k + 1]))
+
+
+def implied_mid_stroke(p: dict) -> float:
+    """The paddle's mid-stroke time (s, laboratory clock) that fitted (a, h, t0) imply: the
+    model's piston is at mid-stroke at t0 + (λ + A)/c, and the laboratory's paddle was
+    (14.06 - 4) m of travel at c = √(g(h + a)) earlier."""
+    _, lam, c, amp = (float(v) for v in wm.goring_constants(p["a"], p["h"]))
+    return p["t0"] + (lam + amp) / c - (LAB_GAUGE_X - MODEL_GAUGE_X) / c
+
+
+def celerity_check(p: dict) -> dict:
+    """The paddle's mid-stroke time, recorded and implied (s), and the speed (m/s) at which the
+    laboratory's wave must have covered the 10.06 m the model leaves out for the fitted t0 to
+    hold — (14.06 - 4) m over t0 + (λ + A)/c - t_recorded — against eqs. 16 and 15."""
+    _, lam, c, amp = (float(v) for v in wm.goring_constants(p["a"], p["h"]))
+    recorded = recorded_mid_stroke()
+    return {
+        "paddle_mid_stroke_recorded_s": recorded,
+        "paddle_mid_stroke_implied_s": implied_mid_stroke(p),
+        "unsimulated_stretch_m": LAB_GAUGE_X - MODEL_GAUGE_X,
+        "implied_celerity_m_s": (LAB_GAUGE_X - MODEL_GAUGE_X) / (p["t0"] + (lam + amp) / c - recorded),
+        "celerity_eq16_m_s": c,
+        "celerity_eq15_m_s": float(wm.solitary_celerity_higher(p["a"], p["h"])),
+    }
 
 
 def main():
     trace = cal.read_trace(str(DATA))
-    guess = cal.analytic_guess(trace.window(*WINDOW), GAUGE_X)
+    guess = cal.analytic_guess(trace.window(*WINDOW), MODEL_GAUGE_X)
     print(f"analytic guess: a = {guess['a']:.5f} m, h = {guess['h']:.5f} m, t0 = {guess['t0']:.3f} s", flush=True)
     stamps = [time.perf_counter()]
-
-    history = []
+    history, earlier_times, init = [], [], None
+    if RESUME:  # a fit stopped by hand: go on from its last iteration
+        earlier = json.loads((HERE / "partial.json").read_text())
+        history, earlier_times = earlier["iterations_so_far"], earlier["iteration_wall_times_s"]
+        init = {k: history[-1][k] for k in ("a", "h", "t0")}
+        print(f"resuming after iteration {len(history)}: {init}", flush=True)
+    done = len(history)
 
     def progress(k, loss, theta):
+        k += done
         stamps.append(time.perf_counter())
         print(
             f"iteration {k}: loss {loss:.4g} m², a = {theta['a']:.5f}, h = {theta['h']:.5f}, t0 = {theta['t0']:.4f}"
@@ -50,33 +101,41 @@ def main():
         )
         # what is known so far, in case the run is stopped before the fit ends
         history.append({"iteration": k, "loss": loss, **{key: float(v) for key, v in theta.items()}})
-        partial = {"status": "in progress", "config": SCENE, "analytic_guess": guess, "iterations_so_far": history}
-        partial["iteration_wall_times_s"] = list(np.diff(stamps))
+        partial = {"status": "in progress", "scene": str(SCENE_FILE.name), "config": SCENE, "analytic_guess": guess}
+        partial["iterations_so_far"] = history
+        partial["iteration_wall_times_s"] = earlier_times + list(np.diff(stamps))
         (HERE / "partial.json").write_text(json.dumps(partial, indent=1))
 
     res = cal.fit(
         trace,
-        "soliton",
-        gauge_x=GAUGE_X,
+        str(SCENE_FILE),
+        gauge_x=MODEL_GAUGE_X,
+        init=init,
         fit_params=("a", "h", "t0"),
         overrides=SCENE,
         window=WINDOW,
         progress=progress,
-        max_iterations=4,
+        max_iterations=MAX_ITERATIONS - done,
     )
     a_stated = STATED["H_over_d"] * STATED["d"]
     out = {
-        "scene": "soliton",
+        "scene": "calibration/composite_beach/flume.toml",
         "config": SCENE,
         "trace": "shared/data/composite_beach_incident/case_b_gauge4.csv",
-        "gauge_x": GAUGE_X,
+        "gauge_x": MODEL_GAUGE_X,
+        "lab_gauge_x": LAB_GAUGE_X,
         "window": WINDOW,
         "analytic_guess": guess,
         "stated": {"d": STATED["d"], "a": a_stated},
         **res.to_json(),
         "vs_stated": {"h": res.params["h"] / STATED["d"] - 1.0, "a": res.params["a"] / a_stated - 1.0},
-        "iteration_wall_times_s": list(np.diff(stamps)),  # the first includes compiling
+        "celerity_check": celerity_check(res.params),
+        "iteration_wall_times_s": earlier_times + list(np.diff(stamps)),  # the first includes compiling
     }
+    if RESUME:  # loss_history, iterations and wall_time_s above are the resumed run's own
+        out["resumed_after"] = {"iterations": history[:done], "wall_time_s": float(sum(earlier_times))}
+        out["iterations_in_all"] = done + res.iterations
+        out["wall_time_s_in_all"] = float(sum(earlier_times)) + res.wall_time_s
     (HERE / "result.json").write_text(json.dumps(out, indent=1))
     import matplotlib
 
@@ -91,7 +150,7 @@ def main():
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(HERE / "fit.png", dpi=110)
-    keys = ("params", "stderr", "rms_residual", "vs_stated", "iterations", "wall_time_s")
+    keys = ("params", "stderr", "rms_residual", "vs_stated", "celerity_check", "iterations", "wall_time_s")
     print(json.dumps({k: out[k] for k in keys}))
     return 0
 
