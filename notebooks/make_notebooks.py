@@ -214,8 +214,8 @@ CALIBRATION = new_notebook(
             "sech² guess. The `laptop` size is the configuration of `calibration/composite_beach/run.py`: "
             "its model flume `calibration/composite_beach/flume.toml` (dx = d/8, the gauge 4 m from the "
             "piston, a damping zone before the end wall; t0 takes up the 10.06 m of the laboratory flume "
-            "that are not simulated, and `calibration/README.md` says why), 2–6 minutes per iteration on "
-            "2 cores; `JSPH_NOTEBOOK_SIZE=tiny` puts the gauge 1 m from the piston of a 2 m flume and takes "
+            "that are not simulated, and `calibration/README.md` says why), 4–10 minutes per iteration on "
+            "2 shared cores; `JSPH_NOTEBOOK_SIZE=tiny` puts the gauge 1 m from the piston of a 2 m flume and takes "
             "one iteration (a smoke run of the same code, not a fit)."
         ),
         new_code_cell(CAL_SETUP),
