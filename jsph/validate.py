@@ -743,6 +743,7 @@ def breaking(tier: str) -> Case:
     dx = {"quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
     h, length = 0.1, 2.5
     case = Case("breaking", f"Breaking limit, δx = {dx} m, 2.5 m flume")
+    speed_ratio = {}  # a/h -> (snapshot times, max u_x / c)
     for e in ratios:
         a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
         c = float(wm.solitary_celerity(a, h))
@@ -755,6 +756,10 @@ def breaking(tier: str) -> Case:
                 where = (float(sn["t"]), float(np.max(sn["x"][fast, 0])))
                 break
         broke = where is not None
+        speed_ratio[e] = (
+            [float(sn["t"]) for sn in r.snapshots],
+            [float(np.max(sn["u"][:, 0])) / c for sn in r.snapshots],
+        )
         case.rows.append(
             _row(
                 case.name,
@@ -780,6 +785,16 @@ def breaking(tier: str) -> Case:
                 ),
             )
         )
+
+    def figure(ax):
+        for e, (ts, ratio) in speed_ratio.items():
+            ax.plot(ts, ratio, label=f"a/h = {e}")
+        ax.axhline(1.0, color="k", ls=":", lw=0.8, label="u_x = c (breaks)")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("max u_x / c")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
     return case
 
 
@@ -855,17 +870,27 @@ def cfl_sweep(tier: str) -> Case:
     }[tier]
     dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
     case = Case("cfl", f"CFL sweep, dam break δx = {dx} m to 0.6 s")
-    stable = []
+    stable, reached = [], []
     for cfl in cfls:
         cfg = {"dx": dx, "t_end": 0.6, "cfl": cfl, "allow_unstable_cfl": True, "snapshot_every": 0.6}
         s, r, base = run_scene("dam-break", cfg)
         ok = r.status == "completed"
         stable.append((cfl, ok))
+        reached.append((cfl, r.steps * s.dt))  # simulated time reached (s)
         base["measures"][0].passed = None  # instability is the finding here, not a failure
         case.rows.append(
             _row(case.name, f"CFL = {cfl}", base, Measure("stable", float(ok), None, "-", "-", "reported", None))
         )
     largest = max([c for c, ok in stable if ok], default=0.0)
+
+    def figure(ax):
+        ax.plot([c for c, _ in reached], [t for _, t in reached], "o-")
+        ax.axvline(scenes.STABLE_CFL, color="k", ls=":", lw=0.8, label="run-time limit STABLE_CFL")
+        ax.set_xlabel("CFL = δt c0 / ε")
+        ax.set_ylabel("simulated time reached (s) of 0.6")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
     case.rows.append(
         {
             "case": case.name,
@@ -953,6 +978,18 @@ def precision(tier: str) -> Case:
         s, r, base = run_scene("dam-break", cfg)
         runs[dtype] = (r, base)
     front = {k: float(np.max(np.asarray(r.state.x)[:, 0])) for k, (r, _) in runs.items()}
+
+    def figure(ax):
+        for dtype, (r, _) in runs.items():
+            d = r.diagnostics
+            ax.plot(
+                np.asarray(d["t"]), np.asarray(d["kinetic_energy"]), label=dtype, ls="-" if dtype == "float64" else "--"
+            )
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("kinetic energy (J/m)")
+        ax.legend(fontsize=7)
+
+    case.figure = figure
     ke = {k: float(np.asarray(r.diagnostics["kinetic_energy"])[-1]) for k, (r, _) in runs.items()}
     for dtype, (_, base) in runs.items():
         case.rows.append(
