@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from jsph import analysis
 from jsph import validate as val
 from jsph.cli import main
 
@@ -60,10 +61,8 @@ def test_unknown_case_and_tier_are_refused(capsys):
 
 
 def test_impact_pressure_reads_first_peak_and_plateau_of_a_synthetic_record():
-    """A dry probe (0 Pa), then at t = 1 s a 3 ms spike to 17 kPa over a 5 kPa plateau that
-    lasts 30 ms, then dry again: the reading gives back exactly those numbers."""
-    from jsph import analysis
-
+    """A dry probe (0 Pa), then at t = 1 s a 5 kPa plateau lasting 30 ms with a 2 ms sine
+    spike to 17 kPa on it from 1.001 s, then dry again: the reading gives back those numbers."""
     t = np.arange(0.0, 1.2, 1e-4)
     p = np.where((t >= 1.0) & (t < 1.03), 5000.0, 0.0)
     p = p + np.where((t >= 1.001) & (t < 1.003), 12000.0 * np.sin(np.pi * (t - 1.001) / 0.002), 0.0)

@@ -54,25 +54,20 @@ def recorded_mid_stroke() -> float:
     return float(np.interp(0.5 * x.max(), x[k - 1 : k + 1], d["t"][k - 1 : k + 1]))
 
 
-def implied_mid_stroke(p: dict) -> float:
-    """The paddle's mid-stroke time (s, laboratory clock) that fitted (a, h, t0) imply: the
-    model's piston is at mid-stroke at t0 + (λ + A)/c, and the laboratory's paddle was
-    (14.06 - 4) m of travel at c = √(g(h + a)) earlier."""
-    _, lam, c, amp = (float(v) for v in wm.goring_constants(p["a"], p["h"]))
-    return p["t0"] + (lam + amp) / c - (LAB_GAUGE_X - MODEL_GAUGE_X) / c
-
-
 def celerity_check(p: dict) -> dict:
-    """The paddle's mid-stroke time, recorded and implied (s), and the speed (m/s) at which the
-    laboratory's wave must have covered the 10.06 m the model leaves out for the fitted t0 to
-    hold — (14.06 - 4) m over t0 + (λ + A)/c - t_recorded — against eqs. 16 and 15."""
+    """The paddle's mid-stroke time (s, laboratory clock), recorded and implied by the fitted
+    (a, h, t0), and the speed (m/s) at which the laboratory's wave must have covered the
+    10.06 m the model leaves out for the fitted t0 to hold, against eqs. 16 and 15. The
+    model's piston is at mid-stroke at t0 + (λ + A)/c (Goring's λ, A; c = √(g(h + a)))."""
     _, lam, c, amp = (float(v) for v in wm.goring_constants(p["a"], p["h"]))
+    stretch = LAB_GAUGE_X - MODEL_GAUGE_X
+    model_mid_stroke = p["t0"] + (lam + amp) / c
     recorded = recorded_mid_stroke()
     return {
         "paddle_mid_stroke_recorded_s": recorded,
-        "paddle_mid_stroke_implied_s": implied_mid_stroke(p),
-        "unsimulated_stretch_m": LAB_GAUGE_X - MODEL_GAUGE_X,
-        "implied_celerity_m_s": (LAB_GAUGE_X - MODEL_GAUGE_X) / (p["t0"] + (lam + amp) / c - recorded),
+        "paddle_mid_stroke_implied_s": model_mid_stroke - stretch / c,  # that far behind at c
+        "unsimulated_stretch_m": stretch,
+        "implied_celerity_m_s": stretch / (model_mid_stroke - recorded),
         "celerity_eq16_m_s": c,
         "celerity_eq15_m_s": float(wm.solitary_celerity_higher(p["a"], p["h"])),
     }
