@@ -56,10 +56,10 @@ def _rebuild_seconds(update, nbrs, x_box, skin: float) -> float:
 
     shift = jax.numpy.zeros_like(x_box).at[:, 0].add(0.6 * skin)
     rebuild = jax.jit(lambda nb, x: update(update(nb, x + shift), x))
-    jax.block_until_ready(rebuild(nbrs, x_box).idx)
+    jax.block_until_ready(rebuild(nbrs, x_box))
     t0 = time.perf_counter()
     for _ in range(3):
-        jax.block_until_ready(rebuild(nbrs, x_box).idx)
+        jax.block_until_ready(rebuild(nbrs, x_box))
     return (time.perf_counter() - t0) / 6
 
 
@@ -89,7 +89,7 @@ def measure(
     m = setup.model
     fns = neighbour_fns(m.neighbours, m.n_fluid, m.n_ghosts)
     nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
-    idx = np.asarray(nbrs.idx)
+    idx = np.asarray(nbrs.idx.fluid.T if fmt == "cells" else nbrs.idx)
     if fmt in ("dense", "cells"):
         pairs = int(np.sum(idx[: m.n_fluid] < m.n_fluid + m.n_ghosts))
     else:

@@ -20,26 +20,30 @@ import jax.numpy as jnp
 Array = jnp.ndarray
 
 
-def moment_terms(w: Array, rx: Array, ry: Array, f: Array) -> Array:
-    """Per-sample terms [..., 6 + 3k]: the 6 entries of w p pᵀ and the 3k of w p fᵀ.
+def moment_terms(w: Array, rx: Array, ry: Array, f: tuple) -> tuple:
+    """Per-sample terms: a tuple of the 6 entries of w p pᵀ and the 3k of w p fᵀ, each shaped like ``w``.
 
-    ``w``, ``rx``, ``ry``: [...] weights and scaled offsets; ``f``: [..., k] sampled values.
+    ``w``, ``rx``, ``ry``: [...] weights and scaled offsets; ``f``: a tuple of k sampled
+    fields, each [...]. A tuple of arrays rather than one [..., 6 + 3k] array: summed slot by
+    slot (:func:`jsph.pairs.pair_sum`) each term stays a vector, which on the CPU is twice as
+    fast as accumulating a stacked array (``benchmarks/NOTES.md``, session 8).
     """
-    mom = jnp.stack([w, w * rx, w * ry, w * rx * rx, w * rx * ry, w * ry * ry], axis=-1)
-    bf = jnp.concatenate([w[..., None] * f, (w * rx)[..., None] * f, (w * ry)[..., None] * f], axis=-1)
-    return jnp.concatenate([mom, bf], axis=-1)
+    wx, wy = w * rx, w * ry
+    mom = (w, wx, wy, wx * rx, wx * ry, wy * ry)
+    return mom + tuple(w * q for q in f) + tuple(wx * q for q in f) + tuple(wy * q for q in f)
 
 
 def solve(sums: Array, valid: Array) -> tuple[Array, Array]:
-    """Values [M, k] at the points from the summed terms [M, 6 + 3k] of :func:`moment_terms`.
+    """Values [M, k] at the points from the summed terms of :func:`moment_terms` (a tuple of
+    6 + 3k arrays [M]).
 
     Where ``valid`` [M] is False or the fit is ill-conditioned (det A ≤ 10⁻³ (Σ w)³, too
     few or collinear samples), the Shepard average Σ w f / Σ w is returned instead, and 0
     where Σ w = 0. Returns (values, True where the linear fit was used).
     """
-    k = (sums.shape[-1] - 6) // 3
-    a00, a01, a02, a11, a12, a22 = (sums[:, i] for i in range(6))
-    b0, b1, b2 = sums[:, 6 : 6 + k], sums[:, 6 + k : 6 + 2 * k], sums[:, 6 + 2 * k :]
+    k = (len(sums) - 6) // 3
+    a00, a01, a02, a11, a12, a22 = sums[:6]
+    b0, b1, b2 = (jnp.stack(sums[6 + q * k : 6 + (q + 1) * k], axis=-1) for q in range(3))
     c0 = a11 * a22 - a12 * a12
     c1 = a02 * a12 - a01 * a22
     c2 = a01 * a12 - a02 * a11

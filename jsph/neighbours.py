@@ -105,33 +105,70 @@ def outside_box(spec: NeighbourSpec, x):
 
 
 def pairs_of(spec: NeighbourSpec, idx, row_start: int, row_stop: int, n_senders: int) -> Pairs:
-    """The :class:`Pairs` of receivers ``row_start:row_stop`` and senders below ``n_senders``."""
-    if spec.format in ("dense", "cells"):
+    """The :class:`Pairs` of receivers ``row_start:row_stop`` and senders below ``n_senders``.
+
+    ``idx`` is a list's ``idx``: a :class:`CellTable` for format "cells" (the rows must lie
+    within the fluid block or within the mirror block), jax-md's array otherwise.
+    """
+    if spec.format == "cells":
+        n_fluid = idx.fluid.shape[1]
+        if row_start < n_fluid:
+            return dense_pairs(idx.fluid.T, row_start, row_stop, n_senders)
+        first = n_fluid + idx.mirror.shape[1]  # mirror points follow fluid and ghosts
+        return dense_pairs(idx.mirror.T, row_start, row_stop, n_senders, first_row=first)
+    if spec.format == "dense":
         return dense_pairs(idx, row_start, row_stop, n_senders)
     return sparse_pairs(idx, row_start, row_stop, n_senders)
+
+
+def capacity(idx) -> int:
+    """Slots per fluid row of a dense list (pairs of a sparse one): its allocated size."""
+    return int(idx.fluid.shape[0]) if isinstance(idx, CellTable) else int(idx.shape[-1])
 
 
 # ---------------------------------------------------------------------------------------
 # jsph's own list: senders sorted by cell, candidates read from three contiguous ranges.
 
 
-@jax.tree_util.register_pytree_node_class
-class CellList:
-    """A dense ``[M, K]`` neighbour table built from senders sorted by cell.
+class CellTable(NamedTuple):
+    """The tables of a :class:`CellList`, slot-major: entry ``[k, r]`` is row r's k-th sender,
+    M (the number of points) where empty.
 
-    Rows are all M points (fluid, ghosts, mirror points; ghost rows are empty), entries the
-    senders (fluid and ghosts) within ``cutoff + skin``, empty slots hold M, as in jax-md's
-    ``Dense`` format. With cells at least ``cutoff + skin`` wide and numbered row by row,
-    the senders of the three cells left of, at and right of a point's cell are contiguous
-    in cell order, so a point's candidates are three ranges of the sorted senders, each at
-    most ``window`` long: no cell capacity, no per-cell padding.
+    Slot-major because both the build and the pair pass (:func:`jsph.pairs.pair_sum`) go
+    slot by slot over all rows at once: the k-th slots of every row are contiguous.
+    :func:`pairs_of` hands them out as the usual ``[rows, K]`` tables (a transpose that
+    XLA cancels against the pair pass's own).
 
     Attributes:
-      idx: [M, K] sender indices (M where empty).
+      fluid: [K, N] senders (fluid and ghosts) of the fluid particles.
+      mirror: [K_m, G] fluid senders of the mirror points (ghosts have no row). Mirror
+        points mostly lie near or outside the water (15 senders on average in the dam
+        break, against 67 for a fluid particle), so their own capacity K_m keeps their
+        pass short.
+    """
+
+    fluid: jnp.ndarray
+    mirror: jnp.ndarray
+
+
+@jax.tree_util.register_pytree_node_class
+class CellList:
+    """Dense neighbour tables (a :class:`CellTable`) built from senders sorted by cell.
+
+    Rows are the fluid particles and the mirror points, entries the senders within
+    ``cutoff + skin`` (fluid and ghosts for a fluid row, fluid for a mirror row), empty
+    slots hold M, as in jax-md's ``Dense`` format. With cells at least ``cutoff + skin``
+    wide and numbered row by row, the senders of the three cells left of, at and right of
+    a point's cell are contiguous in cell order, so a point's candidates are three ranges
+    of the sorted senders: no cell capacity, no per-cell padding. The build walks the
+    ranges slot by slot, every row at once, and appends each sender in reach to its row.
+
+    Attributes:
+      idx: the :class:`CellTable`.
       reference_position: [M, 2] positions at the last build (box frame, m).
-      did_buffer_overflow: True when some range exceeded ``window`` or some row ``K``
-        senders since the list was allocated: the results computed with it are wrong and
-        the caller must allocate a larger list and redo them.
+      did_buffer_overflow: True when some row had more senders than its table's capacity
+        since the list was allocated: the results computed with it are wrong and the
+        caller must allocate a larger list and redo them.
       spec: static :class:`_CellGrid`.
     """
 
@@ -159,7 +196,7 @@ class CellList:
 
 
 class _CellGrid(NamedTuple):
-    """Static shape of a :class:`CellList` (hashable)."""
+    """Static shape of a :class:`CellList` (hashable): cells, reach (m), capacities (slots)."""
 
     n_fluid: int
     n_ghosts: int
@@ -167,8 +204,8 @@ class _CellGrid(NamedTuple):
     cell: tuple[float, float]
     radius: float
     skin: float
-    window: int
     capacity: int
+    mirror_capacity: int
 
 
 def _cells_of(grid: _CellGrid, x_box):
@@ -196,38 +233,58 @@ def _candidate_ranges(grid: _CellGrid, x_box):
     return order, recv, start, stop
 
 
-def _cell_build(grid: _CellGrid, x_box, overflow_before):
+def _fill(grid: _CellGrid, x_box, cap: int):
+    """A slot-major table [cap, R] of every receiver row's senders in reach, and the number
+    of senders each row has [R] (more than ``cap`` where the row did not fit).
+
+    Receivers are the fluid rows, then the mirror rows. One loop iteration takes the s-th
+    candidate of each of a row's three ranges, for every row at once; a sender in reach is
+    written at its row's count, and a row that is full writes past the table, into a
+    spare slot that is cut off. The loop runs as far as the widest range, found now.
+    """
     n, g = grid.n_fluid, grid.n_ghosts
     m = n + 2 * g
     order, recv, start, stop = _candidate_ranges(grid, x_box)
-    slot = jnp.arange(grid.window, dtype=jnp.int32)
-    k = start[..., None] + slot[None, None, :]  # [R, 3, W]
-    cand = order[jnp.clip(k, 0, n + g - 1)]
+    xs, ys = x_box[: n + g, 0][order], x_box[: n + g, 1][order]  # senders in cell order
+    rx, ry = recv[:, 0], recv[:, 1]
+    n_rows = recv.shape[0]
     recv_id = jnp.concatenate([jnp.arange(n, dtype=jnp.int32), jnp.arange(n + g, m, dtype=jnp.int32)])
-    d = x_box[cand] - recv[:, None, None, :]
-    near = (k < stop[..., None]) & (jnp.sum(d**2, axis=-1) < grid.radius**2) & (cand != recv_id[:, None, None])
-    near = near.reshape(near.shape[0], -1)
-    cand = cand.reshape(near.shape)
-    pos = jnp.cumsum(near, axis=1, dtype=jnp.int32) - 1
-    cap = grid.capacity
-    overflow = jnp.any(stop - start > grid.window) | jnp.any(pos[:, -1] >= cap)
-    rows = jnp.arange(near.shape[0], dtype=jnp.int32)[:, None]
-    table = jnp.full((near.shape[0], cap + 1), m, dtype=jnp.int32)
-    table = table.at[rows, jnp.where(near, jnp.minimum(pos, cap), cap)].set(jnp.where(near, cand, m))[:, :cap]
-    idx = jnp.concatenate([table[:n], jnp.full((g, cap), m, dtype=jnp.int32), table[n:]])
+    fluid_row = recv_id < n
+    cols = jnp.arange(n_rows, dtype=jnp.int32)
+
+    def append(s, carry):
+        table, count = carry
+        for k in range(3):
+            at = start[:, k] + s
+            pc = jnp.minimum(at, n + g - 1)
+            dx, dy = xs[pc] - rx, ys[pc] - ry
+            cand = order[pc]
+            near = (at < stop[:, k]) & (dx * dx + dy * dy < grid.radius**2) & (cand != recv_id)
+            near = near & (fluid_row | (cand < n))  # mirror rows read fluid senders only
+            slot = jnp.where(near, jnp.minimum(count, cap), cap)
+            table = table.at[slot, cols].set(cand, mode="promise_in_bounds")
+            count = count + near.astype(jnp.int32)
+        return table, count
+
+    table = jnp.full((cap + 1, n_rows), m, dtype=jnp.int32)
+    widest = jnp.max(stop - start)
+    return jax.lax.fori_loop(0, widest, append, (table, jnp.zeros((n_rows,), jnp.int32)))
+
+
+def _cell_build(grid: _CellGrid, x_box, overflow_before):
+    n = grid.n_fluid
+    table, count = _fill(grid, x_box, max(grid.capacity, grid.mirror_capacity))
+    idx = CellTable(table[: grid.capacity, :n], table[: grid.mirror_capacity, n:])
+    overflow = jnp.any(count[:n] > grid.capacity) | jnp.any(count[n:] > grid.mirror_capacity)
     return CellList(idx, x_box, overflow_before | overflow, grid)
 
 
-@partial(jax.jit, static_argnums=0)
-def _widest_range(grid: _CellGrid, x_box):
-    _, _, start, stop = _candidate_ranges(grid, x_box)
-    return jnp.maximum(jnp.max(stop - start), 1)
-
-
-@partial(jax.jit, static_argnums=0)
-def _max_occupancy(grid: _CellGrid, x_box):
-    full = _cell_build(grid, x_box, jnp.asarray(False))
-    return jnp.max(jnp.sum(full.idx < grid.n_fluid + 2 * grid.n_ghosts, axis=1))
+@partial(jax.jit, static_argnums=(0, 2))
+def _max_occupancy(grid: _CellGrid, x_box, cap: int):
+    """Most senders of a fluid row, and of a mirror row (exact when below ``cap``)."""
+    _, count = _fill(grid, x_box, cap)
+    n = grid.n_fluid
+    return jnp.max(count[:n], initial=0), jnp.max(count[n:], initial=0)
 
 
 _cell_build_jit = jax.jit(_cell_build, static_argnums=0)
@@ -248,11 +305,15 @@ def cell_list_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int) -> CellListF
 
     def allocate(x_box):
         x_box = jnp.asarray(x_box)
-        probe = _CellGrid(n_fluid, n_ghosts, (nx, ny), cell, radius, spec.skin, 1, 1)
-        window = int(_widest_range(probe, x_box))
-        occupancy = int(_max_occupancy(probe._replace(window=window, capacity=3 * window), x_box))
+        grid = _CellGrid(n_fluid, n_ghosts, (nx, ny), cell, radius, spec.skin, 1, 1)
+        cap = 64
+        while True:  # the occupancy is exact once it fits the probe's capacity
+            fluid, mirror = (int(k) for k in _max_occupancy(grid, x_box, cap))
+            if max(fluid, mirror) <= cap:
+                break
+            cap = 2 * max(fluid, mirror)
         mult = spec.capacity_multiplier
-        grid = probe._replace(window=max(1, math.ceil(window * mult)), capacity=max(1, math.ceil(occupancy * mult)))
+        grid = grid._replace(capacity=max(1, math.ceil(fluid * mult)), mirror_capacity=max(1, math.ceil(mirror * mult)))
         return _cell_build_jit(grid, x_box, jnp.asarray(False))
 
     return CellListFns(allocate)

@@ -123,8 +123,8 @@ def wall_pressure(points: Array, x: Array, p: Array, vol: Array, kernel: Kernel,
     r = jnp.sqrt(jnp.sum(d**2, axis=-1) + 1e-30)
     w = kernel.w(r, eps) * vol[None, :]
     s = jnp.sum(w, axis=1)
-    f = jnp.broadcast_to(p[None, :, None], w.shape + (1,))
-    sums = jnp.sum(mls.moment_terms(w, d[..., 0] / eps, d[..., 1] / eps, f), axis=1)
+    terms = mls.moment_terms(w, d[..., 0] / eps, d[..., 1] / eps, (jnp.broadcast_to(p[None, :], w.shape),))
+    sums = tuple(jnp.sum(t, axis=1) for t in terms)
     value, _ = mls.solve(sums, s > 0)
     ramp = jnp.clip((s - DRY_S) / (WET_S - DRY_S), 0.0, 1.0)
     return ramp * ramp * (3.0 - 2.0 * ramp) * value[:, 0]

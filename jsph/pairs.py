@@ -59,12 +59,13 @@ class Pairs(NamedTuple):
     n_senders: int
 
 
-def dense_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int) -> Pairs:
-    """Pairs of the receivers ``row_start:row_stop`` of a dense ``[M, K]`` neighbour table.
+def dense_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int, first_row: int = 0) -> Pairs:
+    """Pairs of the receivers ``row_start:row_stop`` of a dense ``[rows, K]`` neighbour table
+    whose row 0 is point ``first_row``.
 
     Only senders with index below ``n_senders`` count; jax-md's empty slots hold M.
     """
-    j = idx[row_start:row_stop]
+    j = idx[row_start - first_row : row_stop - first_row]
     rows = jnp.arange(row_stop - row_start)[:, None]
     i = jnp.broadcast_to(rows + row_start, j.shape)
     return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, row_stop - row_start, True, n_senders)

@@ -24,7 +24,7 @@ import numpy as np
 from jsph import eos as tait
 from jsph.diagnostics import NAMES
 from jsph.io import RunFile, read_attrs
-from jsph.neighbours import allocate, neighbour_fns, to_box
+from jsph.neighbours import allocate, capacity, neighbour_fns, to_box
 from jsph.scenes import Setup, build, scene_from_toml
 from jsph.solver import FAILURES, OK, Model, State, make_chunk, point_positions
 
@@ -206,7 +206,7 @@ def run(
                 log.info(
                     "neighbour list overflowed at t=%.4f s; redoing the chunk with capacity %s",
                     step * dt,
-                    nbrs.idx.shape,
+                    capacity(nbrs.idx),
                 )
                 continue
             valid = np.asarray(res.valid)
@@ -269,7 +269,7 @@ def run(
     observed = {k: np.concatenate(v) for k, v in obs_series.items()}
     jax.block_until_ready(state)
     return RunResult(
-        status, step * dt, step, state, wall, failure, diag, observed, snaps, redone, int(nbrs.idx.shape[-1]), out
+        status, step * dt, step, state, wall, failure, diag, observed, snaps, redone, capacity(nbrs.idx), out
     )
 
 

@@ -373,8 +373,7 @@ def ghost_values(
         p_j = v.j["p"]
         if g is not None:
             p_j = p_j + eos.rho0 * g * (v.i["lift"] + v.dy)  # P_j + ρ0 g (y_j - y_g)
-        f_j = jnp.stack([p_j, v.j["u"], v.j["v"]], axis=-1)
-        return wv, presence, mls.moment_terms(wv, v.dx / eps, v.dy / eps, f_j)
+        return wv, presence, mls.moment_terms(wv, v.dx / eps, v.dy / eps, (p_j, v.j["u"], v.j["v"]))
 
     s_fluid, presence, sums = pair_sum(pairs_m, receivers, senders, kernel, eps, moments, coincident=True)
     ramp = jnp.clip((presence - DRY_PRESENCE) / (WET_PRESENCE - DRY_PRESENCE), 0.0, 1.0)

@@ -21,6 +21,12 @@ def test_list_holds_every_pair_within_the_cut_off(fmt):
     d = np.linalg.norm(x[:n, None, :] - x[None, : n + g, :], axis=-1)
     want = {(i, j) for i, j in zip(*np.nonzero(d < cut)) if i != j}
     assert want <= got
+    # mirror rows (their own, narrower table in the cell list) hold every fluid sender within the cut-off
+    pairs = pairs_of(m.neighbours, nbrs.idx, n + g, n + 2 * g, n)
+    got = {(int(i), int(j)) for i, j, k in zip(np.ravel(pairs.i), np.ravel(pairs.j), np.ravel(pairs.mask)) if k}
+    d = np.linalg.norm(x[n + g :, None, :] - x[None, :n, :], axis=-1)
+    want = {(i + n + g, j) for i, j in zip(*np.nonzero(d < cut))}
+    assert want and want <= got
 
 
 def test_overflow_is_redone_and_gives_the_same_answer():
@@ -49,5 +55,7 @@ def test_cell_list_rebuilds_past_half_the_skin_and_flags_overflow():
     big = x.at[0, 0].add(0.6 * m.neighbours.skin)  # past it: rebuilt from the new positions
     assert np.array_equal(np.asarray(update(nbrs, big).reference_position), np.asarray(big))
     assert not bool(update(nbrs, big).did_buffer_overflow)
-    crowd = big.at[:40].set(big[0])  # 40 points on one spot: more senders than the capacity
+    # every fluid particle on one spot: that row has more senders than its capacity
+    assert m.n_fluid > nbrs.spec.capacity
+    crowd = big.at[: m.n_fluid].set(big[0])
     assert bool(update(nbrs, crowd).did_buffer_overflow)
