@@ -15,6 +15,10 @@ its own (``rebuild_s``, a forced rebuild) and charged to every step as
 ``rebuild_s / rebuild_every``, with ``rebuild_every`` = skin / (2 δt · 0.1 c0): a point
 moving at a tenth of the sound speed, the largest flow speed a weakly compressible run
 allows, crosses half the skin in that many steps. ``s_per_step`` includes that share.
+
+With ``sim_time`` (``--sim-time T``) a scene is instead run from t = 0 for T simulated
+seconds and timed whole: ``wall_s_per_sim_s`` is the measured wall time over T, rebuilds
+and host round trips included, and ``rebuilds`` the number the list really did.
 """
 
 from __future__ import annotations
@@ -43,6 +47,8 @@ KEYS = (
     "rebuild_s",
     "rebuild_every",
     "mem_per_particle_kb",
+    "sim_time",
+    "rebuilds",
 )
 
 # A flow at a tenth of the sound speed: the bound of weak compressibility.
@@ -64,9 +70,17 @@ def _rebuild_seconds(update, nbrs, x_box, skin: float) -> float:
 
 
 def measure(
-    case: str, n: int | None, dx: float | None, steps: int, fmt: str, dtype: str = "float32", cfl: float | None = None
+    case: str,
+    n: int | None,
+    dx: float | None,
+    steps: int,
+    fmt: str,
+    dtype: str = "float32",
+    cfl: float | None = None,
+    sim_time: float | None = None,
 ) -> dict:
-    """Times ``steps`` RK4 steps of one case in this process (at the scene's CFL unless ``cfl``)."""
+    """Times ``steps`` RK4 steps of one case in this process (at the scene's CFL unless ``cfl``),
+    or, with ``sim_time`` (s), a whole run of that length from t = 0 in chunks of ``steps``."""
     import jax
     import numpy as np
 
@@ -107,6 +121,11 @@ def measure(
     rebuild_s = _rebuild_seconds(update, nbrs, x_box, m.neighbours.skin)
     rebuild_every = max(1.0, m.neighbours.skin / (2.0 * setup.dt * MAX_MACH * setup.c0))
     s_step = run / steps + rebuild_s / rebuild_every
+    rebuilds = None
+    if sim_time is not None:
+        wall, n_steps, rebuilds, out = _timed_run(m, setup, fns, nbrs, chunk, steps, sim_time)
+        s_step = wall / n_steps
+        rebuild_every = n_steps / max(rebuilds, 1)
     n_fluid = m.n_fluid
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return {
@@ -128,7 +147,40 @@ def measure(
         "mem_per_particle_kb": None,
         "overflowed": bool(out.nbrs.did_buffer_overflow),
         "cfl": float(setup.config["cfl"]),
+        "sim_time": sim_time,
+        "rebuilds": rebuilds,
     }
+
+
+def _timed_run(m, setup, fns, nbrs, chunk, length: int, sim_time: float):
+    """Runs ``setup`` from t = 0 for ``sim_time`` (s) in chunks of ``length`` steps, timed whole.
+
+    Returns (wall s, steps, list rebuilds during the run, last chunk's output). A chunk that
+    overflows the list is redone with a 1.5× larger one, as :func:`jsph.runner.run` does
+    (its compilation then counts in the wall time). Stops early if a step fails.
+    """
+    import jax
+
+    from jsph.neighbours import allocate, neighbour_fns, to_box
+    from jsph.solver import point_positions
+
+    n_total = max(1, int(round(sim_time / float(setup.dt))))
+    state, step, rebuilds, mult = setup.state, 0, 0, m.neighbours.capacity_multiplier
+    t0 = time.perf_counter()
+    while step < n_total:
+        before = int(getattr(nbrs, "rebuilds", 0))
+        out = chunk(state, nbrs, step * setup.dt, min(length, n_total - step), setup.params)
+        jax.block_until_ready(out.state)
+        if bool(out.nbrs.did_buffer_overflow):
+            mult *= 1.5
+            fns = neighbour_fns(m.neighbours._replace(capacity_multiplier=mult), m.n_fluid, m.n_ghosts)
+            nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, step * setup.dt, state.x, setup.params)))
+            continue
+        rebuilds += int(getattr(out.nbrs, "rebuilds", 0)) - before
+        state, nbrs, step = out.state, out.nbrs, step + int(out.steps)
+        if int(out.failure.code) != 0:
+            break
+    return time.perf_counter() - t0, max(step, 1), rebuilds, out
 
 
 def reference_block(n: int, steps: int) -> dict:
@@ -222,10 +274,12 @@ def reference_block(n: int, steps: int) -> dict:
         "mem_per_particle_kb": None,
         "overflowed": bool(nbrs.did_buffer_overflow),
         "cfl": 0.5,
+        "sim_time": None,
+        "rebuilds": None,
     }
 
 
-def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None) -> list[dict]:
+def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, sim_time=None) -> list[dict]:
     """Runs every case and format in a subprocess; prints a table; returns the records.
 
     ``mem_per_particle_kb`` is the growth of peak memory per particle between the
@@ -250,7 +304,8 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None) 
         if case == "block-jaxmd":
             call = f"reference_block({nn!r}, {steps})"
         else:
-            call = f"measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r}, cfl={cfl!r})"
+            run = sim_time if case != "block" else None
+            call = f"measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r}, cfl={cfl!r}, sim_time={run!r})"
         code = f"import json,sys; from jsph.bench import measure, reference_block; print(json.dumps({call}))"
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ.copy())
         if proc.returncode != 0:

@@ -117,7 +117,13 @@ def cmd_bench(args) -> int:
     from jsph import bench
 
     records = bench.main(
-        args.cases or ["block"], n=args.n, dx=args.dx, steps=args.steps, formats=args.format, cfl=args.cfl
+        args.cases or ["block"],
+        n=args.n,
+        dx=args.dx,
+        steps=args.steps,
+        formats=args.format,
+        cfl=args.cfl,
+        sim_time=args.sim_time,
     )
     if args.json:
         with open(args.json, "w") as fh:
@@ -237,6 +243,12 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--dx", type=float, help="spacing for the scenes (m; dam break 0.01, soliton 0.01, impact 0.02)")
     b.add_argument("--steps", type=int, default=5)
     b.add_argument("--cfl", type=float, help="time step as CFL = δt c0 / ε (default: the scene's)")
+    b.add_argument(
+        "--sim-time",
+        type=float,
+        metavar="T",
+        help="time a whole run of the scenes from t = 0 to T (s), in chunks of --steps, rebuilds included",
+    )
     b.add_argument(
         "--format",
         nargs="+",

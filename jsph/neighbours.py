@@ -113,9 +113,9 @@ def pairs_of(spec: NeighbourSpec, idx, row_start: int, row_stop: int, n_senders:
     if spec.format == "cells":
         n_fluid = idx.fluid.shape[1]
         if row_start < n_fluid:
-            return dense_pairs(idx.fluid.T, row_start, row_stop, n_senders)
+            return dense_pairs(idx.fluid.T, row_start, row_stop, n_senders, width=idx.fluid_width)
         first = n_fluid + idx.mirror.shape[1]  # mirror points follow fluid and ghosts
-        return dense_pairs(idx.mirror.T, row_start, row_stop, n_senders, first_row=first)
+        return dense_pairs(idx.mirror.T, row_start, row_stop, n_senders, first_row=first, width=idx.mirror_width)
     if spec.format == "dense":
         return dense_pairs(idx, row_start, row_stop, n_senders)
     return sparse_pairs(idx, row_start, row_stop, n_senders)
@@ -145,10 +145,15 @@ class CellTable(NamedTuple):
         points mostly lie near or outside the water (15 senders on average in the dam
         break, against 67 for a fluid particle), so their own capacity K_m keeps their
         pass short.
+      fluid_width, mirror_width: int32 scalars, the most senders any row of that table has
+        now: slots from there on are empty in every row, and the pair pass skips them
+        (the capacity has head-room for the flow to come, 25 % by default).
     """
 
     fluid: jnp.ndarray
     mirror: jnp.ndarray
+    fluid_width: jnp.ndarray
+    mirror_width: jnp.ndarray
 
 
 @jax.tree_util.register_pytree_node_class
@@ -169,17 +174,20 @@ class CellList:
       did_buffer_overflow: True when some row had more senders than its table's capacity
         since the list was allocated: the results computed with it are wrong and the
         caller must allocate a larger list and redo them.
+      rebuilds: number of builds since the list was allocated (int32; the allocation's own
+        build counts 1).
       spec: static :class:`_CellGrid`.
     """
 
-    def __init__(self, idx, reference_position, did_buffer_overflow, spec):
+    def __init__(self, idx, reference_position, did_buffer_overflow, rebuilds, spec):
         self.idx = idx
         self.reference_position = reference_position
         self.did_buffer_overflow = did_buffer_overflow
+        self.rebuilds = rebuilds
         self.spec = spec
 
     def tree_flatten(self):
-        return (self.idx, self.reference_position, self.did_buffer_overflow), self.spec
+        return (self.idx, self.reference_position, self.did_buffer_overflow, self.rebuilds), self.spec
 
     @classmethod
     def tree_unflatten(cls, spec, children):
@@ -190,7 +198,7 @@ class CellList:
         moved = jnp.max(jnp.sum((x_box - self.reference_position) ** 2, axis=-1))
         return jax.lax.cond(
             moved > (0.5 * self.spec.skin) ** 2,
-            lambda: _cell_build(self.spec, x_box, self.did_buffer_overflow),
+            lambda: _cell_build(self.spec, x_box, self.did_buffer_overflow, self.rebuilds),
             lambda: self,
         )
 
@@ -271,12 +279,13 @@ def _fill(grid: _CellGrid, x_box, cap: int):
     return jax.lax.fori_loop(0, widest, append, (table, jnp.zeros((n_rows,), jnp.int32)))
 
 
-def _cell_build(grid: _CellGrid, x_box, overflow_before):
+def _cell_build(grid: _CellGrid, x_box, overflow_before, rebuilds_before):
     n = grid.n_fluid
     table, count = _fill(grid, x_box, max(grid.capacity, grid.mirror_capacity))
-    idx = CellTable(table[: grid.capacity, :n], table[: grid.mirror_capacity, n:])
-    overflow = jnp.any(count[:n] > grid.capacity) | jnp.any(count[n:] > grid.mirror_capacity)
-    return CellList(idx, x_box, overflow_before | overflow, grid)
+    fluid_width, mirror_width = jnp.max(count[:n], initial=0), jnp.max(count[n:], initial=0)
+    idx = CellTable(table[: grid.capacity, :n], table[: grid.mirror_capacity, n:], fluid_width, mirror_width)
+    overflow = (fluid_width > grid.capacity) | (mirror_width > grid.mirror_capacity)
+    return CellList(idx, x_box, overflow_before | overflow, rebuilds_before + 1, grid)
 
 
 @partial(jax.jit, static_argnums=(0, 2))
@@ -314,6 +323,6 @@ def cell_list_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int) -> CellListF
             cap = 2 * max(fluid, mirror)
         mult = spec.capacity_multiplier
         grid = grid._replace(capacity=max(1, math.ceil(fluid * mult)), mirror_capacity=max(1, math.ceil(mirror * mult)))
-        return _cell_build_jit(grid, x_box, jnp.asarray(False))
+        return _cell_build_jit(grid, x_box, jnp.asarray(False), jnp.asarray(0, jnp.int32))
 
     return CellListFns(allocate)

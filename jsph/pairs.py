@@ -22,7 +22,7 @@ two multiplies, never a reduction over a length-2 axis.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Optional
 
 import jax
 import jax.numpy as jnp
@@ -48,6 +48,8 @@ class Pairs(NamedTuple):
       dense: True when the pair axis is the last axis of ``[rows, K]`` (static).
       n_senders: senders have indices below it; in a dense table a slot holds a pair
         exactly when ``j < n_senders`` (static).
+      width: for a dense table, None or an int32 scalar: slots from ``width`` on are empty
+        in every row, and :func:`pair_sum` skips them.
     """
 
     i: Array
@@ -57,18 +59,21 @@ class Pairs(NamedTuple):
     n_rows: int
     dense: bool
     n_senders: int
+    width: Optional[Array] = None
 
 
-def dense_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int, first_row: int = 0) -> Pairs:
+def dense_pairs(
+    idx: Array, row_start: int, row_stop: int, n_senders: int, first_row: int = 0, width: Optional[Array] = None
+) -> Pairs:
     """Pairs of the receivers ``row_start:row_stop`` of a dense ``[rows, K]`` neighbour table
-    whose row 0 is point ``first_row``.
+    whose row 0 is point ``first_row``; ``width``: see :class:`Pairs`.
 
     Only senders with index below ``n_senders`` count; jax-md's empty slots hold M.
     """
     j = idx[row_start - first_row : row_stop - first_row]
     rows = jnp.arange(row_stop - row_start)[:, None]
     i = jnp.broadcast_to(rows + row_start, j.shape)
-    return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, row_stop - row_start, True, n_senders)
+    return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, row_stop - row_start, True, n_senders, width)
 
 
 def sparse_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int) -> Pairs:
@@ -165,10 +170,17 @@ def pair_sum(
     def view(j):
         return pair_view(j < pairs.n_senders, receivers, senders, j, kernel, eps, coincident)
 
-    def column(carry, j):
-        return jax.tree_util.tree_map(jnp.add, carry, fn(view(j))), None
+    def add(carry, j):
+        return jax.tree_util.tree_map(jnp.add, carry, fn(view(j)))
+
+    def column(carry, kj):
+        k, j = kj
+        if pairs.width is None:
+            return add(carry, j), None
+        return jax.lax.cond(k < pairs.width, add, lambda c, _: c, carry, j), None
 
     shapes = jax.eval_shape(lambda: fn(view(pairs.j[:, 0])))
     zeros = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
-    total, _ = jax.lax.scan(column, zeros, pairs.j.T, unroll=DENSE_UNROLL)
+    slots = jnp.arange(pairs.j.shape[1])
+    total, _ = jax.lax.scan(column, zeros, (slots, pairs.j.T), unroll=DENSE_UNROLL)
     return total

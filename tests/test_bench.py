@@ -30,3 +30,14 @@ def test_block_and_its_jax_md_reference_report_every_key():
     pairs_ours = ours["pair_interactions_per_s"] * ours["s_per_step"] / 4
     assert round(pairs_ref) == brute
     assert pairs_ours > brute
+
+
+def test_a_timed_run_counts_the_rebuilds_it_did():
+    rec = bench.measure("dam-break", None, 0.1, 25, "cells", sim_time=0.2)
+    _check(rec)
+    assert rec["sim_time"] == 0.2
+    steps = round(0.2 / (rec["s_per_step"] / rec["wall_s_per_sim_s"]))
+    assert math.isclose(rec["rebuild_every"], steps / rec["rebuilds"], rel_tol=1e-9)
+    # the column's top corner falls and its foot runs out: by 0.2 s the fastest particle has
+    # moved ≥ 0.1 m, four half-skins (δx/4 = 0.025 m), so the list was rebuilt at least 4 times
+    assert 4 <= rec["rebuilds"] <= steps
