@@ -49,10 +49,23 @@ KEYS = (
     "mem_per_particle_kb",
     "sim_time",
     "rebuilds",
+    "chunk_mem_per_particle_kb",
 )
 
 # A flow at a tenth of the sound speed: the bound of weak compressibility.
 MAX_MACH = 0.1
+
+
+def _chunk_memory_kb(chunk, args, n_particles: int):
+    """Memory (kB per fluid particle) of one compiled chunk of steps, by XLA's own count:
+    its arguments (state, neighbour list, parameters), outputs and temporaries, less what
+    outputs share with arguments. None where the backend does not say."""
+    try:
+        ma = chunk.lower(*args).compile().memory_analysis()
+        total = ma.argument_size_in_bytes + ma.output_size_in_bytes + ma.temp_size_in_bytes - ma.alias_size_in_bytes
+    except (AttributeError, NotImplementedError, TypeError):
+        return None
+    return total / 1024.0 / n_particles
 
 
 def _rebuild_seconds(update, nbrs, x_box, skin: float) -> float:
@@ -82,7 +95,6 @@ def measure(
     """Times ``steps`` RK4 steps of one case in this process (at the scene's CFL unless ``cfl``),
     or, with ``sim_time`` (s), a whole run of that length from t = 0 in chunks of ``steps``."""
     import jax
-    import numpy as np
 
     from jsph import scenes
     from jsph.neighbours import allocate, neighbour_fns, to_box, update
@@ -103,12 +115,15 @@ def measure(
     m = setup.model
     fns = neighbour_fns(m.neighbours, m.n_fluid, m.n_ghosts)
     nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
-    idx = np.asarray(nbrs.idx.fluid.T if fmt == "cells" else nbrs.idx)
-    if fmt in ("dense", "cells"):
-        pairs = int(np.sum(idx[: m.n_fluid] < m.n_fluid + m.n_ghosts))
+    # counted on the device: a host copy of the table would count in the peak memory
+    senders = m.n_fluid + m.n_ghosts
+    if fmt == "cells":
+        pairs = int(jax.numpy.sum(nbrs.idx.fluid < senders))
+    elif fmt == "dense":
+        pairs = int(jax.numpy.sum(nbrs.idx[: m.n_fluid] < senders))
     else:
-        pairs = int(np.sum((idx[0] < m.n_fluid) & (idx[1] < m.n_fluid + m.n_ghosts)))
-    chunk = make_chunk(m, steps)
+        pairs = int(jax.numpy.sum((nbrs.idx[0] < m.n_fluid) & (nbrs.idx[1] < senders)))
+    chunk = make_chunk(m, steps, donate_list=True)  # as jsph.runner.run does
     t0 = time.perf_counter()
     out = chunk(setup.state, nbrs, 0.0, steps, setup.params)
     jax.block_until_ready(out.state)
@@ -117,12 +132,15 @@ def measure(
     out = chunk(out.state, out.nbrs, steps * setup.dt, steps, setup.params)
     jax.block_until_ready(out.state)
     run = time.perf_counter() - t0
+    # the list passed in was donated to the chunk: go on with the one it returned
+    chunk_kb = _chunk_memory_kb(chunk, (out.state, out.nbrs, 0.0, steps, setup.params), m.n_fluid)
     x_box = to_box(m.neighbours, point_positions(m, 0.0, out.state.x, setup.params))
-    rebuild_s = _rebuild_seconds(update, nbrs, x_box, m.neighbours.skin)
+    rebuild_s = _rebuild_seconds(update, out.nbrs, x_box, m.neighbours.skin)
     rebuild_every = max(1.0, m.neighbours.skin / (2.0 * setup.dt * MAX_MACH * setup.c0))
     s_step = run / steps + rebuild_s / rebuild_every
     rebuilds = None
     if sim_time is not None:
+        nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
         wall, n_steps, rebuilds, out = _timed_run(m, setup, fns, nbrs, chunk, steps, sim_time)
         s_step = wall / n_steps
         rebuild_every = n_steps / max(rebuilds, 1)
@@ -149,6 +167,7 @@ def measure(
         "cfl": float(setup.config["cfl"]),
         "sim_time": sim_time,
         "rebuilds": rebuilds,
+        "chunk_mem_per_particle_kb": chunk_kb,
     }
 
 
@@ -276,6 +295,7 @@ def reference_block(n: int, steps: int) -> dict:
         "cfl": 0.5,
         "sim_time": None,
         "rebuilds": None,
+        "chunk_mem_per_particle_kb": None,
     }
 
 
@@ -283,7 +303,8 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, 
     """Runs every case and format in a subprocess; prints a table; returns the records.
 
     ``mem_per_particle_kb`` is the growth of peak memory per particle between the
-    smallest and the largest block of the same format (JAX's own footprint cancels).
+    smallest and the largest block of the same format (JAX's own footprint cancels);
+    the time-per-step slope is a least-squares fit of log s/step on log N over the blocks.
     """
     jobs = []
     for case in cases:
@@ -327,6 +348,12 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, 
             per = (b["peak_mem_mb"] - a["peak_mem_mb"]) * 1024.0 / (b["n_particles"] - a["n_particles"])
             for r in blocks:
                 r["mem_per_particle_kb"] = per
-            slope = math.log(b["s_per_step"] / a["s_per_step"]) / math.log(b["n_particles"] / a["n_particles"])
-            print(f"{fmt}: memory {per:.2f} kB per particle; time per step ~ N^{slope:.2f}")
+            logs = [(math.log(r["n_particles"]), math.log(r["s_per_step"])) for r in blocks]
+            mx, my = sum(x for x, _ in logs) / len(logs), sum(y for _, y in logs) / len(logs)
+            slope = sum((x - mx) * (y - my) for x, y in logs) / sum((x - mx) ** 2 for x, _ in logs)
+            chunk_kb = ", ".join(f"{r['chunk_mem_per_particle_kb'] or float('nan'):.2f}" for r in blocks)
+            print(
+                f"{fmt}: peak memory growth {per:.2f} kB per particle; compiled chunk {chunk_kb} kB per particle; "
+                f"time per step ~ N^{slope:.2f} (least squares over {len(blocks)} sizes)"
+            )
     return records

@@ -288,10 +288,11 @@ def _cell_build(grid: _CellGrid, x_box, overflow_before, rebuilds_before):
     return CellList(idx, x_box, overflow_before | overflow, rebuilds_before + 1, grid)
 
 
-@partial(jax.jit, static_argnums=(0, 2))
-def _max_occupancy(grid: _CellGrid, x_box, cap: int):
-    """Most senders of a fluid row, and of a mirror row (exact when below ``cap``)."""
-    _, count = _fill(grid, x_box, cap)
+@partial(jax.jit, static_argnums=0)
+def _max_occupancy(grid: _CellGrid, x_box):
+    """Most senders of a fluid row, and of a mirror row: counted with a table of no slots
+    (every sender goes to the spare one), so counting costs no table."""
+    _, count = _fill(grid, x_box, 0)
     n = grid.n_fluid
     return jnp.max(count[:n], initial=0), jnp.max(count[n:], initial=0)
 
@@ -315,12 +316,7 @@ def cell_list_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int) -> CellListF
     def allocate(x_box):
         x_box = jnp.asarray(x_box)
         grid = _CellGrid(n_fluid, n_ghosts, (nx, ny), cell, radius, spec.skin, 1, 1)
-        cap = 64
-        while True:  # the occupancy is exact once it fits the probe's capacity
-            fluid, mirror = (int(k) for k in _max_occupancy(grid, x_box, cap))
-            if max(fluid, mirror) <= cap:
-                break
-            cap = 2 * max(fluid, mirror)
+        fluid, mirror = (int(k) for k in _max_occupancy(grid, x_box))
         mult = spec.capacity_multiplier
         grid = grid._replace(capacity=max(1, math.ceil(fluid * mult)), mirror_capacity=max(1, math.ceil(mirror * mult)))
         return _cell_build_jit(grid, x_box, jnp.asarray(False), jnp.asarray(0, jnp.int32))

@@ -133,7 +133,7 @@ def run(
     ckpt_every = setup.config.get("checkpoint_every") or setup.snapshot_every
     per_ckpt = max(1, int(round(ckpt_every / dt)))
     length = min(setup.config["chunk_steps"], per_snap, per_ckpt)
-    chunk = make_chunk(model, length)
+    chunk = make_chunk(model, length, donate_list=True)
     eos = tait.Tait(float(params.physics.rho0), setup.c0, float(params.physics.gamma))
     obs = model.observers
     mult = model.neighbours.capacity_multiplier

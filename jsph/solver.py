@@ -16,6 +16,7 @@ masses, δt) is a traced array in :class:`Params`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from typing import Any, NamedTuple, Optional
 
 import jax
@@ -227,8 +228,13 @@ class ChunkOut(NamedTuple):
     valid: Array
 
 
-def make_chunk(model: Model, length: int, *, remat_steps: bool = False):
+def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_list: bool = False):
     """Builds ``chunk(state, nbrs, t0, n_active, params) -> ChunkOut`` (jit-compiled).
+
+    ``donate_list=True`` donates ``nbrs`` to the chunk: the list it returns reuses the
+    input's buffers (the neighbour table is a third of a run's memory), and the list
+    passed in must not be used again. For a caller that goes on from ``ChunkOut.nbrs``,
+    as :func:`jsph.runner.run` does.
 
     ``remat_steps=True`` wraps each step in ``jax.checkpoint``: reverse-mode differentiation
     of the chunk then stores only each step's state, not its intermediates, and recomputes
@@ -241,7 +247,7 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False):
     returns the state before it, and the failure.
     """
 
-    @jax.jit
+    @partial(jax.jit, donate_argnums=(1,) if donate_list else ())
     def chunk(state, nbrs, t0, n_active, params):
         t0 = jnp.asarray(t0, state.x.dtype)
         dt = jnp.asarray(params.dt, state.x.dtype)
