@@ -50,6 +50,8 @@ KEYS = (
     "sim_time",
     "rebuilds",
     "chunk_mem_per_particle_kb",
+    "force_pass_s",
+    "force_pass_pairs_per_s",
 )
 
 # A flow at a tenth of the sound speed: the bound of weak compressibility.
@@ -66,6 +68,21 @@ def _chunk_memory_kb(chunk, args, n_particles: int):
     except (AttributeError, NotImplementedError, TypeError):
         return None
     return total / 1024.0 / n_particles
+
+
+def _force_pass_seconds(model, state, params, nbrs) -> float:
+    """Seconds per force pass: one right-hand side (wall and ghost values, every pair term,
+    the walls' contact force), compiled alone and timed over five calls."""
+    import jax
+
+    from jsph.solver import rhs
+
+    f = jax.jit(lambda st, idx: rhs(model, 0.0, st, (params, idx)))
+    jax.block_until_ready(f(state, nbrs.idx))
+    t0 = time.perf_counter()
+    for _ in range(5):
+        jax.block_until_ready(f(state, nbrs.idx))
+    return (time.perf_counter() - t0) / 5
 
 
 def _rebuild_seconds(update, nbrs, x_box, skin: float) -> float:
@@ -136,6 +153,7 @@ def measure(
     chunk_kb = _chunk_memory_kb(chunk, (out.state, out.nbrs, 0.0, steps, setup.params), m.n_fluid)
     x_box = to_box(m.neighbours, point_positions(m, 0.0, out.state.x, setup.params))
     rebuild_s = _rebuild_seconds(update, out.nbrs, x_box, m.neighbours.skin)
+    force_s = _force_pass_seconds(m, out.state, setup.params, out.nbrs)
     rebuild_every = max(1.0, m.neighbours.skin / (2.0 * setup.dt * MAX_MACH * setup.c0))
     s_step = run / steps + rebuild_s / rebuild_every
     rebuilds = None
@@ -168,6 +186,8 @@ def measure(
         "sim_time": sim_time,
         "rebuilds": rebuilds,
         "chunk_mem_per_particle_kb": chunk_kb,
+        "force_pass_s": force_s,
+        "force_pass_pairs_per_s": pairs / force_s,
     }
 
 
@@ -270,6 +290,12 @@ def reference_block(n: int, steps: int) -> dict:
         y, nbrs = jax.block_until_ready(chunk(y, nbrs))
         run = time.perf_counter() - t0
         rebuild_s = _rebuild_seconds(lambda nb, x: nb.update(x), nbrs, y[0], 0.5 * dx)
+        force = jax.jit(lambda y, idx: rhs(0.0, y, idx))
+        jax.block_until_ready(force(y, nbrs.idx))
+        t0 = time.perf_counter()
+        for _ in range(5):
+            jax.block_until_ready(force(y, nbrs.idx))
+        force_s = (time.perf_counter() - t0) / 5
     idx = np.asarray(nbrs.idx)
     pairs = int(np.sum((idx[0] < x0.shape[0]) & (idx[1] < x0.shape[0])))
     rebuild_every = max(1.0, 0.5 * dx / (2.0 * dt * MAX_MACH * c0))
@@ -296,6 +322,8 @@ def reference_block(n: int, steps: int) -> dict:
         "sim_time": None,
         "rebuilds": None,
         "chunk_mem_per_particle_kb": None,
+        "force_pass_s": force_s,
+        "force_pass_pairs_per_s": pairs / force_s,
     }
 
 
@@ -319,7 +347,7 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, 
     records = []
     print(
         f"{'case':10s} {'format':6s} {'N':>8s} {'compile s':>9s} {'s/step':>9s} {'part-steps/s':>12s} "
-        f"{'pairs/s':>9s} {'wall s/sim s':>12s} {'peak MB':>8s}"
+        f"{'pairs/s':>9s} {'wall s/sim s':>12s} {'peak MB':>8s} {'pass s':>8s} {'pass pairs/s':>12s}"
     )
     for case, nn, d, fmt in jobs:
         if case == "block-jaxmd":
@@ -337,7 +365,7 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, 
         print(
             f"{r['case']:10s} {r['format']:6s} {r['n_particles']:8d} {r['compile_s']:9.2f} {r['s_per_step']:9.4f} "
             f"{r['particle_steps_per_s']:12.3g} {r['pair_interactions_per_s']:9.3g} {r['wall_s_per_sim_s']:12.1f} "
-            f"{r['peak_mem_mb']:8.0f}",
+            f"{r['peak_mem_mb']:8.0f} {r['force_pass_s']:8.4f} {r['force_pass_pairs_per_s']:12.3g}",
             flush=True,
         )
     for fmt in formats:
