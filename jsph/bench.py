@@ -70,6 +70,17 @@ def _chunk_memory_kb(chunk, args, n_particles: int):
     return total / 1024.0 / n_particles
 
 
+def _seconds_per_call(f, *args, calls: int) -> float:
+    """Seconds per call of the jitted ``f(*args)``, over ``calls`` calls after one to compile."""
+    import jax
+
+    jax.block_until_ready(f(*args))
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        jax.block_until_ready(f(*args))
+    return (time.perf_counter() - t0) / calls
+
+
 def _force_pass_seconds(model, state, params, nbrs) -> float:
     """Seconds per force pass: one right-hand side (wall and ghost values, every pair term,
     the walls' contact force), compiled alone and timed over five calls."""
@@ -78,11 +89,7 @@ def _force_pass_seconds(model, state, params, nbrs) -> float:
     from jsph.solver import rhs
 
     f = jax.jit(lambda st, idx: rhs(model, 0.0, st, (params, idx)))
-    jax.block_until_ready(f(state, nbrs.idx))
-    t0 = time.perf_counter()
-    for _ in range(5):
-        jax.block_until_ready(f(state, nbrs.idx))
-    return (time.perf_counter() - t0) / 5
+    return _seconds_per_call(f, state, nbrs.idx, calls=5)
 
 
 def _rebuild_seconds(update, nbrs, x_box, skin: float) -> float:
@@ -92,11 +99,7 @@ def _rebuild_seconds(update, nbrs, x_box, skin: float) -> float:
 
     shift = jax.numpy.zeros_like(x_box).at[:, 0].add(0.6 * skin)
     rebuild = jax.jit(lambda nb, x: update(update(nb, x + shift), x))
-    jax.block_until_ready(rebuild(nbrs, x_box))
-    t0 = time.perf_counter()
-    for _ in range(3):
-        jax.block_until_ready(rebuild(nbrs, x_box))
-    return (time.perf_counter() - t0) / 6
+    return _seconds_per_call(rebuild, nbrs, x_box, calls=3) / 2
 
 
 def measure(
@@ -161,7 +164,8 @@ def measure(
         nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
         wall, n_steps, rebuilds, out = _timed_run(m, setup, fns, nbrs, chunk, steps, sim_time)
         s_step = wall / n_steps
-        rebuild_every = n_steps / max(rebuilds, 1)
+        if rebuilds is not None:
+            rebuild_every = n_steps / max(rebuilds, 1)
     n_fluid = m.n_fluid
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return {
@@ -194,7 +198,8 @@ def measure(
 def _timed_run(m, setup, fns, nbrs, chunk, length: int, sim_time: float):
     """Runs ``setup`` from t = 0 for ``sim_time`` (s) in chunks of ``length`` steps, timed whole.
 
-    Returns (wall s, steps, list rebuilds during the run, last chunk's output). A chunk that
+    Returns (wall s, steps, list rebuilds during the run — None for a list that does not
+    count them, jax-md's —, last chunk's output). A chunk that
     overflows the list is redone with a 1.5× larger one, as :func:`jsph.runner.run` does
     (its compilation then counts in the wall time). Stops early if a step fails.
     """
@@ -219,7 +224,8 @@ def _timed_run(m, setup, fns, nbrs, chunk, length: int, sim_time: float):
         state, nbrs, step = out.state, out.nbrs, step + int(out.steps)
         if int(out.failure.code) != 0:
             break
-    return time.perf_counter() - t0, max(step, 1), rebuilds, out
+    counted = hasattr(nbrs, "rebuilds")
+    return time.perf_counter() - t0, max(step, 1), rebuilds if counted else None, out
 
 
 def reference_block(n: int, steps: int) -> dict:
@@ -290,12 +296,7 @@ def reference_block(n: int, steps: int) -> dict:
         y, nbrs = jax.block_until_ready(chunk(y, nbrs))
         run = time.perf_counter() - t0
         rebuild_s = _rebuild_seconds(lambda nb, x: nb.update(x), nbrs, y[0], 0.5 * dx)
-        force = jax.jit(lambda y, idx: rhs(0.0, y, idx))
-        jax.block_until_ready(force(y, nbrs.idx))
-        t0 = time.perf_counter()
-        for _ in range(5):
-            jax.block_until_ready(force(y, nbrs.idx))
-        force_s = (time.perf_counter() - t0) / 5
+        force_s = _seconds_per_call(jax.jit(lambda y, idx: rhs(0.0, y, idx)), y, nbrs.idx, calls=5)
     idx = np.asarray(nbrs.idx)
     pairs = int(np.sum((idx[0] < x0.shape[0]) & (idx[1] < x0.shape[0])))
     rebuild_every = max(1.0, 0.5 * dx / (2.0 * dt * MAX_MACH * c0))
