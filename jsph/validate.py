@@ -806,12 +806,12 @@ def convergence(tier: str) -> Case:
     """The soliton (a/h = 0.25) at four δx, per formulation: the crest's loss after 1.5 m of
     travel against δx and wall time, in a 2 m flume run until the crest is 0.2 s from the wall.
 
-    The standard tier stops at h/18: the run's cost grows as δx⁻³ (N × steps), and h/40
-    (2.6·10⁸ particle-steps) would take about an hour per formulation on 2 CPU cores; the
+    The standard tier goes from h/10 to h/40: the run's cost grows as δx⁻³ (N × steps), and
+    h/40 (2.6·10⁸ particle-steps) takes 21-36 minutes per formulation on 2 CPU cores; the
     paper tier goes to h/80 for a GPU."""
     dxs = {
         "quick": [0.0125, 0.01],
-        "standard": [0.01, 0.0083, 0.0067, 0.0056],  # h/10, h/12, h/15, h/18
+        "standard": [0.01, 0.0067, 0.005, 0.0025],  # h/10, h/15, h/20, h/40
         "paper": [0.005, 0.0033, 0.0025, 0.00125],
     }[tier]
     forms = {
@@ -849,15 +849,29 @@ def convergence(tier: str) -> Case:
             )
             curves.setdefault(label, []).append((dx, base["wall_time_s"], err))
 
-    def figure(ax):
-        for label, pts in curves.items():
-            ax.loglog([p[1] for p in pts], [p[2] for p in pts], "o-", label=label)
-        ax.set_xlabel("wall time (s)")
-        ax.set_ylabel(f"|1 - a({x_gauge} m)/a|")
-        ax.legend(fontsize=7)
-
-    case.figure = figure
+    case.figure = convergence_figure(curves, x_gauge)
     return case
+
+
+def convergence_figure(curves: dict, x_gauge: float) -> Callable[[Any], None]:
+    """The convergence case's figure: the crest loss against δx (left) and against wall time
+    (right), one curve per formulation; ``curves[label]`` lists (δx (m), wall time (s), loss)."""
+
+    def figure(ax):
+        fig = ax.figure
+        ax.remove()
+        fig.set_size_inches(10, 3.6)
+        left, right = fig.subplots(1, 2)
+        for label, pts in curves.items():
+            left.loglog([p[0] for p in pts], [p[2] for p in pts], "o-", label=label)
+            right.loglog([p[1] for p in pts], [p[2] for p in pts], "o-", label=label)
+        left.set_xlabel("δx (m)")
+        right.set_xlabel("wall time (s)")
+        for a in (left, right):
+            a.set_ylabel(f"|1 - a({x_gauge} m)/a|")
+        right.legend(fontsize=7)
+
+    return figure
 
 
 def cfl_sweep(tier: str) -> Case:
