@@ -138,6 +138,15 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
     return setup, res, row
 
 
+def _two_panels(ax) -> tuple:
+    """Replaces the report's one axes ``ax`` by two side by side on a wider figure."""
+    fig = ax.figure
+    ax.remove()
+    fig.set_size_inches(10, 3.6)
+    left, right = fig.subplots(1, 2)
+    return left, right
+
+
 def _row(case: str, variant: str, base: dict, *measures: Measure) -> dict:
     return {"case": case, "variant": variant, **base, "measures": base["measures"] + list(measures)}
 
@@ -326,10 +335,7 @@ def still_water(tier: str) -> Case:
         series[label] = (np.asarray(d["t"]), speed)
 
     def figure(ax):
-        fig = ax.figure
-        ax.remove()
-        fig.set_size_inches(10, 3.6)
-        left, right = fig.subplots(1, 2)
+        left, right = _two_panels(ax)
         for label, (t, v) in series.items():
             left.semilogy(t, np.maximum(v, 1e-8), label=label)
         left.set_xlabel("t (s)")
@@ -858,10 +864,7 @@ def convergence_figure(curves: dict, x_gauge: float) -> Callable[[Any], None]:
     (right), one curve per formulation; ``curves[label]`` lists (δx (m), wall time (s), loss)."""
 
     def figure(ax):
-        fig = ax.figure
-        ax.remove()
-        fig.set_size_inches(10, 3.6)
-        left, right = fig.subplots(1, 2)
+        left, right = _two_panels(ax)
         for label, pts in curves.items():
             left.loglog([p[0] for p in pts], [p[2] for p in pts], "o-", label=label)
             right.loglog([p[1] for p in pts], [p[2] for p in pts], "o-", label=label)
