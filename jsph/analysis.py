@@ -1,4 +1,4 @@
-"""Reading waves off gauge records: harmonic fits, wavelength, crest arrival, celerity.
+"""Reading waves off gauge records: harmonic fits, wavelength, crest arrival and sech² fit, celerity.
 
 Plain numpy on recorded series (no JAX): the post-processing that tests, notebooks and
 validation share. Times in s, lengths in m.
@@ -44,6 +44,38 @@ def crest(t: np.ndarray, eta: np.ndarray, after: float = -np.inf, before: float 
             dt = 0.5 * (t[k + 1] - t[k - 1])
             return float(t[k] + s * dt), float(y1 - 0.25 * (y0 - y2) * s)
     return float(t[k]), float(eta[k])
+
+
+def sech2_fit(
+    t: np.ndarray, eta: np.ndarray, h: float, before: float = np.inf, g: float = 9.81, span: float = 1.5
+) -> tuple[float, float, float]:
+    """(amplitude A (m), crest time t_c (s), time scale T (s)) of the least-squares fit
+    η(t) ≈ A sech²((t - t_c)/T) to a soliton's passage at a gauge, on still depth ``h`` (m).
+
+    The fit uses the samples within ``span`` T₀ of the highest one (before ``before``), with
+    T₀ = 1/(κ c) of the first-order soliton of that height (κ = √(3a/4h³), c = √(g(h + a)));
+    span 1.5 keeps the part of the crest above 0.18 a (the trailing dispersive tail is left
+    out). A, t_c and T are then fitted by Gauss-Newton. The highest sample alone carries the gauge's particle noise
+    (δx-scale); the fit averages it over the crest.
+    """
+    tc, a0 = crest(t, eta, before=before)
+    if a0 <= 0:
+        raise ValueError(f"no crest above the still level before t = {before} s")
+    t0 = 1.0 / (np.sqrt(3 * a0 / (4 * h**3)) * np.sqrt(g * (h + a0)))
+    sel = (np.abs(t - tc) < span * t0) & (t < before)
+    ts, ys = np.asarray(t, float)[sel], np.asarray(eta, float)[sel]
+    if len(ts) < 6:
+        raise ValueError(f"{len(ts)} samples over the crest: too few for a sech² fit (need 6)")
+    p = np.array([a0, tc, t0])
+    for _ in range(50):
+        z = (ts - p[1]) / p[2]
+        s, th = 1.0 / np.cosh(z) ** 2, np.tanh(z)
+        jac = np.stack([s, 2 * p[0] * s * th / p[2], 2 * p[0] * s * th * z / p[2]], axis=1)
+        step = np.linalg.lstsq(jac, ys - p[0] * s, rcond=None)[0]
+        p = p + step
+        if np.all(np.abs(step) <= 1e-10 * np.abs(p)):
+            break
+    return float(p[0]), float(p[1]), float(abs(p[2]))
 
 
 def celerity(x: np.ndarray, t_crest: np.ndarray) -> float:

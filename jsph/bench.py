@@ -49,6 +49,7 @@ KEYS = (
     "mem_per_particle_kb",
     "sim_time",
     "rebuilds",
+    "redone_chunks",
     "chunk_mem_per_particle_kb",
     "force_pass_s",
     "force_pass_pairs_per_s",
@@ -159,10 +160,10 @@ def measure(
     force_s = _force_pass_seconds(m, out.state, setup.params, out.nbrs)
     rebuild_every = max(1.0, m.neighbours.skin / (2.0 * setup.dt * MAX_MACH * setup.c0))
     s_step = run / steps + rebuild_s / rebuild_every
-    rebuilds = None
+    rebuilds = redone = None
     if sim_time is not None:
         nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, 0.0, setup.state.x, setup.params)))
-        wall, n_steps, rebuilds, out = _timed_run(m, setup, fns, nbrs, chunk, steps, sim_time)
+        wall, n_steps, rebuilds, redone, out = _timed_run(m, setup, fns, nbrs, chunk, steps, sim_time)
         s_step = wall / n_steps
         if rebuilds is not None:
             rebuild_every = n_steps / max(rebuilds, 1)
@@ -189,6 +190,7 @@ def measure(
         "cfl": float(setup.config["cfl"]),
         "sim_time": sim_time,
         "rebuilds": rebuilds,
+        "redone_chunks": redone,
         "chunk_mem_per_particle_kb": chunk_kb,
         "force_pass_s": force_s,
         "force_pass_pairs_per_s": pairs / force_s,
@@ -199,7 +201,7 @@ def _timed_run(m, setup, fns, nbrs, chunk, length: int, sim_time: float):
     """Runs ``setup`` from t = 0 for ``sim_time`` (s) in chunks of ``length`` steps, timed whole.
 
     Returns (wall s, steps, list rebuilds during the run — None for a list that does not
-    count them, jax-md's —, last chunk's output). A chunk that
+    count them, jax-md's —, chunks redone after an overflow, last chunk's output). A chunk that
     overflows the list is redone with a 1.5× larger one, as :func:`jsph.runner.run` does
     (its compilation then counts in the wall time). Stops early if a step fails.
     """
@@ -209,13 +211,14 @@ def _timed_run(m, setup, fns, nbrs, chunk, length: int, sim_time: float):
     from jsph.solver import point_positions
 
     n_total = max(1, int(round(sim_time / float(setup.dt))))
-    state, step, rebuilds, mult = setup.state, 0, 0, m.neighbours.capacity_multiplier
+    state, step, rebuilds, redone, mult = setup.state, 0, 0, 0, m.neighbours.capacity_multiplier
     t0 = time.perf_counter()
     while step < n_total:
         before = int(getattr(nbrs, "rebuilds", 0))
         out = chunk(state, nbrs, step * setup.dt, min(length, n_total - step), setup.params)
         jax.block_until_ready(out.state)
         if bool(out.nbrs.did_buffer_overflow):
+            redone += 1
             mult *= 1.5
             fns = neighbour_fns(m.neighbours._replace(capacity_multiplier=mult), m.n_fluid, m.n_ghosts)
             nbrs = allocate(fns, to_box(m.neighbours, point_positions(m, step * setup.dt, state.x, setup.params)))
@@ -225,7 +228,7 @@ def _timed_run(m, setup, fns, nbrs, chunk, length: int, sim_time: float):
         if int(out.failure.code) != 0:
             break
     counted = hasattr(nbrs, "rebuilds")
-    return time.perf_counter() - t0, max(step, 1), rebuilds if counted else None, out
+    return time.perf_counter() - t0, max(step, 1), rebuilds if counted else None, redone, out
 
 
 def reference_block(n: int, steps: int) -> dict:
@@ -322,6 +325,7 @@ def reference_block(n: int, steps: int) -> dict:
         "cfl": 0.5,
         "sim_time": None,
         "rebuilds": None,
+        "redone_chunks": None,
         "chunk_mem_per_particle_kb": None,
         "force_pass_s": force_s,
         "force_pass_pairs_per_s": pairs / force_s,

@@ -17,7 +17,7 @@ import jax
 import jax.numpy as jnp
 from jax_md import partition, space
 
-from jsph.pairs import Pairs, dense_pairs, sparse_pairs
+from jsph.pairs import Pairs, dense_pairs, sorted_pairs, sparse_pairs
 
 FORMATS = {"dense": partition.Dense, "sparse": partition.Sparse}
 # "cells": jsph's own dense table from senders sorted by cell (see :class:`CellList`).
@@ -114,8 +114,9 @@ def pairs_of(spec: NeighbourSpec, idx, row_start: int, row_stop: int, n_senders:
         n_fluid = idx.fluid.shape[1]
         if row_start < n_fluid:
             return dense_pairs(idx.fluid.T, row_start, row_stop, n_senders, width=idx.fluid_width)
-        first = n_fluid + idx.mirror.shape[1]  # mirror points follow fluid and ghosts
-        return dense_pairs(idx.mirror.T, row_start, row_stop, n_senders, first_row=first, width=idx.mirror_width)
+        if row_start != n_fluid + (row_stop - row_start):
+            raise ValueError("a cell list hands out the mirror rows as one block (all G of them)")
+        return sorted_pairs(idx.mirror.T, idx.mirror_rows, idx.mirror_wet, row_start, n_senders, idx.mirror_width)
     if spec.format == "dense":
         return dense_pairs(idx, row_start, row_stop, n_senders)
     return sparse_pairs(idx, row_start, row_stop, n_senders)
@@ -141,10 +142,15 @@ class CellTable(NamedTuple):
 
     Attributes:
       fluid: [K, N] senders (fluid and ghosts) of the fluid particles.
-      mirror: [K_m, G] fluid senders of the mirror points (ghosts have no row). Mirror
-        points mostly lie near or outside the water (15 senders on average in the dam
-        break, against 67 for a fluid particle), so their own capacity K_m keeps their
-        pass short.
+      mirror: [K_m, G] fluid senders of the mirror points (ghosts have no row), the points
+        with any first. Mirror points mostly lie near or outside the water (15 senders on
+        average in the dam break, against 67 for a fluid particle), so their own capacity
+        K_m keeps their pass short; and half or more of them have no fluid in reach at all
+        (the walls above the water), so the pass stops after the ``mirror_wet`` first
+        columns (to the next quarter of G, see :data:`jsph.pairs.ROW_BLOCKS`).
+      mirror_rows: [G] int32, the mirror point (0 … G-1) of each column of ``mirror``: those
+        with fluid in reach in ascending order, then the others.
+      mirror_wet: int32 scalar, the number of mirror points with fluid in reach.
       fluid_width, mirror_width: int32 scalars, the most senders any row of that table has
         now: slots from there on are empty in every row, and the pair pass skips them
         (the capacity has head-room for the flow to come, 25 % by default).
@@ -154,6 +160,8 @@ class CellTable(NamedTuple):
     mirror: jnp.ndarray
     fluid_width: jnp.ndarray
     mirror_width: jnp.ndarray
+    mirror_rows: jnp.ndarray
+    mirror_wet: jnp.ndarray
 
 
 @jax.tree_util.register_pytree_node_class
@@ -283,7 +291,10 @@ def _cell_build(grid: _CellGrid, x_box, overflow_before, rebuilds_before):
     n = grid.n_fluid
     table, count = _fill(grid, x_box, max(grid.capacity, grid.mirror_capacity))
     fluid_width, mirror_width = jnp.max(count[:n], initial=0), jnp.max(count[n:], initial=0)
-    idx = CellTable(table[: grid.capacity, :n], table[: grid.mirror_capacity, n:], fluid_width, mirror_width)
+    wet = count[n:] > 0  # a mirror point with no sender in reach now has none until the next build
+    rows = jnp.argsort(~wet, stable=True).astype(jnp.int32)
+    mirror = table[: grid.mirror_capacity, n:][:, rows]
+    idx = CellTable(table[: grid.capacity, :n], mirror, fluid_width, mirror_width, rows, jnp.sum(wet, dtype=jnp.int32))
     overflow = (fluid_width > grid.capacity) | (mirror_width > grid.mirror_capacity)
     return CellList(idx, x_box, overflow_before | overflow, rebuilds_before + 1, grid)
 

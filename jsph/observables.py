@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from typing import NamedTuple, Optional
 
 import jax.numpy as jnp
+import numpy as np
 
 from jsph import mls
 from jsph.kernels import Kernel
@@ -92,11 +93,11 @@ class Observers:
             return 0
         return max(1, int(round((self.wall_line[1] - self.wall_line[0]) / self.dx)))
 
-    def wall_line_y(self) -> Array:
-        """Heights (m) of the wall-load sampling points, one per δx cell."""
+    def wall_line_y(self) -> np.ndarray:
+        """Heights (m) of the wall-load sampling points, one per δx cell (float64, static)."""
         y0, y1 = self.wall_line
         n = self.wall_line_points
-        return y0 + (jnp.arange(n) + 0.5) * (y1 - y0) / n
+        return y0 + (np.arange(n) + 0.5) * (y1 - y0) / n
 
 
 def column_kernel(r: Array, eps: Array) -> Array:
@@ -164,7 +165,7 @@ def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: A
         pts = pts.at[:, 0].set(shift)
         out["probes"] = wall_pressure(pts, x, p, vol, kernel, eps)
     if obs.wall_line is not None:
-        y = obs.wall_line_y().astype(x.dtype)
+        y = jnp.asarray(obs.wall_line_y(), x.dtype)
         pts = jnp.stack([jnp.full_like(y, shift), y], axis=1)
         pw = wall_pressure(pts, x, p, vol, kernel, eps)
         step = (obs.wall_line[1] - obs.wall_line[0]) / obs.wall_line_points

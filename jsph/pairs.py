@@ -21,7 +21,9 @@ two multiplies, never a reduction over a length-2 axis.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
+from functools import partial
 from typing import Any, NamedTuple, Optional
 
 import jax
@@ -34,6 +36,10 @@ Array = jnp.ndarray
 # Slots of the dense table handled per scan iteration. Measured on the 10⁵-particle block
 # (pair terms, 2-core Xeon): unroll 1: 77–102 ms, 2: 142 ms, 3: 111–114 ms, 6: 108 ms.
 DENSE_UNROLL = 1
+
+# A table whose first rows alone have pairs (the mirror points with fluid in reach, see
+# jsph.neighbours.CellTable) is summed over the first 1/4, 2/4, 3/4 or all of its rows.
+ROW_BLOCKS = 4
 
 
 class Pairs(NamedTuple):
@@ -50,6 +56,11 @@ class Pairs(NamedTuple):
         exactly when ``j < n_senders`` (static).
       width: for a dense table, None or an int32 scalar: slots from ``width`` on are empty
         in every row, and :func:`pair_sum` skips them.
+      rows: for a dense table, None (row r is receiver r of the block) or ``[rows]`` int32,
+        a permutation: row r belongs to receiver ``rows[r]`` of the block. See
+        :func:`sorted_pairs`.
+      used: None, or an int32 scalar: rows from ``used`` on have no pairs, and
+        :func:`pair_sum` leaves out all but a few of them.
     """
 
     i: Array
@@ -60,6 +71,8 @@ class Pairs(NamedTuple):
     dense: bool
     n_senders: int
     width: Optional[Array] = None
+    rows: Optional[Array] = None
+    used: Optional[Array] = None
 
 
 def dense_pairs(
@@ -74,6 +87,21 @@ def dense_pairs(
     rows = jnp.arange(row_stop - row_start)[:, None]
     i = jnp.broadcast_to(rows + row_start, j.shape)
     return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, row_stop - row_start, True, n_senders, width)
+
+
+def sorted_pairs(
+    idx: Array, rows: Array, used: Array, first_row: int, n_senders: int, width: Optional[Array] = None
+) -> Pairs:
+    """Pairs of a dense ``[R, K]`` table whose row r belongs to receiver ``rows[r]`` of the
+    block that starts at point ``first_row`` (``rows`` a permutation), and whose rows from
+    ``used`` on are empty.
+
+    :func:`pair_sum` returns the sums in the table's row order; the caller puts them back
+    in the block's (``.at[rows].set``). ``width``: see :class:`Pairs`.
+    """
+    i = jnp.broadcast_to(rows[:, None] + first_row, idx.shape)
+    row = jnp.broadcast_to(jnp.arange(idx.shape[0])[:, None], idx.shape)
+    return Pairs(i, idx, row, idx < n_senders, idx.shape[0], True, n_senders, width, rows, used)
 
 
 def sparse_pairs(idx: Array, row_start: int, row_stop: int, n_senders: int) -> Pairs:
@@ -134,8 +162,8 @@ def pair_view(
     if not coincident:
         active = active & (r2 > 0.0)
     positive = active & (r2 > 0.0)
-    r = jnp.where(positive, jnp.sqrt(jnp.where(positive, r2, 1.0)), jnp.where(active, 0.0, 1.0))
     on = active.astype(dx.dtype)
+    r = jnp.where(positive, jnp.sqrt(jnp.where(positive, r2, 1.0)), 1.0 - on)  # r = 1 (not 0) on empty slots
     return PairView(dx, dy, r, kernel.w(r, eps) * on, kernel.grad_factor(r, eps) * on, on, receivers, vj)
 
 
@@ -167,20 +195,37 @@ def pair_sum(
         out = fn(pair_view(pairs.mask, rec, senders, pairs.j, kernel, eps, coincident))
         return jax.tree_util.tree_map(lambda a: jax.ops.segment_sum(a, pairs.row, num_segments=pairs.n_rows), out)
 
-    def view(j):
-        return pair_view(j < pairs.n_senders, receivers, senders, j, kernel, eps, coincident)
+    def rows_sum(n: int):  # the sums of the table's first n rows
+        rec = {k: v[:n] for k, v in receivers.items()}
 
-    def add(carry, j):
-        return jax.tree_util.tree_map(jnp.add, carry, fn(view(j)))
+        def view(j):
+            return pair_view(j < pairs.n_senders, rec, senders, j, kernel, eps, coincident)
 
-    def column(carry, kj):
-        k, j = kj
-        if pairs.width is None:
-            return add(carry, j), None
-        return jax.lax.cond(k < pairs.width, add, lambda c, _: c, carry, j), None
+        def add(carry, j):
+            return jax.tree_util.tree_map(jnp.add, carry, fn(view(j)))
 
-    shapes = jax.eval_shape(lambda: fn(view(pairs.j[:, 0])))
-    zeros = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
-    slots = jnp.arange(pairs.j.shape[1])
-    total, _ = jax.lax.scan(column, zeros, (slots, pairs.j.T), unroll=DENSE_UNROLL)
-    return total
+        def column(carry, kj):
+            k, j = kj
+            if pairs.width is None:
+                return add(carry, j), None
+            return jax.lax.cond(k < pairs.width, add, lambda c, _: c, carry, j), None
+
+        table = pairs.j[:n]
+        shapes = jax.eval_shape(lambda: fn(view(table[:, 0])))
+        zeros = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
+        slots = jnp.arange(table.shape[1], dtype=jnp.int32)
+        total, _ = jax.lax.scan(column, zeros, (slots, table.T), unroll=DENSE_UNROLL)
+        return total
+
+    if pairs.used is None:
+        return rows_sum(pairs.n_rows)
+    # Only the first `used` rows have pairs: sum the smallest of ROW_BLOCKS static row counts
+    # that holds them, and give the rows past it zero.
+    sizes = sorted({max(1, math.ceil(pairs.n_rows * q / ROW_BLOCKS)) for q in range(1, ROW_BLOCKS + 1)})
+
+    def padded(n):
+        pad = pairs.n_rows - n
+        return jax.tree_util.tree_map(lambda a: jnp.pad(a, [(0, pad)] + [(0, 0)] * (a.ndim - 1)), rows_sum(n))
+
+    which = jnp.searchsorted(jnp.asarray(sizes, jnp.int32), pairs.used.astype(jnp.int32))
+    return jax.lax.switch(jnp.minimum(which, len(sizes) - 1), [partial(padded, n) for n in sizes])

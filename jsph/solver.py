@@ -274,7 +274,7 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_l
         fail0 = Failure(jnp.int32(OK), t0, jnp.int32(0), state.x[0])
         carry0 = (state, nbrs, jnp.int32(0), fail0, jnp.int32(0))
         body = jax.checkpoint(one) if remat_steps else one
-        (state, nbrs, steps, fail, _), (diag, obs, valid) = lax.scan(body, carry0, jnp.arange(length))
+        (state, nbrs, steps, fail, _), (diag, obs, valid) = lax.scan(body, carry0, jnp.arange(length, dtype=jnp.int32))
         return ChunkOut(state, nbrs, t0 + steps * dt, steps, fail, diag, obs, valid)
 
     return chunk

@@ -100,9 +100,17 @@ def device_name() -> str:
 
 def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
     """Builds and runs ``scene`` with ``cfg``: (setup, result, row) with the run's figures and
-    its stability measures (finished, mass exact)."""
-    setup = scenes.build(scene, cfg)
-    res = runner.run(setup, keep_snapshots=keep_snapshots)
+    its stability measures (finished, mass exact).
+
+    A float32 run is built and compiled with x64 off, exactly as ``jsph run`` does it (x64
+    on is float32 arithmetic too, but compiles the loops' counters as int64, which changes
+    XLA's fused code and so the last bit of some sums); the post-processing around it keeps
+    float64."""
+    import jax
+
+    with jax.enable_x64(cfg.get("dtype") == "float64"):
+        setup = scenes.build(scene, cfg)
+        res = runner.run(setup, keep_snapshots=keep_snapshots)
     mass = np.asarray(res.diagnostics["mass"])
     row = {
         "dx": setup.dx,
@@ -811,6 +819,11 @@ def breaking(tier: str) -> Case:
 def convergence(tier: str) -> Case:
     """The soliton (a/h = 0.25) at four δx, per formulation: the crest's loss after 1.5 m of
     travel against δx and wall time, in a 2 m flume run until the crest is 0.2 s from the wall.
+    The amplitude is that of a sech² fitted to the gauge's record over the crest
+    (:func:`jsph.analysis.sech2_fit`); the highest sample is reported beside it. The loss
+    against a holds what no δx removes (the Goring wave's own evolution, compressibility),
+    so each formulation's amplitude is also compared with its finest run's: the
+    self-convergence |A(δx) - A(finest)|/a.
 
     The standard tier goes from h/10 to h/40: the run's cost grows as δx⁻³ (N × steps), and
     h/40 (2.6·10⁸ particle-steps) takes 21-36 minutes per formulation on 2 CPU cores; the
@@ -833,18 +846,31 @@ def convergence(tier: str) -> Case:
     curves = {}
     t_wall = wm.goring_crest_time(length, a, h)
     for label, extra in forms.items():
+        fitted = []
         for dx in dxs:
             s, r, base, gauges = _soliton_run(a, dx, length, t_wall - 0.2, extra)
             o = r.observables
-            err = abs(1.0 - analysis.crest(o["t"], o["eta"][:, gauges.index(x_gauge)])[1] / a)
+            record = o["eta"][:, gauges.index(x_gauge)]
+            fitted.append(analysis.sech2_fit(o["t"], record, h)[0])
+            err = abs(1.0 - fitted[-1] / a)
+            peak = abs(1.0 - analysis.crest(o["t"], record)[1] / a)
             case.rows.append(
                 _row(
                     case.name,
                     f"{label}, δx = {dx}",
                     base,
                     Measure(
-                        f"|1 - a({x_gauge} m)/a|",
+                        f"|1 - A({x_gauge} m)/a|, A of the sech² fit",
                         float(err),
+                        0.0,
+                        "-",
+                        "a soliton keeps its amplitude",
+                        "reported",
+                        None,
+                    ),
+                    Measure(
+                        f"|1 - a({x_gauge} m)/a|, a the highest sample",
+                        float(peak),
                         0.0,
                         "-",
                         "a soliton keeps its amplitude",
@@ -854,6 +880,20 @@ def convergence(tier: str) -> Case:
                 )
             )
             curves.setdefault(label, []).append((dx, base["wall_time_s"], err))
+        finest = min(dxs)
+        for k, (row, amp) in enumerate(zip(case.rows[-len(dxs) :], fitted)):
+            curves[label][k] += (abs(amp - fitted[dxs.index(finest)]) / a,)
+            row["measures"].append(
+                Measure(
+                    f"|A - A(δx = {finest})|/a at {x_gauge} m",
+                    float(abs(amp - fitted[dxs.index(finest)]) / a),
+                    0.0,
+                    "-",
+                    "self-convergence: the formulation's finest run",
+                    "reported",
+                    None,
+                )
+            )
 
     case.figure = convergence_figure(curves, x_gauge)
     return case
@@ -861,17 +901,21 @@ def convergence(tier: str) -> Case:
 
 def convergence_figure(curves: dict, x_gauge: float) -> Callable[[Any], None]:
     """The convergence case's figure: the crest loss against δx (left) and against wall time
-    (right), one curve per formulation; ``curves[label]`` lists (δx (m), wall time (s), loss)."""
+    (right), one curve per formulation; ``curves[label]`` lists (δx (m), wall time (s), loss)
+    or (δx, wall time, loss, self-convergence), the last drawn dashed on the left."""
 
     def figure(ax):
         left, right = _two_panels(ax)
         for label, pts in curves.items():
-            left.loglog([p[0] for p in pts], [p[2] for p in pts], "o-", label=label)
+            line = left.loglog([p[0] for p in pts], [p[2] for p in pts], "o-", label=label)[0]
             right.loglog([p[1] for p in pts], [p[2] for p in pts], "o-", label=label)
+            own = [(p[0], p[3]) for p in pts if len(p) > 3 and p[3] > 0]
+            if own:
+                left.loglog(*zip(*own), "s--", color=line.get_color(), ms=3)
         left.set_xlabel("δx (m)")
         right.set_xlabel("wall time (s)")
-        for a in (left, right):
-            a.set_ylabel(f"|1 - a({x_gauge} m)/a|")
+        left.set_ylabel("loss (o-); |A - A(finest)|/a (s--)")
+        right.set_ylabel(f"|1 - A({x_gauge} m)/a| (sech² fit)")
         right.legend(fontsize=7)
 
     return figure
@@ -1239,7 +1283,7 @@ def validate(
         raise ValueError(f"unknown case(s) {unknown}; allowed {', '.join(CASES)}")
     import jax
 
-    jax.config.update("jax_enable_x64", True)  # for the float64 runs; a float32 run keeps its explicit dtype
+    jax.config.update("jax_enable_x64", True)  # float64 post-processing; each run sets its own (run_scene)
     done = load_cases(Path(out), tier)
     cases = []
     for name in names:

@@ -342,7 +342,8 @@ def ghost_values(
     """Ghost velocity [G, 2], density [G], pressure [G] and wetness [G] from the fluid.
 
     ``pairs_m`` pairs the mirror points (rows) with the fluid particles at ``x_fluid``
-    [N, 2] (m) (senders; ghost senders masked out). Pressure and velocity are fitted
+    [N, 2] (m) (senders; ghost senders masked out), rows in the mirror points' order or in
+    the order ``pairs_m.rows``. Pressure and velocity are fitted
     linearly around each mirror point over the fluid senders by moving least squares
     (exact for a linear field, so a wall that cuts the kernel's support does not bias
     them); where the fit is ill-conditioned the Shepard average replaces it. With
@@ -359,10 +360,15 @@ def ghost_values(
     along it with no jump in the forces, and a thin sheet on a wall (a dam-break front)
     keeps the ghost layer under it.
     """
+    rows = pairs_m.rows
+
+    def at_rows(a):  # the values in the table's row order (the points with fluid in reach first)
+        return a if rows is None else a[rows]
+
     receivers = {
-        "x": ws_t.x_mirror[:, 0],
-        "y": ws_t.x_mirror[:, 1],
-        "lift": ws_t.x_mirror[:, 1] - ws_t.x_ghost[:, 1],  # y_m - y_g
+        "x": at_rows(ws_t.x_mirror[:, 0]),
+        "y": at_rows(ws_t.x_mirror[:, 1]),
+        "lift": at_rows(ws_t.x_mirror[:, 1] - ws_t.x_ghost[:, 1]),  # y_m - y_g
     }
     senders = {"x": x_fluid[:, 0], "y": x_fluid[:, 1], "p": p_fluid, "u": u_fluid[:, 0], "v": u_fluid[:, 1]}
     senders["vol"] = vol_fluid  # ghosts' own values are not known yet: fluid senders only
@@ -380,6 +386,12 @@ def ghost_values(
     wetness = ramp * ramp * (3.0 - 2.0 * ramp)
     wet = (wetness > 0.0) & (s_fluid > 0.0)
     f_m, _ = mls.solve(sums, wet)
+    if rows is not None:  # back to the mirror points' order
+
+        def unsort(a):
+            return jnp.zeros_like(a).at[rows].set(a, unique_indices=True)
+
+        wetness, wet, f_m = unsort(wetness), unsort(wet), unsort(f_m)
     p_g = jnp.where(wet, f_m[:, 0], 0.0)
     u_m = jnp.where(wet[:, None], f_m[:, 1:], ws_t.u_wall)
     rho_g = tait.density(eos, p_g)

@@ -127,3 +127,21 @@ def test_analysis_recovers_known_waves():
     arrivals = [analysis.crest(t, 0.02 / np.cosh(4.0 * (x - c * t)) ** 2)[0] for x in (1.0, 2.0, 3.0)]
     assert abs(analysis.celerity(np.array([1.0, 2.0, 3.0]), np.array(arrivals)) - c) < 1e-4
     assert abs(analysis.crest(t, 0.02 / np.cosh(4.0 * (2.0 - c * t)) ** 2)[1] - 0.02) < 1e-6
+
+
+def test_sech2_fit_reads_a_noisy_crest():
+    """The fitted amplitude of a sech² passage: exact on a clean record, and within 0.3 % of
+    a on a record with 1 % white noise, where the highest sample is off by ~3 %
+    (the noise's maximum over the crest's ~600 samples, 2.5-3.5 σ)."""
+    from jsph import analysis
+
+    a, h, tc, T = 0.025, 0.1, 1.7, 0.21
+    t = np.arange(0.0, 3.0, 1e-3)
+    clean = a / np.cosh((t - tc) / T) ** 2 - 0.002 * np.exp(-(((t - tc - 0.6) / 0.1) ** 2))  # with a trailing dip
+    A, tc_fit, T_fit = analysis.sech2_fit(t, clean, h)
+    assert abs(A - a) < 1e-6 * a and abs(tc_fit - tc) < 1e-6 and abs(T_fit - T) < 1e-4
+    noisy = clean + 0.01 * a * np.random.default_rng(0).standard_normal(t.size)
+    assert abs(analysis.crest(t, noisy)[1] / a - 1) > 0.015
+    assert abs(analysis.sech2_fit(t, noisy, h)[0] / a - 1) < 0.003
+    with pytest.raises(ValueError, match="no crest"):
+        analysis.sech2_fit(t, np.full_like(t, -0.001), h)
