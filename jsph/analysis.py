@@ -23,10 +23,21 @@ def wavelength(x: np.ndarray, phases: np.ndarray) -> float:
     For η = A cos(ωt - kx) the fitted phase is φ = kx; phases are unwrapped along x, so the
     gauges must be closer than half a wavelength.
     """
+    return wavelength_fit(x, phases)[0]
+
+
+def wavelength_fit(x: np.ndarray, phases: np.ndarray) -> tuple[float, float]:
+    """(wavelength L (m), its standard error (m)) from the straight-line fit of the unwrapped
+    phase φ(x) (:func:`wavelength`): σ_L = L σ_k / k, σ_k the slope's standard error from the
+    fit's residuals (NaN for two gauges)."""
     order = np.argsort(x)
-    ph = np.unwrap(np.asarray(phases)[order])
-    k = np.polyfit(np.asarray(x)[order], ph, 1)[0]
-    return float(2.0 * np.pi / abs(k))
+    xs, ph = np.asarray(x, float)[order], np.unwrap(np.asarray(phases, float)[order])
+    k, c0 = np.polyfit(xs, ph, 1)
+    resid = ph - (k * xs + c0)
+    dof = len(xs) - 2
+    sigma_k = np.sqrt(np.sum(resid**2) / dof / np.sum((xs - xs.mean()) ** 2)) if dof > 0 else np.nan
+    length = 2.0 * np.pi / abs(k)
+    return float(length), float(length * sigma_k / abs(k))
 
 
 def crest(t: np.ndarray, eta: np.ndarray, after: float = -np.inf, before: float = np.inf) -> tuple[float, float]:
@@ -47,22 +58,28 @@ def crest(t: np.ndarray, eta: np.ndarray, after: float = -np.inf, before: float 
 
 
 def sech2_fit(
-    t: np.ndarray, eta: np.ndarray, h: float, before: float = np.inf, g: float = 9.81, span: float = 1.5
+    t: np.ndarray,
+    eta: np.ndarray,
+    h: float,
+    before: float = np.inf,
+    g: float = 9.81,
+    span: float = 1.5,
+    after: float = -np.inf,
 ) -> tuple[float, float, float]:
     """(amplitude A (m), crest time t_c (s), time scale T (s)) of the least-squares fit
     η(t) ≈ A sech²((t - t_c)/T) to a soliton's passage at a gauge, on still depth ``h`` (m).
 
-    The fit uses the samples within ``span`` T₀ of the highest one (before ``before``), with
+    The fit uses the samples within ``span`` T₀ of the highest one in (``after``, ``before``), with
     T₀ = 1/(κ c) of the first-order soliton of that height (κ = √(3a/4h³), c = √(g(h + a)));
     span 1.5 keeps the part of the crest above 0.18 a (the trailing dispersive tail is left
     out). A, t_c and T are then fitted by Gauss-Newton. The highest sample alone carries the gauge's particle noise
     (δx-scale); the fit averages it over the crest.
     """
-    tc, a0 = crest(t, eta, before=before)
+    tc, a0 = crest(t, eta, after=after, before=before)
     if a0 <= 0:
-        raise ValueError(f"no crest above the still level before t = {before} s")
+        raise ValueError(f"no crest above the still level between t = {after} and {before} s")
     t0 = 1.0 / (np.sqrt(3 * a0 / (4 * h**3)) * np.sqrt(g * (h + a0)))
-    sel = (np.abs(t - tc) < span * t0) & (t < before)
+    sel = (np.abs(t - tc) < span * t0) & (t < before) & (t > after)
     ts, ys = np.asarray(t, float)[sel], np.asarray(eta, float)[sel]
     if len(ts) < 6:
         raise ValueError(f"{len(ts)} samples over the crest: too few for a sech² fit (need 6)")

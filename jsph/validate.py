@@ -485,7 +485,7 @@ def regular_waves(tier: str) -> Case:
         fits = [analysis.harmonic_fit(o["t"][window], o["eta"][window, j], f) for j in range(len(gauges))]
         amp = np.array([a for a, _ in fits])
         ph = np.array([p for _, p in fits])
-        measured = analysis.wavelength(np.array(gauges), ph)
+        measured, sigma_l = analysis.wavelength_fit(np.array(gauges), ph)
         linear = wm.linear_wavelength(1 / f, 0.3)
         a_h = float(np.mean(amp))
         third = wm.third_order_wavelength(1 / f, 0.3, a_h)
@@ -506,6 +506,15 @@ def regular_waves(tier: str) -> Case:
                     src_t,
                     "within 5 % of linear",
                     abs(measured / linear - 1) < 0.05,
+                ),
+                Measure(
+                    "wavelength: standard error of the phase fit (m)",
+                    sigma_l,
+                    None,
+                    "m",
+                    "residuals of φ(x) = kx + φ₀ over the 21 gauges",
+                    "reported",
+                    None,
                 ),
                 Measure(
                     "wavelength against third-order Stokes (m)",
@@ -611,7 +620,9 @@ def _soliton_run(a: float, dx: float, length: float, t_end: float, extra: Option
 
 def soliton(tier: str) -> Case:
     """Soliton a = 0.025 m on h = 0.1 m down a 2.5 m flume and back: amplitude against distance,
-    celerity (eqs. 15, 16), crest profile against sech², run-up, amplitude after the rebound."""
+    celerity (eqs. 15, 16), crest profile against sech², run-up, amplitude after the rebound.
+    Crest heights and times are those of a sech² fitted over each passage
+    (:func:`jsph.analysis.sech2_fit`)."""
     dx = {"quick": 0.0125, "standard": 0.005, "paper": 0.0025}[tier]
     a, h, length = 0.025, 0.1, 2.5
     t_end = 4.4
@@ -620,17 +631,20 @@ def soliton(tier: str) -> Case:
     o = r.observables
     t, eta = o["t"], o["eta"]
     t_wall = wm.goring_crest_time(length, a, h)
-    crests = [analysis.crest(t, eta[:, j], before=t_wall) for j in range(4)]
-    amps = np.array([c[1] for c in crests]) / a
-    c_meas = analysis.celerity(np.array(gauges[:4]), np.array([c[0] for c in crests]))
+    # crest heights and times from a sech² fit over each passage (the highest sample carries
+    # the gauge's δx-scale noise; it is reported beside, at 2 m)
+    crests = [analysis.sech2_fit(t, eta[:, j], h, before=t_wall) for j in range(4)]
+    amps = np.array([c[0] for c in crests]) / a
+    peak_2m = analysis.crest(t, eta[:, 3], before=t_wall)[1] / a
+    c_meas = analysis.celerity(np.array(gauges[:4]), np.array([c[1] for c in crests]))
     c16, c15 = float(wm.solitary_celerity(a, h)), float(wm.solitary_celerity_higher(a, h))
     prof_err = sech2_profile_error(t[t < t_wall], eta[t < t_wall, 1], a, h)
-    a_arrive = crests[3][1]
+    a_arrive = crests[3][0]
     runup = float(np.max(o["runup"]))
     r2 = analysis.runup_theory(a_arrive, h)
     # the reflected crest passes the 2 m gauge after the wall: its height against the incident one
-    back = analysis.crest(t, eta[:, 3], after=t_wall + 0.2)[1]
-    loss = 1.0 - back / crests[3][1]
+    back = analysis.sech2_fit(t, eta[:, 3], h, after=t_wall + 0.2)[0]
+    loss = 1.0 - back / a_arrive
     src_c = "Lu et al. (2021) eq. 16, c = √(g(h + a)) (see jsph.wavemaker)"
     case.rows.append(
         _row(
@@ -643,6 +657,7 @@ def soliton(tier: str) -> Case:
             Measure(
                 "crest a(2 m) / a", float(amps[3]), 1.0, "-", "a soliton keeps its amplitude", "> 0.85", amps[3] > 0.85
             ),
+            Measure("crest a(2 m) / a, highest sample", float(peak_2m), 1.0, "-", "as above", "reported", None),
             Measure("celerity 0.5-2 m (m/s)", c_meas, c16, "m/s", src_c, "within 5 %", abs(c_meas / c16 - 1) < 0.05),
             Measure("celerity against eq. 15 (m/s)", c_meas, c15, "m/s", "Lu et al. (2021) eq. 15", "reported", None),
             Measure(
@@ -700,7 +715,7 @@ def rebound(tier: str) -> Case:
         t_wall = wm.goring_crest_time(length, a, h)
         s, r, base, gauges = _soliton_run(a, dx, length, t_wall + 0.6)
         o = r.observables
-        arrive = analysis.crest(o["t"], o["eta"][:, 1], before=t_wall)[1]  # the crest 1 m from the piston
+        arrive = analysis.sech2_fit(o["t"], o["eta"][:, 1], h, before=t_wall)[0]  # the crest 1 m from the piston
         runup = float(np.max(o["runup"]))
         eps = arrive / h
         r2 = h * (2 * eps + 0.5 * eps**2)
@@ -717,7 +732,7 @@ def rebound(tier: str) -> Case:
                     runup,
                     r3,
                     "m",
-                    "Su & Mirie (1980), third order R/h = 2ε + ε²/2 + 3ε³/4, arriving crest (1 m gauge)",
+                    "Su & Mirie (1980), third order R/h = 2ε + ε²/2 + 3ε³/4, arriving crest (sech² fit, 1 m gauge)",
                     "within 0.5 δx + 10 %",
                     abs(runup - r3) < 0.5 * dx + 0.1 * r3,
                 ),

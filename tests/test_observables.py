@@ -145,3 +145,24 @@ def test_sech2_fit_reads_a_noisy_crest():
     assert abs(analysis.sech2_fit(t, noisy, h)[0] / a - 1) < 0.003
     with pytest.raises(ValueError, match="no crest"):
         analysis.sech2_fit(t, np.full_like(t, -0.001), h)
+    # a second, lower crest 1.2 s later (a reflection): read after the first has passed; the
+    # first crest's tail under the second's window is < 0.1 % of a
+    twice = a / np.cosh((t - tc) / T) ** 2 + 0.6 * a / np.cosh((t - tc - 1.2) / T) ** 2
+    assert abs(analysis.sech2_fit(t, twice, h, after=tc + 0.6)[0] / (0.6 * a) - 1) < 2e-3
+
+
+def test_wavelength_error_is_the_spread_of_the_fit():
+    """σ_L of analysis.wavelength_fit against the scatter of L over 4000 records whose
+    phases carry 0.05 rad of white noise at 21 gauges: the mean reported σ_L and the
+    standard deviation of L agree within 5 % (the sampling error of 4000 draws is ~1 %),
+    and a clean record has σ_L = 0."""
+    from jsph import analysis
+
+    xs = 0.4 + 0.05 * np.arange(21)
+    k = 2 * np.pi / 0.39
+    length, err = analysis.wavelength_fit(xs, k * xs + 0.3)
+    assert abs(length - 0.39) < 1e-12 and err < 1e-12
+    rng = np.random.default_rng(1)
+    fits = np.array([analysis.wavelength_fit(xs, k * xs + 0.05 * rng.standard_normal(xs.size)) for _ in range(4000)])
+    assert abs(fits[:, 1].mean() / fits[:, 0].std() - 1) < 0.05
+    assert np.isnan(analysis.wavelength_fit(xs[:2], k * xs[:2])[1])
