@@ -32,8 +32,8 @@ def wavelength_fit(x: np.ndarray, phases: np.ndarray) -> tuple[float, float]:
     fit's residuals (NaN for two gauges)."""
     order = np.argsort(x)
     xs, ph = np.asarray(x, float)[order], np.unwrap(np.asarray(phases, float)[order])
-    k, c0 = np.polyfit(xs, ph, 1)
-    resid = ph - (k * xs + c0)
+    k, phi0 = np.polyfit(xs, ph, 1)
+    resid = ph - (k * xs + phi0)
     dof = len(xs) - 2
     sigma_k = np.sqrt(np.sum(resid**2) / dof / np.sum((xs - xs.mean()) ** 2)) if dof > 0 else np.nan
     length = 2.0 * np.pi / abs(k)

@@ -896,12 +896,14 @@ def convergence(tier: str) -> Case:
             )
             curves.setdefault(label, []).append((dx, base["wall_time_s"], err))
         finest = min(dxs)
+        reference = fitted[dxs.index(finest)]
         for k, (row, amp) in enumerate(zip(case.rows[-len(dxs) :], fitted)):
-            curves[label][k] += (abs(amp - fitted[dxs.index(finest)]) / a,)
+            own = float(abs(amp - reference) / a)
+            curves[label][k] += (own,)
             row["measures"].append(
                 Measure(
                     f"|A - A(δx = {finest})|/a at {x_gauge} m",
-                    float(abs(amp - fitted[dxs.index(finest)]) / a),
+                    own,
                     0.0,
                     "-",
                     "self-convergence: the formulation's finest run",
