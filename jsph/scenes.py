@@ -450,10 +450,11 @@ def _wave_maker(cfg: dict, kind: str):
     g = cfg["g"]
     if kind == "goring":
         _check_soliton(cfg)
-        _, _, _, amp = wm.goring_constants(cfg["a"], cfg["h"], g)
+        width = cfg["soliton_width"]
+        _, _, _, amp = wm.goring_constants(cfg["a"], cfg["h"], g, width)
 
         def goring(t, params):
-            return wm.goring_stroke(t, params["a"], params["h"], g)
+            return wm.goring_stroke(t, params["a"], params["h"], g, width=width)
 
         # Goring's total stroke is 2a/(k_s h); c0 from the crest depth h + a
         return goring, {"a": cfg["a"], "h": cfg["h"]}, (0.0, 2.0 * float(amp)), cfg["h"] + cfg["a"]
@@ -557,7 +558,18 @@ WAVE_MAKER_PARAMS: dict[str, dict[str, Param]] = {
         _p("f", 1.25, "Hz", "wave-maker frequency", lo=0.0, lo_open=True, hi=10.0),
         _p("ramp_periods", 2.0, "-", "periods of the start-up ramp", lo=0.0, lo_open=True, hi=100.0),
     ),
-    "goring": _params(_positive("a", 0.025, "m", "soliton amplitude")),
+    "goring": _params(
+        _positive("a", 0.025, "m", "soliton amplitude"),
+        Param(
+            "soliton_width",
+            "str",
+            "kdv",
+            "-",
+            "sech² the stroke is built for: kdv κ = √(3a/4h³) (Goring 1978, the paper's) or rayleigh "
+            "κ = √(3a/(4h²(h+a)))",
+            choices=wm.GORING_WIDTHS,
+        ),
+    ),
     "series": _params(Param("stroke_file", "str", None, "-", "CSV paddle signal with columns t (s), x (m)")),
 }
 DAMPING_PARAMS = _params(

@@ -5,6 +5,8 @@
 - :func:`goring_stroke`: the solitary-wave stroke of Goring (1978),
   x_b = (a/(κh)) [tanh(κ(ct - x_b) - κλ) + tanh(κλ)], κ = sqrt(3a/(4h³)), λ = 3.8/κ,
   solved by Newton's method; differentiable in a and h by the implicit function theorem.
+  ``width="rayleigh"`` builds the same stroke for Rayleigh's wider sech², κ = sqrt(3a/(4h²(h + a)))
+  (:func:`goring_kappa`).
 - :func:`series_stroke`: a measured paddle signal, linearly interpolated.
 
 All take ``t`` (s, any shape) and return ``(x_b, u_b)``.
@@ -49,23 +51,44 @@ def solitary_celerity_higher(a: Array, h: Array, g: float = G) -> Array:
     return jnp.sqrt(g * h) * (1.0 + 0.5 * e - 0.15 * e**2)
 
 
-def goring_constants(a: Array, h: Array, g: float = G):
-    """(κ (1/m), λ (m), c (m/s), A = a/(κh) (m)) of Goring's stroke."""
-    kappa = jnp.sqrt(3.0 * a / (4.0 * h**3))
+GORING_WIDTHS = ("kdv", "rayleigh")
+
+
+def goring_kappa(a: Array, h: Array, width: str = "kdv") -> Array:
+    """κ (1/m) of the solitary wave η = a sech²(κ(x - ct)) that Goring's stroke is built for.
+
+    ``"kdv"``: κ = √(3a/(4h³)), the first-order (KdV) soliton of Goring (1978) and Lu et al.
+    (2021). ``"rayleigh"``: κ = √(3a/(4h²(h + a))), Rayleigh's (1876) solitary wave, with the
+    same celerity √(g(h + a)); it is the Serre–Green–Naghdi equations' exact solitary wave
+    and wider by √(1 + a/h). The stroke's form (x_b from u_b = cη/(h + η)) is the same for both.
+    """
+    if width == "kdv":
+        return jnp.sqrt(3.0 * a / (4.0 * h**3))
+    if width == "rayleigh":
+        return jnp.sqrt(3.0 * a / (4.0 * h**2 * (h + a)))
+    raise ValueError(f"width = {width!r}: allowed one of {', '.join(GORING_WIDTHS)}")
+
+
+def goring_constants(a: Array, h: Array, g: float = G, width: str = "kdv"):
+    """(κ (1/m), λ (m), c (m/s), A = a/(κh) (m)) of Goring's stroke (κ of :func:`goring_kappa`)."""
+    kappa = goring_kappa(a, h, width)
     lam = 3.8 / kappa
     c = solitary_celerity(a, h, g)
     return kappa, lam, c, a / (kappa * h)
 
 
-def goring_crest_time(x, a, h, g: float = G) -> float:
+def goring_crest_time(x, a, h, g: float = G, width: str = "kdv") -> float:
     """Time (s) at which the crest of Goring's wave reaches ``x`` (m from the piston at rest):
     (x + λ)/c, the crest starting λ = 3.8/κ behind the piston at t = 0."""
-    _, lam, c, _ = goring_constants(a, h, g)
+    _, lam, c, _ = goring_constants(a, h, g, width)
     return float((x + lam) / c)
 
 
-def goring_stroke(t: Array, a: Array, h: Array, g: float = G, newton_steps: int = 30) -> tuple[Array, Array]:
-    """Goring's solitary-wave piston stroke and velocity for amplitude ``a`` and depth ``h`` (m).
+def goring_stroke(
+    t: Array, a: Array, h: Array, g: float = G, newton_steps: int = 30, width: str = "kdv"
+) -> tuple[Array, Array]:
+    """Goring's solitary-wave piston stroke and velocity for amplitude ``a`` and depth ``h`` (m),
+    built for the sech² of :func:`goring_kappa` (``width``).
 
     Newton's method on F(x) = x - A [tanh(κ(ct - x) - κλ) + tanh(κλ)] (F' ≥ 1, so it
     converges from the explicit guess x = A[tanh(κct - κλ) + tanh(κλ)]); the iterations
@@ -74,7 +97,7 @@ def goring_stroke(t: Array, a: Array, h: Array, g: float = G, newton_steps: int 
     velocity follows by implicit differentiation: u = c (a/h) s / (1 + (a/h) s), s = sech²θ.
     The total stroke is 2A = 2a/(κh).
     """
-    kappa, lam, c, amp = goring_constants(a, h, g)
+    kappa, lam, c, amp = goring_constants(a, h, g, width)
     t = jnp.asarray(t)
 
     def residual(x, kappa, lam, c, amp):

@@ -3,7 +3,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from jsph import scenes
 from jsph import wavemaker as wm
+from jsph.config import ConfigError
 
 
 def test_regular_stroke_and_velocity():
@@ -21,22 +23,48 @@ def test_regular_stroke_and_velocity():
     assert abs(float(x0[1] - x0[0])) < 1e-9
 
 
+@pytest.mark.parametrize("width", wm.GORING_WIDTHS)
 @pytest.mark.parametrize("a, h", [(0.025, 0.1), (0.0864, 0.713), (0.06, 0.1)])
-def test_goring_solves_its_equation(a, h):
+def test_goring_solves_its_equation(a, h, width):
     t = jnp.linspace(0.0, 6.0, 601)
-    x, u = wm.goring_stroke(t, a, h)
-    kappa, lam, c, amp = wm.goring_constants(a, h)
+    x, u = wm.goring_stroke(t, a, h, width=width)
+    kappa, lam, c, amp = wm.goring_constants(a, h, width=width)
     res = x - amp * (jnp.tanh(kappa * (c * t - x) - kappa * lam) + jnp.tanh(kappa * lam))
     assert float(jnp.max(jnp.abs(res))) < 1e-10
     # total stroke: A (1 + tanh 3.8) exactly, which is 2A = 2a/(κh) to 0.05 %
-    x_end, _ = wm.goring_stroke(jnp.asarray(200.0), a, h)
+    x_end, _ = wm.goring_stroke(jnp.asarray(200.0), a, h, width=width)
     np.testing.assert_allclose(float(x_end), float(amp) * (1 + np.tanh(3.8)), rtol=1e-10)
     np.testing.assert_allclose(float(x_end), 2 * a / (float(kappa) * h), rtol=1e-3)
     # velocity against a central difference of the stroke
     dt = 1e-5
-    xp, _ = wm.goring_stroke(t + dt, a, h)
-    xm, _ = wm.goring_stroke(t - dt, a, h)
+    xp, _ = wm.goring_stroke(t + dt, a, h, width=width)
+    xm, _ = wm.goring_stroke(t - dt, a, h, width=width)
     np.testing.assert_allclose(u, (xp - xm) / (2 * dt), atol=1e-8 * float(jnp.max(u)) + 1e-9)
+    # the piston moves with the depth-averaged velocity c η/(h + η) of the sech² it is built
+    # for, η taken at the piston: η = a sech²(κ(ct - x_b) - κλ)
+    eta = a / np.cosh(float(kappa) * (float(c) * np.asarray(t) - np.asarray(x)) - float(kappa * lam)) ** 2
+    np.testing.assert_allclose(u, float(c) * eta / (h + eta), rtol=1e-10, atol=1e-14)
+
+
+def test_rayleigh_width_is_wider_by_sqrt_one_plus_a_over_h():
+    a, h = 0.025, 0.1
+    ratio = float(wm.goring_kappa(a, h, "kdv") / wm.goring_kappa(a, h, "rayleigh"))
+    np.testing.assert_allclose(ratio, np.sqrt(1 + a / h), rtol=1e-14)
+    # its stroke is longer by as much (2a/(κh)), and its crest starts further back (3.8/κ)
+    x_k, _ = wm.goring_stroke(jnp.asarray(100.0), a, h)
+    x_r, _ = wm.goring_stroke(jnp.asarray(100.0), a, h, width="rayleigh")
+    np.testing.assert_allclose(float(x_r / x_k), np.sqrt(1 + a / h), rtol=1e-12)
+    lag = wm.goring_crest_time(0.0, a, h, width="rayleigh") - wm.goring_crest_time(0.0, a, h)
+    np.testing.assert_allclose(
+        lag, 3.8 / float(wm.goring_kappa(a, h, "kdv")) * (np.sqrt(1 + a / h) - 1) / np.sqrt(9.81 * (h + a)), rtol=1e-12
+    )
+    with pytest.raises(ValueError, match="width = 'exact': allowed one of kdv, rayleigh"):
+        wm.goring_kappa(a, h, "exact")
+
+
+def test_the_soliton_scene_names_a_bad_width():
+    with pytest.raises(ConfigError, match="'soliton_width' = 'exact': allowed one of kdv, rayleigh"):
+        scenes.build("soliton", {"dx": 0.0125, "soliton_width": "exact"})
 
 
 def test_goring_derivatives_in_a_and_h():
