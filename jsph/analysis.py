@@ -114,6 +114,7 @@ def impact_pressure(
     wet: float = 1000.0,
     peak_window: float = 0.005,
     plateau: tuple[float, float] = (0.005, 0.025),
+    impulse_window: float = 0.05,
 ) -> dict:
     """The first peak and the plateau of a wall-pressure record, read as Lu et al. (2021,
     sec. 5.3–5.4) read theirs.
@@ -122,17 +123,30 @@ def impact_pressure(
     the probes sit above the still water, so they read 0 before the wave arrives). The first
     peak is the largest pressure in [t_i, t_i + ``peak_window``]; the plateau is the median
     pressure over [t_i + plateau[0], t_i + plateau[1]] (the paper's 0.005–0.025 s after the
-    first impact, when the water spike's dynamic pressure ρV² acts). Returns a dict with
-    ``t_impact`` (s), ``first_peak`` (Pa), ``t_peak`` (s), ``plateau`` (Pa), or NaNs where
-    the record never exceeds ``wet``.
+    first impact, when the water spike's dynamic pressure ρV² acts). Over [t_i, t_i +
+    ``impulse_window``] it also gives the largest pressure and the pressure impulse ∫p dt
+    (trapezoids): an impact's peaks scatter from one realisation to the next, its impulse much
+    less (Bagnold 1939; Peregrine 2003). Returns a dict with ``t_impact`` (s), ``first_peak``
+    (Pa), ``t_peak`` (s), ``plateau`` (Pa), ``max`` (Pa), ``impulse`` (Pa s), or NaNs where the
+    record never exceeds ``wet``.
     """
     t, p = np.asarray(t, float), np.asarray(p, float)
     above = np.where(p > wet)[0]
     if len(above) == 0:
-        return {"t_impact": np.nan, "first_peak": np.nan, "t_peak": np.nan, "plateau": np.nan}
+        return {k: np.nan for k in ("t_impact", "first_peak", "t_peak", "plateau", "max", "impulse")}
     ti = t[above[0]]
     first = (t >= ti) & (t <= ti + peak_window)
     k = np.where(first)[0][np.argmax(p[first])]
     flat = (t >= ti + plateau[0]) & (t <= ti + plateau[1])
     plateau_p = float(np.median(p[flat])) if flat.any() else np.nan
-    return {"t_impact": float(ti), "first_peak": float(p[k]), "t_peak": float(t[k]), "plateau": plateau_p}
+    event = (t >= ti) & (t <= ti + impulse_window)
+    te, pe = t[event], p[event]
+    impulse = float(np.sum(0.5 * (pe[1:] + pe[:-1]) * np.diff(te)))
+    return {
+        "t_impact": float(ti),
+        "first_peak": float(p[k]),
+        "t_peak": float(t[k]),
+        "plateau": plateau_p,
+        "max": float(np.max(pe)),
+        "impulse": impulse,
+    }

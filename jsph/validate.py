@@ -1177,57 +1177,88 @@ def impact(tier: str) -> Case:
     """The impact flume (h = 0.713 m, a = 0.0864 m, beach 1:14.85, wall): the gauge at 2.8 m and
     the three wall probes (53, 73, 93 mm above the beach), each read by
     :func:`jsph.analysis.impact_pressure`; the 73 mm probe's first peak and plateau against the
-    paper's measured 170 and 50 mbar (its sec. 5.4 compares them at that probe)."""
+    paper's measured 170 and 50 mbar (its sec. 5.4 compares them at that probe).
+
+    Beyond the quick tier the run has a twin with ρ0 raised by 10⁻⁶ (1000.001 kg/m³, a
+    round-off-sized change): how far the two readings differ is how far a reading of this
+    breaking-wave impact can be trusted at that δx."""
     dx = {"quick": 0.08, "standard": 0.02, "paper": 0.0025}[tier]
     t_end = {"quick": 2.0, "standard": 12.0, "paper": 12.0}[tier]
     case = Case("impact", f"Wave impact, δx = {dx} m, {t_end:g} s")
-    s, r, base = run_scene("impact", {"dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0})
-    o = r.observables
-    t = np.asarray(o["t"])
-    g_crest = analysis.crest(t, np.asarray(o["eta"])[:, 0])[1]
-    p = np.asarray(o["probes"]).reshape(len(t), -1)  # Pa
-    heights = s.config["probes"]
-    reads = [analysis.impact_pressure(t, p[:, j]) for j in range(p.shape[1])]
-    measures = [Measure("crest at the 2.8 m gauge (m)", g_crest, s.config["a"], "m", "the wave made", "reported", None)]
-    for zj, rd in zip(heights, reads):
-        at_73 = abs(zj - 0.073) < 1e-9
-        paper = "Lu et al. (2021) sec. 5.4, measured at 73 mm"
-        measures += [
-            Measure(f"impact time at {zj * 1000:.0f} mm (s)", rd["t_impact"], None, "s", "-", "reported", None),
-            Measure(
-                f"first peak at {zj * 1000:.0f} mm (mbar)",
-                rd["first_peak"] / 100.0,
-                PAPER_IMPACT["first_peak_mbar"] if at_73 else None,
-                "mbar",
-                paper if at_73 else "-",
-                "reported",
-                None,
-            ),
-            Measure(
-                f"plateau at {zj * 1000:.0f} mm (mbar)",
-                rd["plateau"] / 100.0,
-                PAPER_IMPACT["plateau_mbar"] if at_73 else None,
-                "mbar",
-                paper if at_73 else "-",
-                "reported",
-                None,
-            ),
+    variants = {"Rusanov + Δρ": {}}
+    if tier != "quick":
+        variants["Rusanov + Δρ, twin: ρ0 × (1 + 10⁻⁶)"] = {"rho0": 1000.001}
+    records = {}  # variant -> (t, p [T, probes], t_impact)
+    heights = []
+    paper = "Lu et al. (2021) sec. 5.4, measured at 73 mm"
+    for label, extra in variants.items():
+        s, r, base = run_scene("impact", {"dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0, **extra})
+        o = r.observables
+        t = np.asarray(o["t"])
+        g_crest = analysis.crest(t, np.asarray(o["eta"])[:, 0])[1]
+        p = np.asarray(o["probes"]).reshape(len(t), -1)  # Pa
+        heights = s.config["probes"]
+        reads = [analysis.impact_pressure(t, p[:, j]) for j in range(p.shape[1])]
+        measures = [
+            Measure("crest at the 2.8 m gauge (m)", g_crest, s.config["a"], "m", "the wave made", "reported", None)
         ]
-    case.rows.append(_row(case.name, "Rusanov + Δρ", base, *measures))
-    ti = next((rd["t_impact"] for rd in reads if np.isfinite(rd["t_impact"])), None)
+        for zj, rd in zip(heights, reads):
+            at_73 = abs(zj - 0.073) < 1e-9
+            mm = f"{zj * 1000:.0f} mm"
+            measures += [
+                Measure(f"impact time at {mm} (s)", rd["t_impact"], None, "s", "-", "reported", None),
+                Measure(
+                    f"first peak at {mm} (mbar)",
+                    rd["first_peak"] / 100.0,
+                    PAPER_IMPACT["first_peak_mbar"] if at_73 else None,
+                    "mbar",
+                    paper if at_73 else "-",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    f"plateau at {mm} (mbar)",
+                    rd["plateau"] / 100.0,
+                    PAPER_IMPACT["plateau_mbar"] if at_73 else None,
+                    "mbar",
+                    paper if at_73 else "-",
+                    "reported",
+                    None,
+                ),
+                Measure(
+                    f"largest pressure in 50 ms at {mm} (mbar)", rd["max"] / 100.0, None, "mbar", "-", "reported", None
+                ),
+                Measure(
+                    f"pressure impulse over 50 ms at {mm} (Pa s)", rd["impulse"], None, "Pa s", "-", "reported", None
+                ),
+            ]
+        case.rows.append(_row(case.name, label, base, *measures))
+        ti = next((rd["t_impact"] for rd in reads if np.isfinite(rd["t_impact"])), None)
+        records[label] = (t, p, ti)
 
     def figure(ax):
-        if ti is None:
+        main = next(iter(records))
+        if records[main][2] is None:
             ax.text(0.5, 0.5, "no probe wetted", transform=ax.transAxes, ha="center")
             return
-        near = (t > ti - 0.05) & (t < ti + 0.1)
-        for j, zj in enumerate(heights):
-            ax.plot(t[near] - ti, p[near, j] / 100.0, label=f"{zj * 1000:.0f} mm")
+        for k, (t, p, ti) in enumerate(records.values()):
+            if ti is None:
+                continue
+            near = (t > ti - 0.05) & (t < ti + 0.1)
+            for j, zj in enumerate(heights):
+                ax.plot(
+                    t[near] - ti,
+                    p[near, j] / 100.0,
+                    color=f"C{j}",
+                    ls="-" if k == 0 else "--",
+                    lw=1.2 if k == 0 else 0.9,
+                    label=f"{zj * 1000:.0f} mm" + ("" if k == 0 else ", twin"),
+                )
         ax.axhline(PAPER_IMPACT["first_peak_mbar"], color="k", ls=":", lw=0.8, label="measured first peak")
-        ax.axhline(PAPER_IMPACT["plateau_mbar"], color="k", ls="--", lw=0.8, label="measured plateau")
-        ax.set_xlabel("t - t_impact (s)")
+        ax.axhline(PAPER_IMPACT["plateau_mbar"], color="k", ls="-.", lw=0.8, label="measured plateau")
+        ax.set_xlabel("t - t_impact (s), each run from its own impact")
         ax.set_ylabel("wall pressure (mbar)")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6, ncol=2)
 
     case.figure = figure
     return case

@@ -71,4 +71,9 @@ def test_impact_pressure_reads_first_peak_and_plateau_of_a_synthetic_record():
     assert abs(rd["first_peak"] - 17000.0) < 1.0  # the sine's top falls on a sample to 1e-4 s
     assert abs(rd["t_peak"] - 1.002) < 1e-4
     assert rd["plateau"] == 5000.0
+    assert rd["max"] == rd["first_peak"]
+    # ∫p dt = 5 kPa × 30 ms + 12 kPa × 2 ms × 2/π = 165.28 Pa s; the trapezoids lose half a
+    # sample (1e-4 s) of the 5 kPa step where the plateau ends (0.25 Pa s) and sum the sine's
+    # 20 intervals to 12 kPa × 1e-4 s × cot(π/40) (0.03 Pa s short of its integral)
+    assert abs(rd["impulse"] - (150.0 - 0.25 + 1.2 / np.tan(np.pi / 40))) < 1e-6
     assert np.isnan(analysis.impact_pressure(t, 0.0 * p)["first_peak"])  # never wetted
