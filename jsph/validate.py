@@ -155,6 +155,11 @@ def _two_panels(ax) -> tuple:
     return left, right
 
 
+def _reported(name: str, value: float, reference: Optional[float], unit: str, source: str) -> Measure:
+    """A measure reported beside its reference, with no pass criterion."""
+    return Measure(name, value, reference, unit, source, "reported", None)
+
+
 def _row(case: str, variant: str, base: dict, *measures: Measure) -> dict:
     return {"case": case, "variant": variant, **base, "measures": base["measures"] + list(measures)}
 
@@ -292,33 +297,21 @@ def still_water(tier: str) -> Case:
                     "< 0.02",
                     float(np.max(speed)) < 0.02 if judged else None,
                 ),
-                Measure("max kinetic energy / (M g H)", ke, 0.0, "-", "rest", "reported", None),
-                Measure(
-                    "kinetic + potential energy change / (M g H)",
-                    settle,
-                    0.0,
-                    "-",
-                    "the lattice settles",
-                    "reported",
-                    None,
-                ),
-                Measure(
+                _reported("max kinetic energy / (M g H)", ke, 0.0, "-", "rest"),
+                _reported("kinetic + potential energy change / (M g H)", settle, 0.0, "-", "the lattice settles"),
+                _reported(
                     "total energy change (kinetic + potential + elastic) / (M g H)",
                     drift,
                     0.0,
                     "-",
                     "rest; the Rusanov flux with Δρ makes energy (see the budget)",
-                    "reported",
-                    None,
                 ),
-                Measure(
+                _reported(
                     "work of diffusion + viscosity, ∫ Σ m (P/ρ² D + u·a_visc) dt / (M g H)",
                     made,
                     0.0,
                     "-",
                     "trapezoid over the snapshots",
-                    "reported",
-                    None,
                 ),
                 Measure(
                     "energy budget residual |ΔE - work| / (M g H)",
@@ -329,15 +322,7 @@ def still_water(tier: str) -> Case:
                     "< 1e-4",
                     abs(drift - made) < 1e-4 if judged else None,
                 ),
-                Measure(
-                    "speed growth (last quarter / second quarter)",
-                    growth,
-                    1.0,
-                    "-",
-                    "a slow mode grows if > 1",
-                    "reported",
-                    None,
-                ),
+                _reported("speed growth (last quarter / second quarter)", growth, 1.0, "-", "a slow mode grows if > 1"),
             )
         )
         series[label] = (np.asarray(d["t"]), speed)
@@ -507,32 +492,26 @@ def regular_waves(tier: str) -> Case:
                     "within 5 % of linear",
                     abs(measured / linear - 1) < 0.05,
                 ),
-                Measure(
+                _reported(
                     "wavelength: standard error of the phase fit (m)",
                     sigma_l,
                     None,
                     "m",
                     "residuals of φ(x) = kx + φ₀ over the 21 gauges",
-                    "reported",
-                    None,
                 ),
-                Measure(
+                _reported(
                     "wavelength against third-order Stokes (m)",
                     measured,
                     third,
                     "m",
                     f"third-order Stokes with the measured amplitude {a_h:.4f} m (design.md)",
-                    "reported",
-                    None,
                 ),
-                Measure(
+                _reported(
                     "wavelength against the paper's SPH (m)",
                     measured,
                     PAPER_WAVELENGTH[f],
                     "m",
                     "Lu et al. (2021) Table 1",
-                    "reported",
-                    None,
                 ),
                 Measure(
                     "mean wave amplitude 0.4-1.4 m (m)",
@@ -543,14 +522,12 @@ def regular_waves(tier: str) -> Case:
                     "> 0.5 a",
                     a_h > 0.5 * s.config["a"],
                 ),
-                Measure(
+                _reported(
                     "amplitude spread along the flume (max/min - 1)",
                     float(amp.max() / amp.min() - 1),
                     0.0,
                     "-",
                     "a progressive wave keeps its height",
-                    "reported",
-                    None,
                 ),
                 Measure(
                     "reflection coefficient, three-gauge least squares",
@@ -561,15 +538,7 @@ def regular_waves(tier: str) -> Case:
                     "< 0.10",
                     kr_ls < 0.10,
                 ),
-                Measure(
-                    "reflection coefficient, envelope",
-                    kr_env,
-                    0.05,
-                    "-",
-                    "envelope over half a wavelength",
-                    "reported",
-                    None,
-                ),
+                _reported("reflection coefficient, envelope", kr_env, 0.05, "-", "envelope over half a wavelength"),
             )
         )
         prof[f] = amp
@@ -657,9 +626,9 @@ def soliton(tier: str) -> Case:
             Measure(
                 "crest a(2 m) / a", float(amps[3]), 1.0, "-", "a soliton keeps its amplitude", "> 0.85", amps[3] > 0.85
             ),
-            Measure("crest a(2 m) / a, highest sample", float(peak_2m), 1.0, "-", "as above", "reported", None),
+            _reported("crest a(2 m) / a, highest sample", float(peak_2m), 1.0, "-", "as above"),
             Measure("celerity 0.5-2 m (m/s)", c_meas, c16, "m/s", src_c, "within 5 %", abs(c_meas / c16 - 1) < 0.05),
-            Measure("celerity against eq. 15 (m/s)", c_meas, c15, "m/s", "Lu et al. (2021) eq. 15", "reported", None),
+            _reported("celerity against eq. 15 (m/s)", c_meas, c15, "m/s", "Lu et al. (2021) eq. 15"),
             Measure(
                 "crest profile at 1 m: RMS(η - sech²) / a_m",
                 prof_err,
@@ -678,14 +647,12 @@ def soliton(tier: str) -> Case:
                 "within 0.5 δx + 10 %",
                 abs(runup - r2) < 0.5 * dx + 0.1 * r2,
             ),
-            Measure(
+            _reported(
                 "amplitude lost after the rebound (at 2 m)",
                 float(loss),
                 PAPER_REBOUND_LOSS,
                 "-",
                 "Lu et al. (2021): 5.6 %",
-                "reported",
-                None,
             ),
         )
     )
@@ -736,16 +703,14 @@ def rebound(tier: str) -> Case:
                     "within 0.5 δx + 10 %",
                     abs(runup - r3) < 0.5 * dx + 0.1 * r3,
                 ),
-                Measure(
+                _reported(
                     "run-up against second order (m)",
                     runup,
                     r2,
                     "m",
                     "R/h = 2ε + ε²/2 (Su & Mirie 1980; the issue's reference)",
-                    "reported",
-                    None,
                 ),
-                Measure("arriving crest a/h", eps, e, "-", "the wave made", "reported", None),
+                _reported("arriving crest a/h", eps, e, "-", "the wave made"),
             )
         )
         pts.append((e, eps, runup / h))
@@ -799,24 +764,14 @@ def breaking(tier: str) -> Case:
                 case.name,
                 f"a/h = {e}",
                 base,
-                Measure(
+                _reported(
                     "breaks before the wall (u_x > c)",
                     float(broke),
                     None,
                     "-",
                     "Lu et al. (2021): breaking from a/h = 0.75",
-                    "reported",
-                    None,
                 ),
-                Measure(
-                    "breaking position x (m)",
-                    where[1] if broke else float("nan"),
-                    None,
-                    "m",
-                    "first u_x > c",
-                    "reported",
-                    None,
-                ),
+                _reported("breaking position x (m)", where[1] if broke else float("nan"), None, "m", "first u_x > c"),
             )
         )
 
@@ -879,23 +834,19 @@ def convergence(tier: str) -> Case:
                     case.name,
                     f"{label}, δx = {dx}",
                     base,
-                    Measure(
+                    _reported(
                         f"|1 - A({x_gauge} m)/a|, A of the sech² fit",
                         float(err),
                         0.0,
                         "-",
                         "a soliton keeps its amplitude",
-                        "reported",
-                        None,
                     ),
-                    Measure(
+                    _reported(
                         f"|1 - a({x_gauge} m)/a|, a the highest sample",
                         float(peak),
                         0.0,
                         "-",
                         "a soliton keeps its amplitude",
-                        "reported",
-                        None,
                     ),
                 )
             )
@@ -906,14 +857,12 @@ def convergence(tier: str) -> Case:
             own = float(abs(amp - reference) / a)
             curves[label][k] += (own,)
             row["measures"].append(
-                Measure(
+                _reported(
                     f"|A - A(δx = {finest})|/a at {x_gauge} m",
                     own,
                     0.0,
                     "-",
                     "self-convergence: the formulation's finest run",
-                    "reported",
-                    None,
                 )
             )
 
@@ -973,23 +922,13 @@ def soliton_width(tier: str) -> Case:
             measures = []
             for x, (amp, _, dur) in zip(xs, fits):
                 measures += [
-                    Measure(
-                        f"A({x} m)/a - 1 (sech² fit)",
-                        amp / a - 1.0,
-                        0.0,
-                        "-",
-                        "a soliton keeps its amplitude",
-                        "reported",
-                        None,
-                    ),
-                    Measure(
+                    _reported(f"A({x} m)/a - 1 (sech² fit)", amp / a - 1.0, 0.0, "-", "a soliton keeps its amplitude"),
+                    _reported(
                         f"T κ_KdV c at {x} m",
                         dur * k_kdv * c,
                         width_ref,
                         "-",
                         f"the {width} sech² the stroke is built for",
-                        "reported",
-                        None,
                     ),
                 ]
             case.rows.append(_row(case.name, label, base, *measures))
@@ -1031,9 +970,7 @@ def cfl_sweep(tier: str) -> Case:
         stable.append((cfl, ok))
         reached.append((cfl, r.steps * s.dt))  # simulated time reached (s)
         base["measures"][0].passed = None  # instability is the finding here, not a failure
-        case.rows.append(
-            _row(case.name, f"CFL = {cfl}", base, Measure("stable", float(ok), None, "-", "-", "reported", None))
-        )
+        case.rows.append(_row(case.name, f"CFL = {cfl}", base, _reported("stable", float(ok), None, "-", "-")))
     largest = max([c for c, ok in stable if ok], default=0.0)
 
     def figure(ax):
@@ -1092,19 +1029,15 @@ def sound_speed(tier: str) -> Case:
                 case.name,
                 f"c0 = {fac:g} √(gH)",
                 base,
-                Measure(
+                _reported(
                     "largest relative density excursion from ρ0",
                     excursion,
                     9.81 * 2.0 / (fac**2 * 9.81 * 2.0),
                     "-",
                     "hydrostatic gH/c0² = 1/c0_factor²",
-                    "reported",
-                    None,
                 ),
-                Measure(
-                    "kinetic energy at 0.6 s, relative error", abs(ke / ke_ref - 1), 0.0, "-", src, "reported", None
-                ),
-                Measure("front at 0.6 s (m)", front, front_ref, "m", src, "reported", None),
+                _reported("kinetic energy at 0.6 s, relative error", abs(ke / ke_ref - 1), 0.0, "-", src),
+                _reported("front at 0.6 s (m)", front, front_ref, "m", src),
             )
         )
         pts.append((fac, base["wall_time_s"], abs(ke / ke_ref - 1)))
@@ -1199,38 +1132,28 @@ def impact(tier: str) -> Case:
         p = np.asarray(o["probes"]).reshape(len(t), -1)  # Pa
         heights = s.config["probes"]
         reads = [analysis.impact_pressure(t, p[:, j]) for j in range(p.shape[1])]
-        measures = [
-            Measure("crest at the 2.8 m gauge (m)", g_crest, s.config["a"], "m", "the wave made", "reported", None)
-        ]
+        measures = [_reported("crest at the 2.8 m gauge (m)", g_crest, s.config["a"], "m", "the wave made")]
         for zj, rd in zip(heights, reads):
             at_73 = abs(zj - 0.073) < 1e-9
             mm = f"{zj * 1000:.0f} mm"
             measures += [
-                Measure(f"impact time at {mm} (s)", rd["t_impact"], None, "s", "-", "reported", None),
-                Measure(
+                _reported(f"impact time at {mm} (s)", rd["t_impact"], None, "s", "-"),
+                _reported(
                     f"first peak at {mm} (mbar)",
                     rd["first_peak"] / 100.0,
                     PAPER_IMPACT["first_peak_mbar"] if at_73 else None,
                     "mbar",
                     paper if at_73 else "-",
-                    "reported",
-                    None,
                 ),
-                Measure(
+                _reported(
                     f"plateau at {mm} (mbar)",
                     rd["plateau"] / 100.0,
                     PAPER_IMPACT["plateau_mbar"] if at_73 else None,
                     "mbar",
                     paper if at_73 else "-",
-                    "reported",
-                    None,
                 ),
-                Measure(
-                    f"largest pressure in 50 ms at {mm} (mbar)", rd["max"] / 100.0, None, "mbar", "-", "reported", None
-                ),
-                Measure(
-                    f"pressure impulse over 50 ms at {mm} (Pa s)", rd["impulse"], None, "Pa s", "-", "reported", None
-                ),
+                _reported(f"largest pressure in 50 ms at {mm} (mbar)", rd["max"] / 100.0, None, "mbar", "-"),
+                _reported(f"pressure impulse over 50 ms at {mm} (Pa s)", rd["impulse"], None, "Pa s", "-"),
             ]
         case.rows.append(_row(case.name, label, base, *measures))
         ti = next((rd["t_impact"] for rd in reads if np.isfinite(rd["t_impact"])), None)
