@@ -126,20 +126,21 @@ def sech2_fit(trace: Trace) -> tuple[float, float, float]:
     return float(p[0]), float(p[1]), float(p[2])
 
 
-def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G) -> dict:
+def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G, width: str = "kdv") -> dict:
     """(a, h, t0) of the solitary wave whose sech² crest matches the trace, before any SPH run.
 
-    At a fixed gauge η(t) = a sech²(κ c (t - t_c)) with κ = √(3a/(4h³)), c = √(g(h + a)),
-    so the crest's duration τ = 1/(κc) gives h for the fitted a (bisection: κc falls
-    monotonically with h). The crest of Goring's wave reaches x at (x + λ)/c, λ = 3.8/κ;
-    t0 is the measured arrival minus that.
+    At a fixed gauge η(t) = a sech²(κ c (t - t_c)) with κ = √(3a/(4h³)) (``width="kdv"``;
+    √(3a/(4h²(h + a))) for ``"rayleigh"``, :func:`jsph.wavemaker.goring_kappa`) and
+    c = √(g(h + a)), so the crest's duration τ = 1/(κc) gives h for the fitted a (bisection:
+    κc falls monotonically with h). The crest of Goring's wave reaches x at (x + λ)/c,
+    λ = 3.8/κ; t0 is the measured arrival minus that.
     """
     a, tc, tau = sech2_fit(trace)
     if a <= 0:
         raise ConfigError("trace: its highest crest is not above the still-water level")
 
     def rate(h):
-        return math.sqrt(3 * a / (4 * h**3)) * math.sqrt(g * (h + a))
+        return float(wm.goring_kappa(a, h, width)) * math.sqrt(g * (h + a))
 
     lo, hi = a / A_OVER_H_MAX, 1e3 * a
     target = 1.0 / tau
@@ -150,7 +151,7 @@ def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G) -> dict:
             mid = math.sqrt(lo * hi)
             lo, hi = (mid, hi) if rate(mid) > target else (lo, mid)
         h = math.sqrt(lo * hi)
-    return {"a": a, "h": h, "t0": tc - wm.goring_crest_time(gauge_x, a, h, g)}
+    return {"a": a, "h": h, "t0": tc - wm.goring_crest_time(gauge_x, a, h, g, width)}
 
 
 # --------------------------------------------------------------------------------------
@@ -514,7 +515,8 @@ def fit(
         raise ConfigError(f"mode {mode!r}: allowed forward, reverse")
     start = time.perf_counter()
     win = trace.window(*window)
-    guess = analytic_guess(win, gauge_x)
+    width = (overrides or {}).get("soliton_width", scenes.load(scene).defaults.get("soliton_width", "kdv"))
+    guess = analytic_guess(win, gauge_x, width=width)
     theta0 = {"a": guess["a"], "h": guess["h"], "t0": 0.0, "offset": 0.0}
     if "t0" in fit_params:
         theta0["t0"] = guess["t0"]

@@ -82,13 +82,14 @@ def test_new_a_and_h_compile_nothing(small):
     assert abs(float(eta2[0])) < 1e-3 * 0.1
 
 
-def test_analytic_guess_of_an_exact_soliton_trace():
+@pytest.mark.parametrize("width", ["kdv", "rayleigh"])
+def test_analytic_guess_of_an_exact_soliton_trace(width):
     a, h, g, x = 0.03, 0.1, 9.81, 2.0
-    kappa = np.sqrt(3 * a / (4 * h**3))
+    kappa = np.sqrt(3 * a / (4 * h**3)) / (np.sqrt(1 + a / h) if width == "rayleigh" else 1.0)
     c = np.sqrt(g * (h + a))
     t = np.linspace(0.0, 5.0, 2001)
     eta = a / np.cosh(kappa * (x + 3.8 / kappa - c * t)) ** 2
-    guess = cal.analytic_guess(cal.Trace(t, eta), x, g)
+    guess = cal.analytic_guess(cal.Trace(t, eta), x, g, width=width)
     assert guess["a"] == pytest.approx(a, rel=1e-6)
     assert guess["h"] == pytest.approx(h, rel=1e-5)
     assert guess["t0"] == pytest.approx(0.0, abs=1e-5)
