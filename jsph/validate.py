@@ -910,6 +910,7 @@ def soliton_width(tier: str) -> Case:
     curves = {}  # label -> (x, A/a, T κ_KdV c)
     c = float(wm.solitary_celerity(a, h))
     k_kdv = float(wm.goring_kappa(a, h, "kdv"))
+    width_ref = {w: float(k_kdv / wm.goring_kappa(a, h, w)) for w in wm.GORING_WIDTHS}  # 1, √(1 + a/h)
     for width in wm.GORING_WIDTHS:
         t_wall = wm.goring_crest_time(length, a, h, width=width)
         for dx in dxs:
@@ -918,7 +919,6 @@ def soliton_width(tier: str) -> Case:
             fits = [analysis.sech2_fit(o["t"], o["eta"][:, gauges.index(x)], h) for x in xs]
             label = f"{width}, δx = {dx}"
             curves[label] = (xs, [f[0] / a for f in fits], [f[2] * k_kdv * c for f in fits])
-            width_ref = float(k_kdv / wm.goring_kappa(a, h, width))
             measures = []
             for x, (amp, _, dur) in zip(xs, fits):
                 measures += [
@@ -926,7 +926,7 @@ def soliton_width(tier: str) -> Case:
                     _reported(
                         f"T κ_KdV c at {x} m",
                         dur * k_kdv * c,
-                        width_ref,
+                        width_ref[width],
                         "-",
                         f"the {width} sech² the stroke is built for",
                     ),
@@ -940,7 +940,7 @@ def soliton_width(tier: str) -> Case:
             left.plot(x, amp, style, label=label)
             right.plot(x, dur, style, label=label)
         left.axhline(1.0, color="k", ls=":", lw=0.8)
-        for ref in (1.0, float(np.sqrt(1 + a / h))):
+        for ref in width_ref.values():
             right.axhline(ref, color="k", ls=":", lw=0.8)
         left.set_xlabel("gauge x (m)")
         right.set_xlabel("gauge x (m)")
@@ -1160,8 +1160,7 @@ def impact(tier: str) -> Case:
         records[label] = (t, p, ti)
 
     def figure(ax):
-        main = next(iter(records))
-        if records[main][2] is None:
+        if all(ti is None for _, _, ti in records.values()):
             ax.text(0.5, 0.5, "no probe wetted", transform=ax.transAxes, ha="center")
             return
         for k, (t, p, ti) in enumerate(records.values()):
