@@ -177,6 +177,7 @@ def measure(
         "dtype": dtype,
         "device": jax.devices()[0].device_kind,
         "format": fmt,
+        "row_devices": m.neighbours.row_devices,
         "compile_s": max(first - run, 0.0),
         "s_per_step": s_step,
         "particle_steps_per_s": n_fluid / s_step,

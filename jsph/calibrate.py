@@ -27,7 +27,7 @@ import json
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Optional
 
 import jax
@@ -293,15 +293,18 @@ def simulate_batch(fm: ForwardModel, a: Any, h: Any, *, devices: Optional[Sequen
 
     With more than one device (``devices``, default all of ``jax.devices()``), the batch is
     sharded over them along its axis (padded by repeating the last candidate to a multiple
-    of the device count); the compiled flume (lattice, list, parameters) is replicated.
+    of the device count); the compiled flume (lattice, list, parameters) is replicated, and
+    each candidate's pair passes keep their rows on its own device (``row_devices`` = 1).
     """
     dtype = fm.setup.state.x.dtype
     a = jnp.atleast_1d(jnp.asarray(a, dtype))
     h = jnp.atleast_1d(jnp.asarray(h, dtype))
     if a.shape != h.shape or a.ndim != 1:
         raise ConfigError(f"simulate_batch: a and h must be 1D of the same length, got {a.shape} and {h.shape}")
-    batched = jax.vmap(lambda a, h: simulate(fm, a, h))
     devices = list(jax.devices() if devices is None else devices)
+    if len(devices) > 1:
+        fm = _rows_on_one_device(fm)
+    batched = jax.vmap(lambda a, h: simulate(fm, a, h))
     if len(devices) == 1:
         return jax.jit(batched)(a, h)
     from jax.sharding import Mesh, NamedSharding, PartitionSpec
@@ -315,6 +318,17 @@ def simulate_batch(fm: ForwardModel, a: Any, h: Any, *, devices: Optional[Sequen
     rows = NamedSharding(mesh, PartitionSpec("batch", None))
     eta, bad = jax.jit(batched, in_shardings=(along, along), out_shardings=(rows, along))(a, h)
     return eta[:n], bad[:n]
+
+
+def _rows_on_one_device(fm: ForwardModel) -> ForwardModel:
+    """``fm`` with its pair passes' rows on one device (``row_devices`` = 1), its chunks rebuilt."""
+    m = fm.setup.model
+    if m.neighbours.row_devices == 1:
+        return fm
+    m = replace(m, neighbours=m.neighbours._replace(row_devices=1))
+    setup = replace(fm.setup, model=m, config={**fm.setup.config, "row_devices": 1})
+    chunk, remat = make_chunk(m, fm.chunk_steps), make_chunk(m, fm.chunk_steps, remat_steps=True)
+    return replace(fm, setup=setup, _chunk=chunk, _chunk_remat=remat)
 
 
 def grid_search(fm: ForwardModel, trace: Trace, a_values: Sequence, h_values: Sequence, **theta) -> dict:

@@ -33,6 +33,8 @@ class NeighbourSpec(NamedTuple):
       lower: lower corner of the box that holds every point (m).
       size: side lengths of that box (m).
       capacity_multiplier: head-room of the allocated list over the current occupancy.
+      row_devices: the pair pass over the fluid rows splits them over this many of
+        ``jax.devices()`` (see :func:`jsph.pairs.split_rows`); 1 keeps them on one.
     """
 
     format: str
@@ -41,6 +43,7 @@ class NeighbourSpec(NamedTuple):
     lower: tuple[float, float]
     size: tuple[float, float]
     capacity_multiplier: float = 1.25
+    row_devices: int = 1
 
 
 def pair_mask(n_fluid: int, n_ghosts: int):
@@ -113,12 +116,14 @@ def pairs_of(spec: NeighbourSpec, idx, row_start: int, row_stop: int, n_senders:
     if spec.format == "cells":
         n_fluid = idx.fluid.shape[1]
         if row_start < n_fluid:
-            return dense_pairs(idx.fluid.T, row_start, row_stop, n_senders, width=idx.fluid_width)
+            return dense_pairs(
+                idx.fluid.T, row_start, row_stop, n_senders, width=idx.fluid_width, devices=spec.row_devices
+            )
         if row_start != n_fluid + (row_stop - row_start):
             raise ValueError("a cell list hands out the mirror rows as one block (all G of them)")
         return sorted_pairs(idx.mirror.T, idx.mirror_rows, idx.mirror_wet, row_start, n_senders, idx.mirror_width)
     if spec.format == "dense":
-        return dense_pairs(idx, row_start, row_stop, n_senders)
+        return dense_pairs(idx, row_start, row_stop, n_senders, devices=spec.row_devices)
     return sparse_pairs(idx, row_start, row_stop, n_senders)
 
 

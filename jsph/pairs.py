@@ -14,6 +14,13 @@ produce a :class:`Pairs`:
 - *sparse*: jax-md's ``Sparse`` format, ``[P]`` pairs, reduced with ``segment_sum``;
 - *all pairs*: every receiver with every sender (a dense table; an O(N²) check).
 
+A dense table's rows may be split over several devices (``Pairs.devices``): each sums its
+share of the rows, reading every sender, and the sums are gathered back on all of them
+(:func:`split_rows`). On the CPU this is how a pass uses more than one core: XLA runs the
+column loop over a few ten thousand rows on one core (the dam break's right-hand side took
+12.7 ms on one core and 13.9 ms on two), and one host device per core
+(see :mod:`jsph`) gives each core its share (9.7 ms, ``benchmarks/NOTES.md``, session 13).
+
 Positions and fields are passed as dictionaries of 1-D arrays (``"x"``, ``"y"`` and any
 others): a structure of arrays, so a pair's values are scalar gathers and a dot product is
 two multiplies, never a reduction over a length-2 axis.
@@ -28,6 +35,9 @@ from typing import Any, NamedTuple, Optional
 
 import jax
 import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh
+from jax.sharding import PartitionSpec as P
 
 from jsph.kernels import Kernel
 
@@ -61,6 +71,8 @@ class Pairs(NamedTuple):
         :func:`sorted_pairs`.
       used: None, or an int32 scalar: rows from ``used`` on have no pairs, and
         :func:`pair_sum` leaves out all but a few of them.
+      devices: a dense table's rows are summed split over the first ``devices`` of
+        ``jax.devices()`` (static; 1: on the default device, see :func:`split_rows`).
     """
 
     i: Array
@@ -73,20 +85,35 @@ class Pairs(NamedTuple):
     width: Optional[Array] = None
     rows: Optional[Array] = None
     used: Optional[Array] = None
+    devices: int = 1
+
+
+def cpu_row_devices() -> int:
+    """How many devices a pass splits its rows over by default: every device when JAX's
+    default backend is the CPU (one per core, see :mod:`jsph`), else 1 (a GPU's pass
+    already fills it)."""
+    return len(jax.devices()) if jax.default_backend() == "cpu" else 1
 
 
 def dense_pairs(
-    idx: Array, row_start: int, row_stop: int, n_senders: int, first_row: int = 0, width: Optional[Array] = None
+    idx: Array,
+    row_start: int,
+    row_stop: int,
+    n_senders: int,
+    first_row: int = 0,
+    width: Optional[Array] = None,
+    devices: int = 1,
 ) -> Pairs:
     """Pairs of the receivers ``row_start:row_stop`` of a dense ``[rows, K]`` neighbour table
-    whose row 0 is point ``first_row``; ``width``: see :class:`Pairs`.
+    whose row 0 is point ``first_row``; ``width``, ``devices``: see :class:`Pairs`.
 
     Only senders with index below ``n_senders`` count; jax-md's empty slots hold M.
     """
     j = idx[row_start - first_row : row_stop - first_row]
     rows = jnp.arange(row_stop - row_start)[:, None]
     i = jnp.broadcast_to(rows + row_start, j.shape)
-    return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, row_stop - row_start, True, n_senders, width)
+    n = row_stop - row_start
+    return Pairs(i, j, jnp.broadcast_to(rows, j.shape), j < n_senders, n, True, n_senders, width, devices=devices)
 
 
 def sorted_pairs(
@@ -97,7 +124,8 @@ def sorted_pairs(
     ``used`` on are empty.
 
     :func:`pair_sum` returns the sums in the table's row order; the caller puts them back
-    in the block's (``.at[rows].set``). ``width``: see :class:`Pairs`.
+    in the block's (``.at[rows].set``). ``width``: see :class:`Pairs`. Its rows stay on one
+    device: the mirror points' pass is too short to gain from a split (``benchmarks/NOTES.md``).
     """
     i = jnp.broadcast_to(rows[:, None] + first_row, idx.shape)
     row = jnp.broadcast_to(jnp.arange(idx.shape[0])[:, None], idx.shape)
@@ -195,11 +223,9 @@ def pair_sum(
         out = fn(pair_view(pairs.mask, rec, senders, pairs.j, kernel, eps, coincident))
         return jax.tree_util.tree_map(lambda a: jax.ops.segment_sum(a, pairs.row, num_segments=pairs.n_rows), out)
 
-    def rows_sum(n: int):  # the sums of the table's first n rows
-        rec = {k: v[:n] for k, v in receivers.items()}
-
+    def table_sum(rec: dict, table: Array, snd: dict):  # the sums of the rows of `table` ([rows, K])
         def view(j):
-            return pair_view(j < pairs.n_senders, rec, senders, j, kernel, eps, coincident)
+            return pair_view(j < pairs.n_senders, rec, snd, j, kernel, eps, coincident)
 
         def add(carry, j):
             return jax.tree_util.tree_map(jnp.add, carry, fn(view(j)))
@@ -210,12 +236,18 @@ def pair_sum(
                 return add(carry, j), None
             return jax.lax.cond(k < pairs.width, add, lambda c, _: c, carry, j), None
 
-        table = pairs.j[:n]
         shapes = jax.eval_shape(lambda: fn(view(table[:, 0])))
         zeros = jax.tree_util.tree_map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
         slots = jnp.arange(table.shape[1], dtype=jnp.int32)
         total, _ = jax.lax.scan(column, zeros, (slots, table.T), unroll=DENSE_UNROLL)
         return total
+
+    def rows_sum(n: int):  # the sums of the table's first n rows
+        rec = {k: v[:n] for k, v in receivers.items()}
+        if pairs.devices == 1:
+            return table_sum(rec, pairs.j[:n], senders)
+        fill = (0, pairs.n_senders)  # padding rows: zero values, empty slots
+        return split_rows(lambda r, snd: table_sum(*r, snd), (rec, pairs.j[:n]), senders, pairs.devices, fill=fill)
 
     if pairs.used is None:
         return rows_sum(pairs.n_rows)
@@ -229,3 +261,40 @@ def pair_sum(
 
     which = jnp.searchsorted(jnp.asarray(sizes, jnp.int32), pairs.used.astype(jnp.int32))
     return jax.lax.switch(jnp.minimum(which, len(sizes) - 1), [partial(padded, n) for n in sizes])
+
+
+def split_rows(fn: Callable, rows: Any, shared: Any, devices: int, *, fill: Any = 0) -> Any:
+    """``fn(rows, shared)`` computed on the first ``devices`` of ``jax.devices()``, each
+    device its share of the rows, the results gathered back.
+
+    Args:
+      fn: ``fn(rows, shared) -> pytree`` of arrays with one entry per row along their
+        leading axis; row r's entry depends on row r of ``rows`` alone.
+      rows: pytree of arrays, rows along the leading axis (R of them).
+      shared: pytree every device reads whole.
+      devices: how many devices share the rows.
+      fill: value of the padding rows (a pytree prefix of ``rows``): the rows are padded to
+        a multiple of ``devices`` with rows whose results are cut off again.
+
+    Everything goes in and comes out replicated (every device holds all of it), so nothing
+    around the call is partitioned: each device takes its share by its own index. Forward
+    and reverse mode differentiate through it (an all-gather's transpose is a reduce-scatter).
+    """
+    n = jax.tree_util.tree_leaves(rows)[0].shape[0]
+    share = -(-n // devices)
+
+    def pad(value, subtree):
+        def one(a):
+            return jnp.pad(a, [(0, share * devices - n)] + [(0, 0)] * (a.ndim - 1), constant_values=value)
+
+        return jax.tree_util.tree_map(one, subtree)
+
+    def local(rows, shared):
+        start = jax.lax.axis_index("rows") * share
+        out = fn(jax.tree_util.tree_map(lambda a: jax.lax.dynamic_slice_in_dim(a, start, share), rows), shared)
+        return jax.tree_util.tree_map(lambda a: jax.lax.all_gather(a, "rows", tiled=True), out)
+
+    mesh = Mesh(np.asarray(jax.devices()[:devices]), ("rows",))
+    split = jax.shard_map(local, mesh=mesh, in_specs=P(), out_specs=P(), check_vma=False)
+    out = split(jax.tree_util.tree_map(pad, fill, rows), shared)
+    return jax.tree_util.tree_map(lambda a: a[:n], out)

@@ -36,6 +36,7 @@ from jsph.integrate import time_step
 from jsph.kernels import KERNELS
 from jsph.neighbours import NeighbourSpec
 from jsph.observables import Gauge, Observers, Probe
+from jsph.pairs import cpu_row_devices
 from jsph.solver import Model, Params, State
 from jsph.terms import TERMS, Physics
 
@@ -98,6 +99,15 @@ NUMERICS: dict[str, Param] = {
         ),
         Param("capacity_multiplier", "float", 1.25, "-", "neighbour list head-room", lo=0.05, hi=10.0),
         Param("skin_over_dx", "float", 0.5, "-", "neighbour list skin over dx", lo=0.0, hi=5.0),
+        Param(
+            "row_devices",
+            "int",
+            0,
+            "-",
+            "devices the pair passes split their rows over (0: every CPU device on the CPU, 1 on a GPU)",
+            lo=0,
+            hi=4096,
+        ),
         Param("rho_band_low", "float", 0.8, "-", "lowest allowed rho/rho0", lo=0.0, lo_open=True, hi=1.0),
         Param("rho_band_high", "float", 1.25, "-", "highest allowed rho/rho0", lo=1.0, hi=10.0),
         Param("chunk_steps", "int", 200, "-", "steps per compiled chunk", lo=1, hi=100000),
@@ -105,6 +115,17 @@ NUMERICS: dict[str, Param] = {
 }
 
 MIN_PARTICLES_OVER_DEPTH = 8
+
+
+def _row_devices(wanted: int) -> int:
+    """The ``row_devices`` of a configuration: 0 for the default (:func:`jsph.pairs.cpu_row_devices`),
+    else 1 to the number of devices JAX has."""
+    available = len(jax.devices())
+    if wanted > available:
+        raise ConfigError(
+            f"config key 'row_devices' = {wanted}: allowed 0 (the default) or 1 to {available} (JAX's devices)"
+        )
+    return wanted or cpu_row_devices()
 
 
 @dataclass
@@ -208,6 +229,7 @@ def _assemble(
         lower=(lower[0] - dx, lower[1] - dx),
         size=(upper[0] - lower[0] + 2 * dx, upper[1] - lower[1] + 2 * dx),
         capacity_multiplier=cfg["capacity_multiplier"],
+        row_devices=_row_devices(cfg["row_devices"]),
     )
     model = Model(
         kernel=kernel,
