@@ -36,7 +36,7 @@ from typing import Any, NamedTuple, Optional
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax.sharding import Mesh
+from jax.sharding import Mesh, NamedSharding
 from jax.sharding import PartitionSpec as P
 
 from jsph.kernels import Kernel
@@ -263,6 +263,17 @@ def pair_sum(
     return jax.lax.switch(jnp.minimum(which, len(sizes) - 1), [partial(padded, n) for n in sizes])
 
 
+def row_mesh(devices: int) -> Mesh:
+    """The one-axis mesh (axis ``"rows"``) of the first ``devices`` of ``jax.devices()``."""
+    return Mesh(np.asarray(jax.devices()[:devices]), ("rows",))
+
+
+def replicated(devices: int) -> Optional[NamedSharding]:
+    """Every array whole on each of the first ``devices`` devices (None for one device): the
+    layout :func:`split_rows` takes and gives, for a jit around it to declare."""
+    return None if devices == 1 else NamedSharding(row_mesh(devices), P())
+
+
 def split_rows(fn: Callable, rows: Any, shared: Any, devices: int, *, fill: Any = 0) -> Any:
     """``fn(rows, shared)`` computed on the first ``devices`` of ``jax.devices()``, each
     device its share of the rows, the results gathered back.
@@ -294,7 +305,6 @@ def split_rows(fn: Callable, rows: Any, shared: Any, devices: int, *, fill: Any 
         out = fn(jax.tree_util.tree_map(lambda a: jax.lax.dynamic_slice_in_dim(a, start, share), rows), shared)
         return jax.tree_util.tree_map(lambda a: jax.lax.all_gather(a, "rows", tiled=True), out)
 
-    mesh = Mesh(np.asarray(jax.devices()[:devices]), ("rows",))
-    split = jax.shard_map(local, mesh=mesh, in_specs=P(), out_specs=P(), check_vma=False)
+    split = jax.shard_map(local, mesh=row_mesh(devices), in_specs=P(), out_specs=P(), check_vma=False)
     out = split(jax.tree_util.tree_map(pad, fill, rows), shared)
     return jax.tree_util.tree_map(lambda a: a[:n], out)

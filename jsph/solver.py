@@ -30,6 +30,7 @@ from jsph.integrate import rk4_step
 from jsph.kernels import Kernel
 from jsph.neighbours import NeighbourSpec, outside_box, pairs_of, to_box, update
 from jsph.observables import Observers, observe
+from jsph.pairs import replicated
 from jsph.terms import Fields, Physics, sum_rates
 from jsph.wavemaker import damping_factor
 
@@ -245,6 +246,12 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_l
     The time of step k is ``t0 + k δt`` (no summed round-off). The neighbour list is
     updated after each step. A step that fails :func:`check` is not kept: the chunk
     returns the state before it, and the failure.
+
+    With the fluid rows split over several devices (``row_devices``), the chunk's outputs
+    lie whole on each of them (:func:`jsph.pairs.replicated`), and its inputs are put there
+    first, whatever their layout: a chunk fed the previous chunk's output, a new list or a
+    set-up's state compiles once, not once per layout (inside a trace, such as a
+    calibration's, the enclosing jit lays the arrays out).
     """
 
     @partial(jax.jit, donate_argnums=(1,) if donate_list else ())
@@ -277,4 +284,14 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_l
         (state, nbrs, steps, fail, _), (diag, obs, valid) = lax.scan(body, carry0, jnp.arange(length, dtype=jnp.int32))
         return ChunkOut(state, nbrs, t0 + steps * dt, steps, fail, diag, obs, valid)
 
-    return chunk
+    rep = replicated(model.neighbours.row_devices)
+    if rep is None:
+        return chunk
+
+    def placed(*args):
+        if any(isinstance(a, jax.core.Tracer) for a in jax.tree_util.tree_leaves(args)):
+            return chunk(*args)  # inside a trace: the enclosing jit lays its arrays out
+        return chunk(*jax.device_put(args, rep))
+
+    placed.lower = lambda *args: chunk.lower(*jax.device_put(args, rep))
+    return placed

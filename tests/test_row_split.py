@@ -48,10 +48,13 @@ for d in (1, 5):
     du = jnp.asarray(np.random.default_rng(1).normal(size=s.state.u.shape))
     _, tangent = jax.jit(lambda u, t: jax.jvp(lambda v: final(s.state._replace(u=v)).x, (u,), (t,)))(s.state.u, du)
     grad = jax.jit(jax.grad(loss))(s.state.u)
-    res[d] = (np.asarray(r.u), np.asarray(r.rho), np.asarray(tangent), np.asarray(grad), m.n_fluid)
+    o = chunk(s.state, nb, 0.0, 5, s.params)  # called directly, and fed its own output
+    o = chunk(o.state, o.nbrs, 5 * s.dt, 5, s.params)
+    arrays = (r.u, r.rho, tangent, grad, o.state.x)
+    res[d] = tuple(np.asarray(a) for a in arrays) + (m.n_fluid,)
 one, five = res[1], res[5]
-out["rows"] = one[4]
-for name, a, b in zip(("du", "drho", "jvp", "grad"), one[:4], five[:4]):
+out["rows"] = one[5]
+for name, a, b in zip(("du", "drho", "jvp", "grad", "run"), one[:5], five[:5]):
     out[name] = float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
 print(json.dumps(out))
 """
@@ -59,8 +62,9 @@ print(json.dumps(out))
 
 def test_rows_split_over_five_devices_give_the_sums_and_derivatives_of_one():
     """The still-water tank (96 fluid rows, padded to 100 for five devices) perturbed: the
-    right-hand side, a forward-mode tangent and a reverse-mode gradient of five RK4 steps
-    agree to round-off (float64) between row_devices = 1 and 5."""
+    right-hand side, a forward-mode tangent and a reverse-mode gradient of five RK4 steps,
+    and ten steps run chunk by chunk, agree to round-off (float64) between row_devices = 1
+    and 5."""
     env = {**os.environ, "JSPH_CPU_DEVICES": "5", "JAX_PLATFORMS": "cpu"}
     env.pop("XLA_FLAGS", None)
     out = subprocess.run([sys.executable, "-c", SPLIT], env=env, capture_output=True, text=True, timeout=600)
@@ -68,7 +72,7 @@ def test_rows_split_over_five_devices_give_the_sums_and_derivatives_of_one():
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["devices"] == 5
     assert got["rows"] % 5 != 0  # the padding is exercised
-    for key in ("du", "drho", "jvp", "grad"):
+    for key in ("du", "drho", "jvp", "grad", "run"):
         assert got[key] < 1e-12, (key, got)
 
 
