@@ -148,7 +148,8 @@ def run(
         dtype = setup.state.x.dtype
         state = State(*(jax.numpy.asarray(ck[k], dtype) for k in ("x", "u", "rho")))
         step, next_snap, mult = ck["step"], ck["next_snapshot_step"], ck["capacity_multiplier"]
-        probe_tail = ck["probe_tail"].reshape((-1, probe_tail.shape[1]))
+        if probe_tail.shape[1]:  # a scene without probes keeps its empty tail
+            probe_tail = ck["probe_tail"].reshape((-1, probe_tail.shape[1]))
         f.truncate(step)
     elif out is not None:
         f = RunFile(

@@ -126,6 +126,25 @@ def test_resume_gives_the_same_records(tmp_path):
         np.testing.assert_allclose(b[f"snapshots/{last}/x"][()], a[f"snapshots/{last}/x"][()], rtol=1e-9)
 
 
+def test_a_scene_without_probes_resumes(tmp_path):
+    """The dam break has no observables: its checkpoint's probe tail is empty, and resuming
+    the killed run finishes it (the tail's reshape failed on an empty array)."""
+    cfg = {"dtype": "float64", "dx": 0.1, "t_end": 0.04, "snapshot_every": 0.02, "checkpoint_every": 0.01}
+    part = tmp_path / "part.h5"
+
+    def kill(t, step, n, sps):
+        if t >= 0.02:
+            raise RuntimeError("killed")
+
+    with pytest.raises(RuntimeError, match="killed"):
+        runner.run(scenes.build("dam-break", cfg), out=str(part), progress=kill)
+    res = runner.resume(str(part))
+    assert res.status == "completed"
+    with h5py.File(part, "r") as f:
+        assert f.attrs["status"] == "completed"
+        assert f["diagnostics/t"][-1] == pytest.approx(0.04, abs=1e-3)
+
+
 def test_regular_waves_wavelength_and_damping_zone():
     """f = 1.25 Hz in H = 0.3 m at 10 particles over the depth (dx = 0.03 m), 6 s."""
     f = 1.25
