@@ -364,7 +364,10 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, 
         code = f"import json,sys; from jsph.bench import measure, reference_block; print(json.dumps({call}))"
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ.copy())
         if proc.returncode != 0:
-            print(f"{case} {fmt} N={nn}: failed\n{proc.stderr[-2000:]}")
+            last = (proc.stderr.strip().splitlines() or [""])[-1]
+            config_error = last.startswith("jsph.config.ConfigError: ")
+            why = last.removeprefix("jsph.config.ConfigError: ") if config_error else "\n" + proc.stderr[-2000:]
+            print(f"{case} {fmt} N={nn}: failed: {why}")
             continue
         r = json.loads(proc.stdout.strip().splitlines()[-1])
         records.append(r)

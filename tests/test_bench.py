@@ -41,3 +41,12 @@ def test_a_timed_run_counts_the_rebuilds_it_did():
     # the column's top corner falls and its foot runs out: by 0.2 s the fastest particle has
     # moved ≥ 0.1 m, four half-skins (δx/4 = 0.025 m), so the list was rebuilt at least 4 times
     assert 4 <= rec["rebuilds"] <= steps
+
+
+def test_a_case_with_a_bad_spacing_says_why_in_one_line(capsys):
+    """The soliton flume (h = 0.1 m) at dx = 0.02 m has 5 particles over the depth: the
+    case's subprocess fails, and the table names the key and its limit, no traceback."""
+    assert bench.main(["soliton"], dx=0.02, steps=1, formats=("cells",)) == []
+    out = capsys.readouterr().out
+    assert "soliton cells N=None: failed: config key 'dx' = 0.02: needs at least 8 particles" in out
+    assert "Traceback" not in out
