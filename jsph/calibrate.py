@@ -37,7 +37,7 @@ import numpy as np
 from jsph import eos as tait
 from jsph import scenes
 from jsph import wavemaker as wm
-from jsph.config import ConfigError, read_csv_columns
+from jsph.config import ConfigError, read_csv_columns, validate
 from jsph.neighbours import allocate, neighbour_fns, to_box
 from jsph.solver import State, make_chunk, point_positions
 
@@ -529,8 +529,8 @@ def fit(
         raise ConfigError(f"mode {mode!r}: allowed forward, reverse")
     start = time.perf_counter()
     win = trace.window(*window)
-    width = (overrides or {}).get("soliton_width", scenes.load(scene).defaults.get("soliton_width", "kdv"))
-    guess = analytic_guess(win, gauge_x, width=width)
+    cfg = validate(scenes.load(scene).schema(), dict(overrides or {}))  # as the forward model's build reads it
+    guess = analytic_guess(win, gauge_x, width=cfg.get("soliton_width", "kdv"))
     theta0 = {"a": guess["a"], "h": guess["h"], "t0": 0.0, "offset": 0.0}
     if "t0" in fit_params:
         theta0["t0"] = guess["t0"]
