@@ -126,14 +126,39 @@ def cmd_bench(args) -> int:
         sim_time=args.sim_time,
     )
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(records, fh, indent=1)
+        write_records(args.json, records)
     return 0
+
+
+def write_records(path: str, records: list) -> None:
+    """Each benchmark record with its provenance (:func:`jsph.provenance.record`): appended, a
+    line each, to a ``.jsonl`` file (one per machine kind, as ``benchmarks/results/`` keeps
+    them), or written as one JSON list to any other name."""
+    from jsph import provenance
+
+    made = provenance.record()
+    records = [{**r, "provenance": made} for r in records]
+    if path.endswith(".jsonl"):
+        with open(path, "a") as fh:
+            for r in records:
+                fh.write(json.dumps(r) + "\n")
+    else:
+        with open(path, "w") as fh:
+            json.dump(records, fh, indent=1)
 
 
 def cmd_validate(args) -> int:
     from jsph import validate as val
 
+    if args.summary:
+        if args.cases:
+            raise ConfigError("--summary rewrites docs from existing results: give no CASE with it")
+        try:
+            val.write_summary(args.summary, args.summary_to)
+        except FileNotFoundError as e:
+            raise ConfigError(str(e)) from None
+        print(f"summary: {args.summary_to}")
+        return 0
     command = "jsph validate " + " ".join(args.cases + ["--tier", args.tier, "--out", args.out])
 
     def progress(name, case, wall):
@@ -196,11 +221,14 @@ def cmd_calibrate(args) -> int:
     bar.close()
     summary = result.to_json()
     print(json.dumps({k: summary[k] for k in ("params", "stderr", "rms_residual", "iterations", "wall_time_s")}))
+    from jsph import provenance
+
+    made = provenance.record()
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump(summary, fh, indent=1)
+            json.dump({**summary, "provenance": made}, fh, indent=1)
     if args.out:
-        result.write_hdf5(args.out, trace=args.trace, scene=args.scene)
+        result.write_hdf5(args.out, trace=args.trace, scene=args.scene, provenance=json.dumps(made))
     return 0
 
 
@@ -281,6 +309,13 @@ def parser() -> argparse.ArgumentParser:
     v.add_argument("cases", nargs="*", metavar="CASE", help="cases (default: all of the tier's)")
     v.add_argument("--tier", choices=("quick", "standard", "paper"), default="quick")
     v.add_argument("--out", default="validation", metavar="DIR", help="report.md, results.json, PNGs")
+    v.add_argument(
+        "--summary",
+        nargs="+",
+        metavar="DIR",
+        help="run nothing: write the summary of these tiers' results.json to --summary-to",
+    )
+    v.add_argument("--summary-to", dest="summary_to", default="docs/validation.md", metavar="FILE")
     v.set_defaults(func=cmd_validate)
     return ap
 

@@ -2,7 +2,8 @@
 
 Layout (later versions add groups, never rename)::
 
-  /                      attrs: scene, config (JSON), jsph_version, jax_version, dtype, dx,
+  /                      attrs: scene, config (JSON), jsph_version, jax_version, provenance
+                                (JSON: commit, versions, command, date, device), dtype, dx,
                                 dt, c0, n_particles, wall_time_s, status, [failure]
   /diagnostics/{t, mass, kinetic_energy, potential_energy, max_speed, min_rho, max_rho}
   /snapshots/NNNNNN/{x [N,2], u [N,2], rho [N], p [N]}   attr t
@@ -27,6 +28,7 @@ import jax
 import numpy as np
 
 import jsph
+from jsph import provenance
 from jsph.diagnostics import NAMES
 
 STATUSES = ("completed", "unstable", "interrupted")
@@ -41,6 +43,7 @@ class RunFile:
         a = self.h5.attrs
         a["jsph_version"] = jsph.__version__
         a["jax_version"] = jax.__version__
+        a["provenance"] = json.dumps(provenance.record())
         a["status"] = "interrupted"
         a["wall_time_s"] = 0.0
         for k, v in attrs.items():

@@ -174,3 +174,11 @@ def third_order_wavelength(period: float, depth: float, amplitude: float, g: flo
         )
         wl = g * period**2 / (2 * np.pi) * np.tanh(kap) * corr
     return float(wl)
+
+
+def piston_transfer(wavelength: float, depth: float) -> float:
+    """Linear piston wave-maker theory (Biésel & Suquet 1951; Dean & Dalrymple 1991, sec. 6.2):
+    the wave height over the stroke, H/S = 2 (cosh 2kh - 1) / (sinh 2kh + 2kh), k = 2π/L. A
+    piston moving as a sin(ωt) (stroke S = 2a) makes waves of amplitude a H/S."""
+    kh2 = 4 * np.pi * depth / wavelength
+    return float(2 * (np.cosh(kh2) - 1) / (np.sinh(kh2) + kh2))

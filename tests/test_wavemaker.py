@@ -105,3 +105,11 @@ def test_dispersion_against_the_papers_theory():
     assert abs(wl - 9.81 * 0.8**2 / (2 * np.pi) * np.tanh(2 * np.pi * 0.3 / wl)) < 1e-12
     assert wm.third_order_wavelength(0.8, 0.3, 0.02) > wl
     assert abs(wm.third_order_wavelength(0.8, 0.3, 1e-6) - wl) < 1e-9
+
+
+def test_piston_transfer_has_its_shallow_and_deep_limits():
+    """H/S → kh in shallow water (the piston pushes the whole column: H/S = kh) and → 2 in
+    deep water; at 1.25 Hz in 0.3 m, 1.66 (the regular-waves flume)."""
+    assert abs(wm.piston_transfer(2 * np.pi / 1e-3, 1.0) / 1e-3 - 1) < 1e-5
+    assert abs(wm.piston_transfer(0.1, 10.0) - 2.0) < 1e-12
+    assert abs(wm.piston_transfer(wm.linear_wavelength(0.8, 0.3), 0.3) - 1.664) < 2e-3

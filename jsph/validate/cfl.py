@@ -1,0 +1,61 @@
+"""CFL: the largest stable CFL = δt c0/ε of RK4 with the truncated Gaussian: a dam break run at
+increasing CFL; stable means it finishes (finite, in the domain, density in band). Judged:
+it is at least the run-time check's limit :data:`jsph.scenes.STABLE_CFL`."""
+
+from __future__ import annotations
+
+from functools import partial
+
+from jsph import scenes
+from jsph.validate.core import Case, Measure, register, reported, row, run_scene
+
+
+@register("cfl")
+def cfl_sweep(tier: str) -> Case:
+    """The dam break to 0.6 s at each CFL of the tier."""
+    cfls = {
+        "quick": [1.0, 1.2, 1.4, 1.6, 2.0],
+        "standard": [1.0, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5],
+        "paper": [1.0, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5],
+    }[tier]
+    dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
+    case = Case("cfl", f"CFL sweep, dam break δx = {dx} m to 0.6 s")
+    stable, reached = [], []
+    for cfl in cfls:
+        cfg = {"dx": dx, "t_end": 0.6, "cfl": cfl, "allow_unstable_cfl": True, "snapshot_every": 0.6}
+        s, r, base = run_scene("dam-break", cfg)
+        ok = r.status == "completed"
+        stable.append((cfl, ok))
+        reached.append((cfl, r.steps * s.dt))  # simulated time reached (s)
+        for m in base["measures"]:
+            m.passed = None  # instability is the finding here, not a failure
+        case.rows.append(row(case.name, f"CFL = {cfl}", base, reported("stable", float(ok), None, "-", "-")))
+    largest = max([c for c, ok in stable if ok], default=0.0)
+    case.rows.append(
+        {
+            "case": case.name,
+            "variant": "summary",
+            "measures": [
+                Measure(
+                    "largest stable CFL",
+                    largest,
+                    scenes.STABLE_CFL,
+                    "-",
+                    "jsph.scenes.STABLE_CFL, the run-time check's limit",
+                    "≥ STABLE_CFL",
+                    largest >= scenes.STABLE_CFL,
+                )
+            ],
+        }
+    )
+    case.figure = partial(plot, reached=reached)
+    return case
+
+
+def plot(ax, reached: list) -> None:
+    """The simulated time each CFL reached before it went unstable (0.6 s: stable)."""
+    ax.plot([c for c, _ in reached], [t for _, t in reached], "o-")
+    ax.axvline(scenes.STABLE_CFL, color="k", ls=":", lw=0.8, label="run-time limit STABLE_CFL")
+    ax.set_xlabel("CFL = δt c0 / ε")
+    ax.set_ylabel("simulated time reached (s) of 0.6")
+    ax.legend(fontsize=7)
