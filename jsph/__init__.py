@@ -10,7 +10,7 @@ started (the devices it has are used) or when the default backend is a GPU.
 
 import os
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 
 def _cpu_devices() -> int:

@@ -8,7 +8,7 @@ Each case runs in a fresh subprocess so its peak memory is its own. Cases:
 - ``block-jaxmd``: the reference, the same block stepped by a plain jax-md WC-SPH RK4 step
   written the textbook way (:func:`reference_block`): jax-md ``Sparse`` list, ``[P, 2]`` pair
   arrays, ``segment_sum``, continuity + pressure + Rusanov + gravity, no walls. It times
-  what jsph's layout (one pass, column by column, structure of arrays) buys on this machine.
+  what jsph's layout (one pass, column by column, structure of arrays) buys on the device.
 
 A chunk of steps from rest never rebuilds its neighbour list, so the rebuild is timed on
 its own (``rebuild_s``, a forced rebuild) and charged to every step as

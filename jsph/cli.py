@@ -27,8 +27,9 @@ def cmd_run(args) -> int:
 
     over = _overrides(args)
     if args.resume:
-        from jsph.io import read_attrs
+        from jsph.io import check_run_file, read_attrs
 
+        check_run_file(args.resume, "--resume")
         if args.scene or set(over) - {"t_end"}:
             raise ConfigError("--resume FILE.h5 continues that run as it was configured; give only --t-end with it")
         attrs = read_attrs(args.resume)
@@ -81,9 +82,16 @@ def cmd_run(args) -> int:
 
 
 def cmd_plot(args) -> int:
+    from jsph.io import check_run_file
     from jsph.plot import plot_series, plot_snapshots
 
-    for p in plot_snapshots(args.file, args.times, args.out_dir) + plot_series(args.file, args.out_dir):
+    check_run_file(args.file, "jsph plot")
+    if args.exaggerate <= 0:
+        raise ConfigError(f"--exaggerate {args.exaggerate}: allowed a number > 0")
+    if args.xlim and not args.xlim[0] < args.xlim[1]:
+        raise ConfigError(f"--xlim {args.xlim[0]} {args.xlim[1]}: allowed X0 < X1 (m)")
+    snaps = plot_snapshots(args.file, args.times, args.out_dir, exaggerate=args.exaggerate, xlim=args.xlim)
+    for p in snaps + plot_series(args.file, args.out_dir):
         print(p)
     return 0
 
@@ -113,8 +121,27 @@ def cmd_scenes(args) -> int:
     return 0
 
 
+BENCH_CASES = ("block", "block-jaxmd", "dam-break", "soliton", "impact")
+
+
 def cmd_bench(args) -> int:
     from jsph import bench
+
+    unknown = [c for c in args.cases if c not in BENCH_CASES]
+    if unknown:
+        raise ConfigError(f"jsph bench {unknown[0]!r}: allowed {', '.join(BENCH_CASES)}")
+
+    if args.summary:
+        from jsph import perf_report
+
+        if args.cases:
+            raise ConfigError("--summary rewrites docs from existing records: give no CASE with it")
+        try:
+            perf_report.write_summary(args.summary, args.summary_to, args.attempts)
+        except (FileNotFoundError, ValueError) as e:
+            raise ConfigError(str(e)) from None
+        print(f"summary: {args.summary_to}")
+        return 0
 
     records = bench.main(
         args.cases or ["block"],
@@ -254,6 +281,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("file")
     p.add_argument("--times", type=float, nargs="+", help="times (s); default: four spread over the run")
     p.add_argument("--out-dir")
+    p.add_argument(
+        "--exaggerate", type=float, default=1.0, metavar="F", help="vertical exaggeration of the particle pictures"
+    )
+    p.add_argument("--xlim", type=float, nargs=2, metavar=("X0", "X1"), help="draw only x in [X0, X1] (m)")
     p.set_defaults(func=cmd_plot)
 
     e = sub.add_parser("export", help="an XDMF file beside FILE.h5, so ParaView opens the snapshots as a time series")
@@ -265,8 +296,7 @@ def parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_scenes)
 
     b = sub.add_parser("bench", help="throughput benchmark")
-    cases = ["block", "block-jaxmd", "dam-break", "soliton", "impact"]
-    b.add_argument("cases", nargs="*", choices=cases, metavar="CASE")
+    b.add_argument("cases", nargs="*", metavar="CASE", help=f"of {', '.join(BENCH_CASES)} (default block)")
     b.add_argument("--n", type=int, nargs="+", help="particle counts for the block")
     b.add_argument("--dx", type=float, help="spacing for the scenes (m; dam break 0.01, soliton 0.01, impact 0.02)")
     b.add_argument("--steps", type=int, default=5)
@@ -284,7 +314,10 @@ def parser() -> argparse.ArgumentParser:
         default=["cells", "dense"],
         help="neighbour lists: jsph's cell list, jax-md's Dense and Sparse (the reference)",
     )
-    b.add_argument("--json", metavar="FILE")
+    b.add_argument("--json", metavar="FILE", help="records with provenance: appended to FILE.jsonl, else a JSON list")
+    b.add_argument("--summary", nargs="+", metavar="FILE.jsonl", help="run nothing: write --summary-to from records")
+    b.add_argument("--summary-to", dest="summary_to", default="docs/performance.md", metavar="FILE")
+    b.add_argument("--attempts", metavar="FILE.md", help="the account of what was tried, included in the summary")
     b.set_defaults(func=cmd_bench)
 
     c = sub.add_parser("calibrate", help="fit a solitary wave's (a, h) to a gauge trace by gradients through SPH")

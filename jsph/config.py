@@ -133,4 +133,12 @@ def read_csv_columns(path: str, columns: tuple[str, ...], what: str) -> list:
     names = data.dtype.names or ()
     if any(c not in names for c in columns):
         raise ConfigError(f"{what}: needs a CSV header with columns {', '.join(columns)}; it has {names}")
-    return [np.atleast_1d(data[c]).astype(float) for c in columns]
+    cols = [np.atleast_1d(data[c]).astype(float) for c in columns]
+    for c, values in zip(columns, cols):
+        bad = np.where(~np.isfinite(values))[0]
+        if len(bad):
+            raise ConfigError(
+                f"{what}: row {bad[0] + 1} (line {bad[0] + 2}) has a non-numeric or missing {c!r}; "
+                "allowed finite numbers"
+            )
+    return cols

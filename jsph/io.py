@@ -21,6 +21,7 @@ a killed run leaves everything it had computed.
 from __future__ import annotations
 
 import json
+import os
 from typing import Any
 
 import h5py
@@ -202,6 +203,22 @@ def read_series(path: str, group: str) -> dict[str, Any]:
         if group in ("gauges", "probes"):
             return {name: leaf(g[name]) for name in g}
         return leaf(g)
+
+
+def check_run_file(path: str, what: str) -> None:
+    """A one-line :class:`jsph.config.ConfigError` naming ``what`` (the option) unless
+    ``path`` is a jsph HDF5 run file (it exists, is HDF5, and has the root ``scene`` and
+    ``config`` attributes)."""
+    from jsph.config import ConfigError
+
+    if not os.path.isfile(path):
+        raise ConfigError(f"{what} {path}: no such file")
+    if not h5py.is_hdf5(path):
+        raise ConfigError(f"{what} {path}: not an HDF5 file (a jsph run file from 'jsph run --out FILE.h5')")
+    with h5py.File(path, "r") as f:
+        missing = [k for k in ("scene", "config") if k not in f.attrs]
+    if missing:
+        raise ConfigError(f"{what} {path}: an HDF5 file but not a jsph run file (no root attribute {missing[0]!r})")
 
 
 def read_attrs(path: str) -> dict[str, Any]:

@@ -26,7 +26,7 @@ def moment_terms(w: Array, rx: Array, ry: Array, f: tuple) -> tuple:
     ``w``, ``rx``, ``ry``: [...] weights and scaled offsets; ``f``: a tuple of k sampled
     fields, each [...]. A tuple of arrays rather than one [..., 6 + 3k] array: summed slot by
     slot (:func:`jsph.pairs.pair_sum`) each term stays a vector, which on the CPU is twice as
-    fast as accumulating a stacked array (``benchmarks/NOTES.md``, session 8).
+    fast as accumulating a stacked array (``docs/performance.md``, commit d13aa75).
     """
     wx, wy = w * rx, w * ry
     mom = (w, wx, wy, wx * rx, wx * ry, wy * ry)

@@ -10,16 +10,15 @@ produce a :class:`Pairs`:
   column by column: one ``lax.scan`` step handles the k-th slot of every row at once, so
   every intermediate is a ``[rows]`` vector that stays in cache and the gathered sender
   values are never stored as ``[rows, K]`` arrays (on the CPU this is 6–7× faster than
-  forming the ``[rows, K]`` arrays and reducing them, see ``benchmarks/NOTES.md``);
+  forming the ``[rows, K]`` arrays and reducing them, see ``docs/performance.md``);
 - *sparse*: jax-md's ``Sparse`` format, ``[P]`` pairs, reduced with ``segment_sum``;
 - *all pairs*: every receiver with every sender (a dense table; an O(N²) check).
 
 A dense table's rows may be split over several devices (``Pairs.devices``): each sums its
 share of the rows, reading every sender, and the sums are gathered back on all of them
 (:func:`split_rows`). On the CPU this is how a pass uses more than one core: XLA runs the
-column loop over a few ten thousand rows on one core (the dam break's right-hand side took
-12.7 ms on one core and 13.9 ms on two), and one host device per core
-(see :mod:`jsph`) gives each core its share (9.7 ms, ``benchmarks/NOTES.md``, session 13).
+column loop over a few ten thousand rows on one core, and one host device per core (see
+:mod:`jsph`) gives each core its share (``docs/performance.md``, commit 096101e).
 
 Positions and fields are passed as dictionaries of 1-D arrays (``"x"``, ``"y"`` and any
 others): a structure of arrays, so a pair's values are scalar gathers and a dot product is
@@ -125,7 +124,7 @@ def sorted_pairs(
 
     :func:`pair_sum` returns the sums in the table's row order; the caller puts them back
     in the block's (``.at[rows].set``). ``width``: see :class:`Pairs`. Its rows stay on one
-    device: the mirror points' pass is too short to gain from a split (``benchmarks/NOTES.md``).
+    device: the mirror points' pass is too short to gain from a split (``docs/performance.md``).
     """
     i = jnp.broadcast_to(rows[:, None] + first_row, idx.shape)
     row = jnp.broadcast_to(jnp.arange(idx.shape[0])[:, None], idx.shape)

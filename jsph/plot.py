@@ -15,10 +15,19 @@ import numpy as np  # noqa: E402
 from jsph.io import read_attrs, read_snapshots  # noqa: E402
 
 
-def plot_snapshots(path: str, times: Optional[Sequence[float]] = None, out_dir: Optional[str] = None) -> list[str]:
+def plot_snapshots(
+    path: str,
+    times: Optional[Sequence[float]] = None,
+    out_dir: Optional[str] = None,
+    *,
+    exaggerate: float = 1.0,
+    xlim: Optional[Sequence[float]] = None,
+) -> list[str]:
     """Writes one PNG per chosen time (the nearest snapshot), particles coloured by pressure.
 
-    ``times`` defaults to four snapshots spread over the run. Returns the PNG paths.
+    ``times`` defaults to four snapshots spread over the run. ``exaggerate`` stretches the
+    vertical axis by that factor (a 14.5 m flume 0.7 m deep is a thin strip at true aspect);
+    ``xlim`` = (x0, x1) (m) draws only that window of the flume. Returns the PNG paths.
     """
     snaps = read_snapshots(path)
     if not snaps:
@@ -36,14 +45,20 @@ def plot_snapshots(path: str, times: Optional[Sequence[float]] = None, out_dir: 
     written = []
     for k in picks:
         s = snaps[k]
-        x = s["x"]
+        x, p = s["x"], s["p"]
+        if xlim is not None:
+            inside = (x[:, 0] >= xlim[0]) & (x[:, 0] <= xlim[1])
+            x, p = x[inside], p[inside]
+        if len(x) == 0:
+            raise ValueError(f"{path}: no particle in x = {xlim[0]} to {xlim[1]} m at t = {s['t']:.3f} s")
         span = np.ptp(x, axis=0) + 4 * dx
-        fig, ax = plt.subplots(figsize=(8, max(2.5, 8 * span[1] / max(span[0], 1e-9))), dpi=110)
-        size = max(0.5, (72 * 8 * dx / max(span[0], 1e-9)) ** 2)
-        sc = ax.scatter(x[:, 0], x[:, 1], c=s["p"], s=size, cmap="viridis", vmin=0.0, vmax=pmax, linewidths=0)
-        ax.set_aspect("equal")
+        tall = exaggerate * span[1] / max(span[0], 1e-9)
+        fig, ax = plt.subplots(figsize=(8, min(max(2.5, 8 * tall), 16)), dpi=110)
+        size = max(0.5, (72 * 8 * dx / max(span[0], 1e-9)) ** 2 * max(exaggerate, 1.0))
+        sc = ax.scatter(x[:, 0], x[:, 1], c=p, s=size, cmap="viridis", vmin=0.0, vmax=pmax, linewidths=0)
+        ax.set_aspect(exaggerate)
         ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
+        ax.set_ylabel("y (m)" + (f", exaggerated {exaggerate:g}×" if exaggerate != 1.0 else ""))
         ax.set_title(f"{attrs.get('scene', '')}  t = {s['t']:.3f} s  ({attrs.get('status', '')})")
         fig.colorbar(sc, ax=ax, label="p (Pa)", shrink=0.8)
         name = os.path.join(out_dir, f"{stem}_t{s['t']:.3f}.png")

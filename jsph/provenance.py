@@ -18,6 +18,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]  # the checkout, when jsph is installed editable
 
+# What a run writes into the checkout (reports, records, results): a change there does not make
+# the code that produced it differ from its commit.
+OUTPUTS = ("docs", "benchmarks/results", "calibration/*/result.json", "calibration/*/partial.json")
+
 
 def _git(*args: str) -> str | None:
     try:
@@ -31,13 +35,15 @@ def _git(*args: str) -> str | None:
 
 def git_commit() -> tuple[str | None, bool | None]:
     """(commit, dirty) of the checkout jsph runs from; (None, None) outside a git checkout
-    (an installed wheel). ``dirty``: tracked files differ from the commit."""
+    (an installed wheel). ``dirty``: tracked files other than the outputs (:data:`OUTPUTS`)
+    differ from the commit."""
     if not (ROOT / ".git").exists():
         return None, None
     commit = _git("rev-parse", "HEAD")
     if commit is None:
         return None, None
-    status = _git("status", "--porcelain", "--untracked-files=no")
+    outputs = [f":(glob,exclude){p}" if "*" in p else f":(exclude){p}" for p in OUTPUTS]
+    status = _git("status", "--porcelain", "--untracked-files=no", "--", ".", *outputs)
     return commit, (None if status is None else bool(status))
 
 

@@ -181,4 +181,7 @@ def piston_transfer(wavelength: float, depth: float) -> float:
     the wave height over the stroke, H/S = 2 (cosh 2kh - 1) / (sinh 2kh + 2kh), k = 2π/L. A
     piston moving as a sin(ωt) (stroke S = 2a) makes waves of amplitude a H/S."""
     kh2 = 4 * np.pi * depth / wavelength
+    if kh2 > 50.0:  # deep water: divide through by cosh, which would overflow
+        e = np.exp(-kh2)
+        return float(2 * (1 - 2 * e + e * e) / (1 - e * e + 2 * kh2 * e))
     return float(2 * (np.cosh(kh2) - 1) / (np.sinh(kh2) + kh2))

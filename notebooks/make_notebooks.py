@@ -195,11 +195,12 @@ import numpy as np
 
 import jsph
 from jsph import calibrate as cal
+from jsph import data
 
 SIZE = os.environ.get("JSPH_NOTEBOOK_SIZE", "laptop")
 assert SIZE in ("laptop", "tiny"), f"JSPH_NOTEBOOK_SIZE={SIZE!r}: allowed laptop, tiny"
 REPO = Path(jsph.__file__).resolve().parents[1]
-TRACE = REPO.parent / "shared" / "data" / "composite_beach_incident" / "case_b_gauge4.csv"
+TRACE = data.path("composite_beach_incident/case_b_gauge4.csv")
 STATED = {"d": 0.218, "a": 0.264 * 0.218}  # still-water depth and H/d of case b (the data's README)
 """
 
@@ -208,7 +209,7 @@ CALIBRATION = new_notebook(
         new_markdown_cell(
             "# Calibrating a and h to a laboratory gauge\n\n"
             "The incident gauge G4 (x = 14.06 m) of the USACE composite-beach solitary waves, case b "
-            "(Briggs et al. 1996; `../shared/data/composite_beach_incident`, with its provenance). "
+            "(Briggs et al. 1996; `jsph/data/composite_beach_incident`, with its provenance). "
             "The soliton's amplitude a, depth h and a time shift t0 are fitted to the incident crest by "
             "Gauss–Newton with forward-mode Jacobians through the whole SPH flume, from the analytic "
             "sech² guess. The `laptop` size is the configuration of `calibration/composite_beach/run.py`: "
@@ -264,7 +265,7 @@ plt.show()"""
         new_markdown_cell(
             "## The committed result\n\n"
             "What `python calibration/composite_beach/run.py` last wrote and committed, so the numbers "
-            "can be read without running anything (`calibration/README.md` says which session made it), "
+            "can be read without running anything (`docs/calibration.md` names the commit that made it), "
             "with the check of the fitted t0 against the laboratory's recorded paddle motion."
         ),
         new_code_cell(

@@ -64,3 +64,11 @@ def test_calibrate_rejects_a_bad_trace(tmp_path, capsys):
     csv.write_text("t,eta\n0.0,0.0\n0.1,0.01\n0.1,0.02\n0.3,0.0\n")
     assert main(["calibrate", "--trace", str(csv), "--gauge-x", "1.0"]) == 2
     assert "strictly increasing" in capsys.readouterr().err
+
+
+def test_a_trace_with_a_non_numeric_cell_names_its_row(tmp_path, capsys):
+    csv = tmp_path / "trace.csv"
+    csv.write_text("t,eta\n0.0,0.0\n0.1,0.01\n0.2,n/a\n0.3,0.0\n")
+    assert main(["calibrate", "--trace", str(csv), "--gauge-x", "1.0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "row 3 (line 4)" in err and "'eta'" in err and len(err.splitlines()) == 1

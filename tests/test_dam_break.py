@@ -5,21 +5,14 @@ slip-wall model has neither of, so the computed front runs ahead (about 15 % at
 t sqrt(2g/L) = 1, 11 % at 2.9) while its speed matches within 5 %.
 """
 
-import os
-
 import numpy as np
 import pytest
 
-from jsph import runner, scenes
-
-LAB = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data", "dam_break_koshizuka_oka_1996")
+from jsph import data, runner, scenes
 
 
 def _lab():
-    path = os.path.join(LAB, "front_position.csv")
-    if not os.path.exists(path):
-        pytest.skip("../shared/data is not beside the checkout")
-    return np.loadtxt(path, delimiter=",", skiprows=1)
+    return np.loadtxt(data.path("dam_break_koshizuka_oka_1996/front_position.csv"), delimiter=",", skiprows=1)
 
 
 @pytest.fixture(scope="module")

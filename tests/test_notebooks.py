@@ -6,7 +6,6 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-LAB_TRACE = Path(__file__).parents[2] / "shared" / "data" / "composite_beach_incident" / "case_b_gauge4.csv"
 NOTEBOOKS = sorted((Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
 
 
@@ -16,8 +15,6 @@ def test_there_is_a_notebook_per_flume():
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_notebook_executes_at_tiny_size(path, tmp_path, monkeypatch):
-    if path.stem == "calibration" and not LAB_TRACE.exists():
-        pytest.skip("../shared/data is not beside the checkout (the calibration notebook reads its gauge trace)")
     monkeypatch.setenv("JSPH_NOTEBOOK_SIZE", "tiny")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(path, as_version=4)

@@ -2,7 +2,7 @@
 
 The trace is gauge G4 at x = 14.06 m in the flat part of the flume (still-water depth
 d = 0.218 m stated, H/d = 0.264 measured: a = 0.0576 m), from
-``../shared/data/composite_beach_incident/case_b_gauge4.csv`` (see that folder's README for
+``jsph/data/composite_beach_incident/case_b_gauge4.csv`` (see that folder's README for
 the provenance). (a, h, t0) are fitted by Gauss–Newton with forward-mode Jacobians from the
 analytic sech² guess, over the incident crest's window 268.5–271.5 s of the laboratory clock.
 
@@ -10,8 +10,8 @@ The model flume is ``flume.toml`` beside this script: jsph's soliton flume (Gori
 flat bed, dx = d/8, c0 = 6 √(g(h + a)), CFL 1.2) with the gauge 4 m from the piston and a
 2 m damping zone from 6.5 m to the end wall at 8.5 m. Why not the laboratory's 14.06 m: the forward
 tangents of an SPH run at 8 particles over the depth grow exponentially at the free-surface
-corners by the walls (e-folding 0.4-0.7 s; session 6 and 7 figures in calibration/README.md),
-so over the 11 s a 14 m flume needs, ∂η/∂h is noise (session 6: h never moved). With t0
+corners by the walls (docs/calibration.md), so over the 11 s a 14 m
+flume needs, ∂η/∂h is noise (in a 17 m flume h never moved). With t0
 fitted, the 10.06 m not simulated only shift the clock; the script checks that shift against
 the laboratory's recorded paddle motion (``paddle_stroke.csv``): the paddle's mid-stroke time
 the fit implies, t0 + (λ + A)/c - (14.06 m - 4 m)/c with Goring's λ, A and c = √(g(h + a))
@@ -30,11 +30,12 @@ from pathlib import Path
 import numpy as np
 
 from jsph import calibrate as cal
+from jsph import data, provenance
 from jsph import wavemaker as wm
 
 HERE = Path(__file__).parent
-DATA_DIR = HERE.parents[1].parent / "shared" / "data" / "composite_beach_incident"
-DATA = DATA_DIR / "case_b_gauge4.csv"
+DATA_DIR = data.ROOT / "composite_beach_incident"
+DATA = data.path("composite_beach_incident/case_b_gauge4.csv")
 STATED = {"d": 0.218, "H_over_d": 0.264}
 LAB_GAUGE_X = 14.06  # m from the laboratory paddle's rest position
 MODEL_GAUGE_X = 4.0  # m from the model's piston (flume.toml)
@@ -116,7 +117,7 @@ def main():
     out = {
         "scene": "calibration/composite_beach/flume.toml",
         "config": SCENE,
-        "trace": "shared/data/composite_beach_incident/case_b_gauge4.csv",
+        "trace": "jsph/data/composite_beach_incident/case_b_gauge4.csv",
         "gauge_x": MODEL_GAUGE_X,
         "lab_gauge_x": LAB_GAUGE_X,
         "window": WINDOW,
@@ -126,6 +127,7 @@ def main():
         "vs_stated": {"h": res.params["h"] / STATED["d"] - 1.0, "a": res.params["a"] / a_stated - 1.0},
         "celerity_check": celerity_check(res.params),
         "iteration_wall_times_s": earlier_times + list(np.diff(stamps)),  # the first includes compiling
+        "provenance": provenance.record(),
     }
     if RESUME:  # loss_history, iterations and wall_time_s above are the resumed run's own
         out["resumed_after"] = {"iterations": history[:done], "wall_time_s": float(sum(earlier_times))}

@@ -1,11 +1,10 @@
 """The lab flume at rest: how far its particles move in 4 s (the free-surface slow mode).
 
 Run from the repository root:  python calibration/diagnostics/still_lab_flume.py ["{'viscosity': True}"]
-Session 6's full-length composite-beach flume (dx = d/8, 17 m, CFL 1.2, c0 = 6 sqrt(g(h + a)),
+The full-length composite-beach flume (dx = d/8, 17 m, CFL 1.2, c0 = 6 sqrt(g(h + a)),
 no damping zone) with a = 1e-6 m, float32: the largest displacement and speed near the piston,
 mid-flume and at the end wall, then per row of the initial lattice. The argument is a dict of
-scene overrides. Figures: calibration/README.md, "The laboratory fit: why the model flume is
-8.5 m".
+scene overrides. Figures: docs/calibration.md, "The laboratory fit: why the model flume is 8.5 m".
 """
 
 import sys

@@ -25,6 +25,7 @@ import jax.numpy as jnp
 jax.config.update("jax_enable_x64", True)
 
 from jsph import calibrate as cal  # noqa: E402
+from jsph import provenance  # noqa: E402
 
 HERE = Path(__file__).parent
 CHUNK = 20
@@ -61,7 +62,9 @@ def main():
         row["compile_s"] = time.perf_counter() - t0
         print(json.dumps(row), flush=True)
         rows.append(row)
-    (HERE / "result.json").write_text(json.dumps({"device": str(jax.devices()[0]), "rows": rows}, indent=1))
+    (HERE / "result.json").write_text(
+        json.dumps({"device": str(jax.devices()[0]), "rows": rows, "provenance": provenance.record()}, indent=1)
+    )
     return 0
 
 

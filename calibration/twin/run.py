@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from jsph import calibrate as cal
-from jsph import runner, scenes
+from jsph import provenance, runner, scenes
 
 HERE = Path(__file__).parent
 TRUTH = {"a": 0.03, "h": 0.1}
@@ -52,6 +52,7 @@ def main():
         **res.to_json(),
         "error_vs_truth": {k: res.params[k] / TRUTH[k] - 1.0 for k in TRUTH},
         "iteration_wall_times_s": list(np.diff(stamps)),  # the first includes compiling
+        "provenance": provenance.record(),
     }
     (HERE / "result.json").write_text(json.dumps(out, indent=1))
     print(json.dumps({k: out[k] for k in ("params", "stderr", "error_vs_truth", "iterations", "wall_time_s")}))

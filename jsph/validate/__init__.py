@@ -14,7 +14,8 @@ its case function and plotting in its ``plot``:
   soliton_width, impact, cfl, sound_speed, precision
 
 Tiers: ``quick`` runs in minutes on 2 CPU cores (coarse, short); ``standard`` is the CPU
-evidence (hours); ``paper`` has the paper's resolutions, for a GPU.
+evidence (hours); ``paper`` has the paper's resolutions, for a GPU. ``smoke`` (not offered by
+the CLI) runs every case in seconds, for the tests.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from jsph.validate import (  # noqa: F401  (each registers its case: the catalog
 )
 
 # isort: on
-from jsph.validate.core import CASES, TIERS, Case, Measure, register, run_scene
+from jsph.validate.core import CASES, SMOKE, TIERS, Case, Measure, register, run_scene
 from jsph.validate.report import case_passed, load_cases, write_report, write_summary
 
 QUICK = ("still-water", "dam-break", "regular-waves", "soliton", "cfl", "sound-speed", "precision")
@@ -51,6 +52,7 @@ QUICK = ("still-water", "dam-break", "regular-waves", "soliton", "cfl", "sound-s
 __all__ = [
     "CASES",
     "QUICK",
+    "SMOKE",
     "TIERS",
     "Case",
     "Measure",
@@ -73,7 +75,7 @@ def validate(
 ) -> list:
     """Runs the named cases (default: the tier's catalogue) and writes the report to ``out``;
     a case that raises is reported as failed, with the error, and the others still run."""
-    if tier not in TIERS:
+    if tier not in TIERS + (SMOKE,):
         raise ValueError(f"--tier {tier!r}: allowed {', '.join(TIERS)}")
     names = list(names or (QUICK if tier == "quick" else CASES))
     unknown = [n for n in names if n not in CASES]

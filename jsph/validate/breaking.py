@@ -27,11 +27,11 @@ def breaking(tier: str) -> Case:
     """a/h = 0.70 reaches the wall unbroken and 0.75 breaks before it (δx ≤ h/20)."""
     # a/h stops at the scenes' solitary-wave limit 0.78 (a Goring stroke above it is refused)
     top = scenes.SOLITARY_LIMIT
-    ratios = {"quick": [0.75], "standard": [0.6, 0.7, 0.75, top], "paper": [0.6, 0.7, 0.75, top]}[tier]
-    dx = {"quick": 0.0125, "standard": 0.005, "paper": 0.0025}[tier]
-    h, length = 0.1, 2.5
+    ratios = {"smoke": [0.75], "quick": [0.75], "standard": [0.6, 0.7, 0.75, top], "paper": [0.6, 0.7, 0.75, top]}[tier]
+    dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.005, "paper": 0.0025}[tier]
+    h, length = 0.1, (1.1 if tier == "smoke" else 2.5)
     resolved = h / dx >= RESOLVES - 1e-9
-    case = Case("breaking", f"Breaking limit, δx = {dx} m, 2.5 m flume")
+    case = Case("breaking", f"Breaking limit, δx = {dx} m, {length:g} m flume")
     speed_ratio = {}  # a/h -> (snapshot times, max u_x / c)
     for e in ratios:
         a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point

@@ -14,11 +14,12 @@ from jsph.validate.core import Case, Measure, register, reported, row, run_scene
 def cfl_sweep(tier: str) -> Case:
     """The dam break to 0.6 s at each CFL of the tier."""
     cfls = {
+        "smoke": [1.2, 2.0],
         "quick": [1.0, 1.2, 1.4, 1.6, 2.0],
         "standard": [1.0, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5],
         "paper": [1.0, 1.2, 1.3, 1.4, 1.5, 1.75, 2.0, 2.5],
     }[tier]
-    dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
+    dx = {"smoke": 0.1, "quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
     case = Case("cfl", f"CFL sweep, dam break δx = {dx} m to 0.6 s")
     stable, reached = [], []
     for cfl in cfls:

@@ -29,6 +29,7 @@ FROM = 15  # particles over the depth from which the band is judged
 def convergence(tier: str) -> Case:
     """Loss and self-convergence per formulation and δx."""
     dxs = {
+        "smoke": [0.0125, 0.01],
         "quick": [0.0125, 0.01],
         "standard": [0.01, 0.0067, 0.005, 0.0025],  # h/10, h/15, h/20, h/40
         "paper": [0.005, 0.0033, 0.0025, 0.00125],
@@ -42,6 +43,8 @@ def convergence(tier: str) -> Case:
     if tier == "quick":
         forms = {k: forms[k] for k in ("Rusanov + Δρ", "δ-SPH")}
     a, h, length, x_gauge = 0.025, 0.1, 2.0, 1.5
+    if tier == "smoke":
+        forms, length, x_gauge = {"Rusanov + Δρ": forms["Rusanov + Δρ"]}, 1.1, 1.0
     case = Case("convergence", f"Soliton convergence: crest loss at {x_gauge} m against δx and wall time")
     curves = {}
     t_wall = wm.goring_crest_time(length, a, h)

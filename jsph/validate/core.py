@@ -23,6 +23,7 @@ import numpy as np
 from jsph import data, provenance, runner, scenes
 
 TIERS = ("quick", "standard", "paper")
+SMOKE = "smoke"  # every case at a seconds-long size, for the tests: measured, not meant to pass
 
 
 @dataclass

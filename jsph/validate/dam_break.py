@@ -18,8 +18,8 @@ SOURCE = f"Koshizuka & Oka (1996), jsph/data/{LAB}"
 def dam_break(tier: str) -> Case:
     """The front speed and position against the laboratory, the front reaching the far wall,
     and the energy gain bounded by the initial compression's elastic energy."""
-    dx = {"quick": 0.05, "standard": 0.02, "paper": 0.005}[tier]
-    t_end = {"quick": 1.4, "standard": 2.5, "paper": 2.5}[tier]
+    dx = {"smoke": 0.1, "quick": 0.05, "standard": 0.02, "paper": 0.005}[tier]
+    t_end = {"smoke": 1.0, "quick": 1.4, "standard": 2.5, "paper": 2.5}[tier]
     case = Case("dam-break", f"Dam break, L = 1 m, δx = {dx} m, {t_end} s")
     lab = reference_csv(LAB)  # t (s), x_front (m), L = 1 m; missing is an error
     cfg = {"dx": dx, "t_end": t_end, "snapshot_every": 0.02, "cfl": 1.0}

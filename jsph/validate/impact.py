@@ -29,11 +29,11 @@ PAPER = "Lu et al. (2021) sec. 5.4, measured at 73 mm"
 @register("impact")
 def impact(tier: str) -> Case:
     """The impact flume and, beyond the quick tier, its round-off twin."""
-    dx = {"quick": 0.08, "standard": 0.02, "paper": 0.0025}[tier]
-    t_end = {"quick": 2.0, "standard": 12.0, "paper": 12.0}[tier]
+    dx = {"smoke": 0.085, "quick": 0.08, "standard": 0.02, "paper": 0.0025}[tier]
+    t_end = {"smoke": 0.3, "quick": 2.0, "standard": 12.0, "paper": 12.0}[tier]
     case = Case("impact", f"Wave impact, δx = {dx} m, {t_end:g} s")
     variants = {"Rusanov + Δρ": {}}
-    if tier != "quick":
+    if tier not in ("smoke", "quick"):
         variants["Rusanov + Δρ, twin: ρ0 × (1 + 10⁻⁶)"] = {"rho0": 1000.001}
     records = {}  # variant -> (t, p [T, probes], t_impact)
     heights = []
@@ -62,7 +62,7 @@ def impact(tier: str) -> Case:
             mm = f"{zj * 1000:.0f} mm"
             peak, plateau = rd["first_peak"] / 100.0, rd["plateau"] / 100.0
             measures.append(reported(f"impact time at {mm} (s)", rd["t_impact"], None, "s", "-"))
-            if at_73 and tier != "quick":
+            if at_73 and tier not in ("smoke", "quick"):
                 twin = "one run's peak at this δx is not reproducible (see the round-off twin)"
                 lo, hi = PAPER_IMPACT["first_peak_mbar"], PAPER_COMPUTED_MAX
                 ok_peak = lo <= peak <= hi

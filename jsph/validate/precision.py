@@ -13,7 +13,7 @@ from jsph.validate.core import Case, Measure, register, reported, row, run_scene
 @register("precision")
 def precision(tier: str) -> Case:
     """The dam break in float64 and in float32."""
-    dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
+    dx = {"smoke": 0.1, "quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
     case = Case("precision", f"float32 against float64, dam break δx = {dx} m to 0.8 s")
     runs = {}
     for dtype in ("float64", "float32"):

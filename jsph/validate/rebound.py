@@ -17,8 +17,9 @@ from jsph.validate.soliton import soliton_run
 @register("rebound")
 def rebound(tier: str) -> Case:
     """Run-up within 0.5 δx + 10 % of the third order, for the crest that arrives."""
-    ratios = {"quick": [0.1, 0.3], "standard": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6], "paper": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]}
-    dx = {"quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
+    six = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    ratios = {"smoke": [0.3], "quick": [0.1, 0.3], "standard": six, "paper": six}
+    dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
     h, length = 0.1, 1.5
     case = Case("rebound", f"Soliton run-up at a wall, δx = {dx} m, 1.5 m flume")
     pts = []

@@ -44,9 +44,10 @@ def regular_waves(tier: str) -> Case:
     """Wavelength within the paper's own error against linear theory at each frequency (Table
     1), the amplitude at the first gauge within 10 % of piston theory, reflection under the
     paper's 5 %."""
-    freqs = {"quick": [1.25], "standard": [1.25, 1.5, 1.75, 2.0], "paper": [1.25, 1.5, 1.75, 2.0]}[tier]
-    dx = {"quick": 0.03, "standard": 0.015, "paper": 0.006}[tier]
-    t_end = {"quick": 6.0, "standard": 10.0, "paper": 10.0}[tier]
+    four = [1.25, 1.5, 1.75, 2.0]
+    freqs = {"smoke": [1.25], "quick": [1.25], "standard": four, "paper": four}[tier]
+    dx = {"smoke": 0.0375, "quick": 0.03, "standard": 0.015, "paper": 0.006}[tier]
+    t_end = {"smoke": 2.0, "quick": 6.0, "standard": 10.0, "paper": 10.0}[tier]
     case = Case("regular-waves", f"Regular waves, H = {DEPTH} m, δx = {dx} m, {t_end:g} s")
     gauges = [round(0.4 + 0.05 * j, 3) for j in range(21)]  # 0.4 … 1.4 m, before the damping zone
     prof = {}
@@ -54,7 +55,7 @@ def regular_waves(tier: str) -> Case:
         cfg = {"dx": dx, "t_end": t_end, "f": f, "cfl": 1.0, "snapshot_every": t_end, "gauges": gauges}
         s, r, base = run_scene("regular-waves", cfg)
         o = r.observables
-        n_per = 3 if tier != "quick" else 2
+        n_per = 2 if tier in ("smoke", "quick") else 3
         window = o["t"] > t_end - n_per / f
         fits = [analysis.harmonic_fit(o["t"][window], o["eta"][window, j], f) for j in range(len(gauges))]
         amp = np.array([a for a, _ in fits])

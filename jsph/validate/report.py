@@ -16,6 +16,8 @@ from pathlib import Path
 from jsph import provenance
 from jsph.validate.core import CASES, Case, Measure
 
+RUN_CHECKS = ("run finished", "fluid volume change", "mass change")  # every run's own checks
+
 
 def jsonable(row: dict) -> dict:
     out = dict(row)
@@ -180,6 +182,9 @@ def write_summary(dirs: list, path: Path) -> None:
         "A criterion is at least as tight as the paper's own error where the paper reports one",
         "(Lu et al. 2021: Table 1's wavelengths, the reflection under 5 %, the celerity of eq. 16,",
         "the 5.6 % rebound loss, breaking between a/h 0.70 and 0.75, the impact's 170 / 50 mbar).",
+        "A case carries the criteria of the commit that made it (`made by`; `–`: made before records",
+        "named their commit). The tables list the judged measures; each run's own checks (it finished,",
+        "its volume stayed in the weakly compressible band) appear only where they failed.",
         "",
         table_row(["case", *(f"{t}: passed" for t in tiers), *(f"{t}: made by" for t in tiers)]),
         table_row(["---"] * (1 + 2 * len(tiers))),
@@ -207,7 +212,7 @@ def write_summary(dirs: list, path: Path) -> None:
                 continue
             for r in c.rows:
                 for m in r["measures"]:
-                    if m.passed is None:
+                    if m.passed is None or (m.passed and m.name.startswith(RUN_CHECKS)):
                         continue
                     mark = "yes" if m.passed else "**no**"
                     lines.append(

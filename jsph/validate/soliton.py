@@ -31,7 +31,7 @@ def sech2_profile_error(t: np.ndarray, eta: np.ndarray, a: float, h: float, g: f
 def soliton_run(a: float, dx: float, length: float, t_end: float, extra: Optional[dict] = None, keep=False):
     """The soliton scene with gauges at 0.5, 1, 1.5, 2 m (those inside the flume) and one by
     the wall: (setup, result, row, gauges)."""
-    gauges = [g for g in (0.5, 1.0, 1.5, 2.0) if g < length - 0.05] + [length - 0.01]
+    gauges = [g for g in (0.5, 1.0, 1.5, 2.0) if g < length - 0.05] + [round(length - 0.01, 6)]
     cfg = {
         "dx": dx,
         "length": length,
@@ -52,27 +52,30 @@ def soliton_run(a: float, dx: float, length: float, t_end: float, extra: Optiona
 @register("soliton")
 def soliton(tier: str) -> Case:
     """The soliton a/h = 0.25 and its rebound."""
-    dx = {"quick": 0.0125, "standard": 0.005, "paper": 0.0025}[tier]
-    a, h, length = 0.025, 0.1, 2.5
-    t_end = 4.4
-    case = Case("soliton", f"Soliton a/h = 0.25, δx = {dx} m, 2.5 m flume")
+    dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.005, "paper": 0.0025}[tier]
+    a, h = 0.025, 0.1
+    length = 1.1 if tier == "smoke" else 2.5
+    t_wall = wm.goring_crest_time(length, a, h)
+    t_end = t_wall + 0.7 if tier == "smoke" else 4.4
+    case = Case("soliton", f"Soliton a/h = 0.25, δx = {dx} m, {length:g} m flume")
     s, r, base, gauges = soliton_run(a, dx, length, t_end)
     o = r.observables
     t, eta = o["t"], o["eta"]
-    t_wall = wm.goring_crest_time(length, a, h)
+    k = len(gauges) - 1  # the gauges before the one by the wall: 0.5, 1, 1.5, 2 m in the 2.5 m flume
+    at_1, last = gauges[1], gauges[k - 1]
     # crest heights and times from a sech² fit over each passage (the highest sample carries
-    # the gauge's δx-scale noise; it is reported beside, at 2 m)
-    crests = [analysis.sech2_fit(t, eta[:, j], h, before=t_wall) for j in range(4)]
+    # the gauge's δx-scale noise; it is reported beside, at the last gauge)
+    crests = [analysis.sech2_fit(t, eta[:, j], h, before=t_wall) for j in range(k)]
     amps = np.array([c[0] for c in crests]) / a
-    peak_2m = analysis.crest(t, eta[:, 3], before=t_wall)[1] / a
-    c_meas = analysis.celerity(np.array(gauges[:4]), np.array([c[1] for c in crests]))
+    peak_last = analysis.crest(t, eta[:, k - 1], before=t_wall)[1] / a
+    c_meas = analysis.celerity(np.array(gauges[:k]), np.array([c[1] for c in crests]))
     c16, c15 = float(wm.solitary_celerity(a, h)), float(wm.solitary_celerity_higher(a, h))
     prof_err = sech2_profile_error(t[t < t_wall], eta[t < t_wall, 1], a, h)
-    a_arrive = crests[3][0]
+    a_arrive = crests[k - 1][0]
     runup = float(np.max(o["runup"]))
     r2 = analysis.runup_theory(a_arrive, h)
-    # the reflected crest passes the 2 m gauge after the wall: its height against the incident one
-    back = analysis.sech2_fit(t, eta[:, 3], h, after=t_wall + 0.2)[0]
+    # the reflected crest passes the last gauge after the wall: its height against the incident one
+    back = analysis.sech2_fit(t, eta[:, k - 1], h, after=t_wall + 0.2)[0]
     loss = 1.0 - back / a_arrive
     per_depth = f"{h / dx:.0f} particles over the depth"
     kept = "a soliton keeps its amplitude; 3 % holds the ~1.5-2 % reshaping of the generated wave (soliton-width)"
@@ -81,11 +84,11 @@ def soliton(tier: str) -> Case:
             case.name,
             "Rusanov + Δρ, a/h = 0.25",
             base,
-            within("crest a(1 m) / a", float(amps[1]), 1.0, "-", kept, 0.03, note=per_depth),
-            within("crest a(2 m) / a", float(amps[3]), 1.0, "-", kept, 0.03, note=per_depth),
-            reported("crest a(2 m) / a, highest sample", float(peak_2m), 1.0, "-", "as above"),
+            within(f"crest a({at_1:g} m) / a", float(amps[1]), 1.0, "-", kept, 0.03, note=per_depth),
+            within(f"crest a({last:g} m) / a", float(amps[k - 1]), 1.0, "-", kept, 0.03, note=per_depth),
+            reported(f"crest a({last:g} m) / a, highest sample", float(peak_last), 1.0, "-", "as above"),
             within(
-                "celerity 0.5-2 m (m/s)",
+                f"celerity {gauges[0]:g}-{last:g} m (m/s)",
                 c_meas,
                 c16,
                 "m/s",
@@ -95,7 +98,7 @@ def soliton(tier: str) -> Case:
             ),
             reported("celerity against eq. 15 (m/s)", c_meas, c15, "m/s", "Lu et al. (2021) eq. 15"),
             Measure(
-                "crest profile at 1 m: RMS(η - sech²) / a_m",
+                f"crest profile at {at_1:g} m: RMS(η - sech²) / a_m",
                 prof_err,
                 0.0,
                 "-",
@@ -114,7 +117,7 @@ def soliton(tier: str) -> Case:
                 "",
             ),
             Measure(
-                "amplitude lost after the rebound (at 2 m)",
+                f"amplitude lost after the rebound (at {last:g} m)",
                 float(loss),
                 PAPER_REBOUND_LOSS,
                 "-",
@@ -125,7 +128,7 @@ def soliton(tier: str) -> Case:
             ),
         )
     )
-    case.figure = partial(plot, x=gauges[:4], amps=amps)
+    case.figure = partial(plot, x=gauges[:k], amps=amps)
     return case
 
 

@@ -24,8 +24,11 @@ XS = (0.5, 1.0, 1.5)
 @register("soliton-width")
 def soliton_width(tier: str) -> Case:
     """Both strokes at the tier's δx; a summary row per δx judges that they converge."""
-    dxs = {"quick": [0.01], "standard": [0.0067, 0.005], "paper": [0.0025, 0.00125]}[tier]
+    dxs = {"smoke": [0.0125], "quick": [0.01], "standard": [0.0067, 0.005], "paper": [0.0025, 0.00125]}[tier]
     a, h, length = 0.025, 0.1, 2.0
+    xs = XS
+    if tier == "smoke":
+        length, xs = 1.1, (0.5, 1.0)
     case = Case(
         "soliton-width", "Goring's stroke for the KdV and for Rayleigh's sech²: crest height and width along the flume"
     )
@@ -38,11 +41,11 @@ def soliton_width(tier: str) -> Case:
         for dx in dxs:
             s, r, base, gauges = soliton_run(a, dx, length, t_wall - 0.2, {"soliton_width": width})
             o = r.observables
-            fits = [analysis.sech2_fit(o["t"], o["eta"][:, gauges.index(x)], h) for x in XS]
+            fits = [analysis.sech2_fit(o["t"], o["eta"][:, gauges.index(x)], h) for x in xs]
             label = f"{width}, δx = {dx}"
-            curves[label] = (XS, [f[0] / a for f in fits], [f[2] * k_kdv * c for f in fits])
+            curves[label] = (xs, [f[0] / a for f in fits], [f[2] * k_kdv * c for f in fits])
             measures = []
-            for x, (amp, _, dur) in zip(XS, fits):
+            for x, (amp, _, dur) in zip(xs, fits):
                 measures += [
                     reported(f"A({x} m)/a - 1 (sech² fit)", amp / a - 1.0, 0.0, "-", "a soliton keeps its amplitude"),
                     reported(
@@ -65,16 +68,16 @@ def soliton_width(tier: str) -> Case:
                 "variant": f"both strokes, δx = {dx}",
                 "measures": [
                     Measure(
-                        f"|ΔT κ_KdV c| between the strokes at {XS[-1]} m",
+                        f"|ΔT κ_KdV c| between the strokes at {xs[-1]} m",
                         gap_t[-1],
                         gap_t[0],
                         "-",
-                        f"{src}; reference: the gap at {XS[0]} m",
+                        f"{src}; reference: the gap at {xs[0]} m",
                         "< reference",
                         gap_t[-1] < gap_t[0],
                     ),
                     Measure(
-                        f"|ΔA/a| between the strokes at {XS[-1]} m",
+                        f"|ΔA/a| between the strokes at {xs[-1]} m",
                         gap_a[-1],
                         None,
                         "-",

@@ -21,8 +21,9 @@ KE_BAND = 0.005
 @register("sound-speed")
 def sound_speed(tier: str) -> Case:
     """The dam break to 0.6 s at each c0 of the tier."""
-    factors = {"quick": [5.0, 10.0, 20.0], "standard": [5.0, 10.0, 20.0, 40.0], "paper": [5.0, 10.0, 20.0, 40.0]}
-    dx = {"quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
+    three, four = [5.0, 10.0, 20.0], [5.0, 10.0, 20.0, 40.0]
+    factors = {"smoke": three, "quick": three, "standard": four, "paper": four}
+    dx = {"smoke": 0.1, "quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
     case = Case("sound-speed", f"Sound speed, dam break δx = {dx} m to 0.6 s")
     runs = []
     for fac in factors[tier]:

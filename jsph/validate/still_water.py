@@ -62,8 +62,8 @@ def still_water(tier: str) -> Case:
     drift, with the Δρ term on and off, with/without artificial viscosity, and with no density
     diffusion or δ-SPH's (to see which term makes or takes energy)."""
     H = 0.5
-    dx = {"quick": H / 16, "standard": H / 20, "paper": H / 50}[tier]
-    t_end = {"quick": 4.0, "standard": 20.0, "paper": 20.0}[tier]
+    dx = {"smoke": H / 8, "quick": H / 16, "standard": H / 20, "paper": H / 50}[tier]
+    t_end = {"smoke": 0.2, "quick": 4.0, "standard": 20.0, "paper": 20.0}[tier]
     variants = [
         ("Rusanov + Δρ, viscosity α = 0.02", {"diffusion": "rusanov", "viscosity": True}, True),
         ("Rusanov + Δρ, no viscosity", {"diffusion": "rusanov"}, False),
@@ -72,10 +72,12 @@ def still_water(tier: str) -> Case:
         ("no density diffusion, viscosity", {"diffusion": "none", "viscosity": True}, False),
         ("δ-SPH, viscosity", {"diffusion": "delta-sph", "viscosity": True}, False),
     ]
+    if tier == "smoke":
+        variants = variants[:2]
     case = Case("still-water", f"Still water, H = {H} m, {t_end:g} s")
     series, energy_t = {}, {}
     for label, extra, judged in variants:
-        every = {"quick": 0.05, "standard": 0.1, "paper": 0.1}[tier]
+        every = {"smoke": 0.05, "quick": 0.05, "standard": 0.1, "paper": 0.1}[tier]
         cfg = {"length": H, "h": H, "dx": dx, "t_end": t_end, "snapshot_every": every, "cfl": 1.0, **extra}
         s, r, base = run_scene("still-water", cfg, keep_snapshots=True)
         if not judged:  # a variant shown for comparison: its instability is a finding, not a failure

@@ -1,0 +1,27 @@
+"""jsph.provenance: a record names the commit, versions, command, date and device."""
+
+import re
+
+import jax
+
+from jsph import provenance
+
+
+def test_record_has_every_field():
+    made = provenance.record("jsph bench dam-break")
+    assert made["command"] == "jsph bench dam-break"
+    assert made["jax"] == jax.__version__ and made["jsph"]
+    assert re.fullmatch(r"\d{4}-\d\d-\d\d \d\d:\d\d:\d\d UTC", made["date"])
+    dev = made["device"]
+    assert dev["platform"] == jax.devices()[0].platform and dev["cpu_cores"] >= 1 and dev["cpu_model"]
+    if (provenance.ROOT / ".git").exists():  # a checkout: the commit and whether it is dirty
+        assert re.fullmatch(r"[0-9a-f]{40}", made["commit"]) and isinstance(made["dirty"], bool)
+    else:  # an installed wheel has no commit to name
+        assert made["commit"] is None
+
+
+def test_command_line_and_machine_kind():
+    assert provenance.command_line(["/x/.venv/bin/jsph", "bench", "--n", "10 000"]) == "jsph bench --n '10 000'"
+    kind = provenance.machine_kind()
+    assert re.fullmatch(r"[a-z0-9-]+", kind)
+    assert provenance.device_name().startswith(jax.devices()[0].platform)
