@@ -9,8 +9,8 @@ computed 265 mbar, the plateau at 73 mm within ±50 % of the measured 50 mbar.
 
 Beyond the quick tier the run has a twin with ρ0 raised by 10⁻⁶ (1000.001 kg/m³, a
 round-off-sized change): how far the two readings differ is how far a reading of this
-breaking-wave impact can be trusted at that δx. The quick tier's run ends before the wave
-reaches the wall: only its gauge is judged."""
+breaking-wave impact can be trusted at that δx. The quick tier's run (5 s) ends after the
+crest has passed the gauge and before the wave reaches the wall: only its gauge is judged."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from functools import partial
 import numpy as np
 
 from jsph import analysis
+from jsph import wavemaker as wm
 from jsph.validate.core import Case, Measure, register, reported, row, run_scene, within
 
 PAPER_IMPACT = {"first_peak_mbar": 170.0, "plateau_mbar": 50.0}  # measured (Lu et al. 2021, sec. 5.4)
@@ -30,7 +31,7 @@ PAPER = "Lu et al. (2021) sec. 5.4, measured at 73 mm"
 def impact(tier: str) -> Case:
     """The impact flume and, beyond the quick tier, its round-off twin."""
     dx = {"smoke": 0.085, "quick": 0.08, "standard": 0.02, "paper": 0.0025}[tier]
-    t_end = {"smoke": 0.3, "quick": 2.0, "standard": 12.0, "paper": 12.0}[tier]
+    t_end = {"smoke": 0.3, "quick": 5.0, "standard": 12.0, "paper": 12.0}[tier]  # the crest passes 2.8 m at 4.2 s
     case = Case("impact", f"Wave impact, δx = {dx} m, {t_end:g} s")
     variants = {"Rusanov + Δρ": {}}
     if tier not in ("smoke", "quick"):
@@ -46,6 +47,9 @@ def impact(tier: str) -> Case:
         heights = s.config["probes"]
         reads = [analysis.impact_pressure(t, p[:, j]) for j in range(p.shape[1])]
         coarse = f"δx = {dx} m: {s.config['h'] / dx:.0f} particles over the depth"
+        x_gauge = float(np.atleast_1d(s.config["gauges"])[0])
+        passes = wm.goring_crest_time(x_gauge, s.config["a"], s.config["h"]) + 0.2 < t_end
+        lost = "the wave loses height between the piston and the gauge" if passes else "the run ends before the crest"
         measures = [
             within(
                 "crest at the 2.8 m gauge (m)",
@@ -54,7 +58,7 @@ def impact(tier: str) -> Case:
                 "m",
                 "a, the amplitude Lu et al. (2021) fitted to their gauge at 2.8 m",
                 0.02,
-                note=f"{coarse}: the wave loses height between the piston and the gauge",
+                note=f"{coarse}: {lost}",
             )
         ]
         for zj, rd in zip(heights, reads):
