@@ -121,6 +121,18 @@ def cmd_scenes(args) -> int:
     return 0
 
 
+def _summary(args, write) -> int:
+    """``--summary``: rewrite a docs page from existing records, running nothing."""
+    if args.cases:
+        raise ConfigError("--summary rewrites a page from existing records: give no CASE with it")
+    try:
+        write()
+    except (FileNotFoundError, ValueError) as e:
+        raise ConfigError(str(e)) from None
+    print(f"summary: {args.summary_to}")
+    return 0
+
+
 BENCH_CASES = ("block", "block-jaxmd", "dam-break", "soliton", "impact")
 
 
@@ -134,14 +146,7 @@ def cmd_bench(args) -> int:
     if args.summary:
         from jsph import perf_report
 
-        if args.cases:
-            raise ConfigError("--summary rewrites docs from existing records: give no CASE with it")
-        try:
-            perf_report.write_summary(args.summary, args.summary_to, args.attempts)
-        except (FileNotFoundError, ValueError) as e:
-            raise ConfigError(str(e)) from None
-        print(f"summary: {args.summary_to}")
-        return 0
+        return _summary(args, lambda: perf_report.write_summary(args.summary, args.summary_to, args.attempts))
 
     records = bench.main(
         args.cases or ["block"],
@@ -178,14 +183,7 @@ def cmd_validate(args) -> int:
     from jsph import validate as val
 
     if args.summary:
-        if args.cases:
-            raise ConfigError("--summary rewrites docs from existing results: give no CASE with it")
-        try:
-            val.write_summary(args.summary, args.summary_to)
-        except FileNotFoundError as e:
-            raise ConfigError(str(e)) from None
-        print(f"summary: {args.summary_to}")
-        return 0
+        return _summary(args, lambda: val.write_summary(args.summary, args.summary_to))
     command = "jsph validate " + " ".join(args.cases + ["--tier", args.tier, "--out", args.out])
 
     def progress(name, case, wall):
