@@ -8,8 +8,11 @@ Layout (later versions add groups, never rename)::
   /diagnostics/{t, mass, kinetic_energy, potential_energy, max_speed, min_rho, max_rho}
   /snapshots/NNNNNN/{x [N,2], u [N,2], rho [N], p [N]}   attr t
   /gauges/NAME/{t, eta}            attrs x, bed      free-surface elevation (m)
-  /probes/NAME/{t, p, [p_raw]}     attrs x, y        wall pressure (Pa); p is the moving
-                                                     average when one is asked for
+  /probes/NAME/{t, p, [p_raw]}     attrs x, y, size, average_steps, average_window_s, wall
+                                                     wall pressure (Pa), the mean over the
+                                                     sensor's face (size m); p is the moving
+                                                     average when one is asked for, p_raw
+                                                     the per-step reading
   /runup/{t, eta}                                    run-up above still water (m)
   /wall/{t, force, p_max}                            force (N/m), maximum pressure (Pa)
 
@@ -122,8 +125,9 @@ class RunFile:
                 del self.h5["snapshots"][name]
         self.n_snapshots = n_keep
 
-    def add_observers(self, obs) -> None:
-        """Creates the groups of a :class:`jsph.observables.Observers`."""
+    def add_observers(self, obs, dt: float = 0.0) -> None:
+        """Creates the groups of a :class:`jsph.observables.Observers` (``dt``: the time step, s,
+        for the probes' averaging window)."""
         for gauge in obs.gauges:
             self._series(f"gauges/{gauge.name}", ("t", "eta"), {"x": gauge.x, "bed": gauge.bed})
         extra = ("p_raw",) if obs.probe_average > 1 else ()
@@ -131,7 +135,14 @@ class RunFile:
             self._series(
                 f"probes/{probe.name}",
                 ("t", "p") + extra,
-                {"x": probe.x, "y": probe.y, "average_steps": obs.probe_average, "wall": obs.wall_name(obs.probe_wall)},
+                {
+                    "x": probe.x,
+                    "y": probe.y,
+                    "size": probe.size,
+                    "average_steps": obs.probe_average,
+                    "average_window_s": obs.probe_average * dt,
+                    "wall": obs.wall_name(obs.probe_wall),
+                },
             )
         if obs.runup_wall is not None:
             self._series("runup", ("t", "eta"), {"wall": obs.wall_name(obs.runup_wall)})

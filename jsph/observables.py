@@ -17,7 +17,10 @@ is needed) and recorded at every time step inside the compiled chunk.
   pressure around the point (:mod:`jsph.mls`; exact for a linear field, so the wall and
   the bed cutting the kernel do not bias it), faded to zero as the point dries (the kernel
   sum S = Σ V_j W falls from about 1/2 on a wetted wall to 0; the probe is dry below
-  S = 0.1 and fully wet above 0.25).
+  S = 0.1 and fully wet above 0.25). A probe with a size (a sensor's diameter) reads the
+  mean of that fit over its face, a partly dry face counting its dry part as 0, as a
+  pressure cell does; the runner keeps the raw per-step reading and its moving average
+  over a window in s.
 - Wall load: the probe estimate on a line of points every δx up the wall, giving the
   maximum pressure and the horizontal force per metre of span, F = Σ_k p_k δx (N/m).
 
@@ -52,11 +55,20 @@ class Gauge(NamedTuple):
 
 
 class Probe(NamedTuple):
-    """A pressure probe at the point (``x``, ``y``) (m) of a wall."""
+    """A pressure probe centred at the point (``x``, ``y``) (m) of a vertical wall, a sensor
+    ``size`` (m) across (0: a point)."""
 
     name: str
     x: float
     y: float
+    size: float = 0.0
+
+    def offsets(self, dx: float) -> np.ndarray:
+        """Heights (m) of the sensor's sampling points relative to its centre: the midpoints
+        of ``n`` equal parts of the sensor, n = ⌈size / (δx/4)⌉ (one point for a point probe;
+        the fitted field is smooth on the kernel's scale, so δx/4 resolves it)."""
+        n = max(1, math.ceil(self.size / (0.25 * dx) - 1e-9))
+        return (np.arange(n) + 0.5) * self.size / n - 0.5 * self.size
 
 
 @dataclass(frozen=True)
@@ -73,7 +85,8 @@ class Observers:
       probes: pressure probes.
       probe_wall: index of the wall the probes and the wall load refer to (moves with it).
       wall_line: (y_bottom, y_top) of the wall-load line (m), or None.
-      probe_average: trailing moving average of the probes over this many steps (1: none).
+      probe_average: trailing moving average of the probes over this many steps (1: none;
+        a window in s is turned into steps by the scene builder).
       wall_names: the scene's wall names, by index (for the records' attributes).
     """
 
@@ -167,9 +180,16 @@ def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: A
         out["runup"] = runup(x, wall_points[obs.runup_wall, 0], obs.dx, obs.runup_bed, obs.h)
     shift = wall_points[obs.probe_wall, 0] if obs.probe_wall is not None else 0.0
     if obs.probes:
-        pts = jnp.asarray([[pr.x, pr.y] for pr in obs.probes], x.dtype)
-        pts = pts.at[:, 0].set(shift)
-        out["probes"] = wall_pressure(pts, x, p, vol, kernel, eps)
+        rows = [(k, pr.y + dy) for k, pr in enumerate(obs.probes) for dy in pr.offsets(obs.dx)]
+        ys = jnp.asarray([y for _, y in rows], x.dtype)
+        pts = jnp.stack([jnp.full_like(ys, shift), ys], axis=1)
+        pw = wall_pressure(pts, x, p, vol, kernel, eps)
+        if len(rows) == len(obs.probes):  # point probes
+            out["probes"] = pw
+        else:
+            owner = np.asarray([k for k, _ in rows])
+            weight = np.asarray([1.0 / np.sum(owner == k) for k in owner])
+            out["probes"] = jnp.zeros(len(obs.probes), pw.dtype).at[owner].add(pw * jnp.asarray(weight, pw.dtype))
     if obs.wall_line is not None:
         y = jnp.asarray(obs.wall_line_y(), x.dtype)
         pts = jnp.stack([jnp.full_like(y, shift), y], axis=1)

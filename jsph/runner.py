@@ -158,7 +158,7 @@ def run(
             },
         )
         if obs is not None:
-            f.add_observers(obs)
+            f.add_observers(obs, dt)
     driver = Driver.start(model, params, dt, state, step * dt, length=length, multiplier=mult)
     series = {k: [] for k in ("t",) + NAMES}
     obs_series: dict[str, list] = {}

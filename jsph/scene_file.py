@@ -188,6 +188,16 @@ OBSERVABLE_PARAMS: dict[str, dict[str, Param]] = {
     "probes": _params(
         Param("probes", "floats", [], "m", "pressure-probe heights above the foot of their wall", lo=0.0),
         Param("probe_average", "int", 1, "-", "moving average of the probes over this many steps", lo=1, hi=1000),
+        Param("probe_size", "float", 0.0, "m", "sensor diameter: the probe averages the wall pressure over it", lo=0.0),
+        Param(
+            "probe_window",
+            "float",
+            None,
+            "s",
+            "moving-average window of the probes (s); replaces probe_average when given",
+            lo=0.0,
+            lo_open=True,
+        ),
     ),
     "load": {},
 }
@@ -202,7 +212,7 @@ TABLE_KEYS = {
     "wave_maker": ("kind", "wall", "depth"),
     "damping": ("end",),
     "gauges": ("x",),
-    "probes": ("wall", "heights", "average"),
+    "probes": ("wall", "heights", "average", "size", "window"),
     "runup": ("wall",),
     "load": ("wall",),
 }

@@ -235,6 +235,13 @@ def _value(formula: Any, cfg: dict, where: str) -> float:
     return v
 
 
+def _optional(formula: Any, cfg: dict, where: str) -> Optional[float]:
+    """``formula``'s value, or None where it names a key whose value is None (not given)."""
+    if isinstance(formula, str) and formula in cfg and cfg[formula] is None:
+        return None
+    return _value(formula, cfg, where)
+
+
 def _wall_vertices(sc: Scene, cfg: dict) -> list[tuple[str, list[tuple[float, float]]]]:
     out = []
     for k, w in enumerate(sc.walls):
@@ -495,8 +502,9 @@ def _warn_off_lattice(walls: tuple, origin, spacing) -> None:
                     )
 
 
-def _observers(sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, ghost_top: float):
-    """The :class:`jsph.observables.Observers` of the scene's [gauges], [probes], [runup] and [load]."""
+def _observers(sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, ghost_top: float, dt: float):
+    """The :class:`jsph.observables.Observers` of the scene's [gauges], [probes], [runup] and
+    [load]; a probe window in s becomes a number of steps of ``dt`` (s)."""
     if not sc.observables:
         return None
     names = [w.name for w in walls]
@@ -536,8 +544,12 @@ def _observers(sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, 
                         f"config key 'probes': probe {y} m above the bed is off the wall; "
                         f"allowed [0, {top - foot:.4g}] m"
                     )
-            probes = tuple(Probe(f"P{k + 1}", wx, foot + y) for k, y in enumerate(heights))
+            size = float(_optional(sc.probes.get("size", "probe_size"), cfg, "[probes] size") or 0.0)
+            probes = tuple(Probe(f"P{k + 1}", wx, foot + y, size) for k, y in enumerate(heights))
             average = int(expressions.evaluate(sc.probes.get("average", 1), cfg, "[probes] average"))
+            window = _optional(sc.probes.get("window", "probe_window"), cfg, "[probes] window")
+            if window is not None:
+                average = max(1, int(round(window / dt)))
         if sc.load is not None:
             wall_line = (foot, top)
     runup_wall = vertical_wall("runup") if sc.runup is not None else None
@@ -631,7 +643,8 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
                 f"config key 'damping_length' = {zone}: allowed (0, {end - extent[0][0]:g}) m (the flume length)"
             )
         damping = (end, zone)
-    observers = _observers(sc, cfg, walls, level0, extent, ghost_top)
+    dt = float(time_step(cfg["cfl"], eps, c0))
+    observers = _observers(sc, cfg, walls, level0, extent, ghost_top, dt)
 
     eos = tait.Tait(cfg["rho0"], c0, 7.0)
     rho = np.asarray(tait.hydrostatic_density(eos, cfg["g"], jnp.asarray(levels - water[:, 1])), dtype=float)
@@ -656,7 +669,6 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
         damping=damping,
         observers=observers,
     )
-    dt = float(time_step(cfg["cfl"], eps, c0))
     physics = Physics(
         rho0=jnp.asarray(cfg["rho0"], dtype),
         c0=jnp.asarray(c0, dtype),

@@ -70,6 +70,35 @@ def test_probes_and_wall_load_in_still_water():
     assert abs(float(o["eta"][0])) < 1.2e-4 * h
 
 
+def test_a_sensor_reads_the_mean_over_its_face():
+    """A probe with a size averages the fitted pressure over its face: on the hydrostatic
+    (linear) field that is the value at its centre; a sensor straddling the surface reads
+    the mean of its wet part's pressure and of 0 over its dry part."""
+    h, dx = 0.1, 0.01
+    cfg = {"dx": dx, "dtype": "float64", "length": 1.0, "gauges": [0.5], "probes": [0.03, 0.06, 0.1]}
+    point = scenes.build("soliton", cfg)
+    sensor = scenes.build("soliton", {**cfg, "probe_size": 0.02})
+    assert [pr.size for pr in sensor.model.observers.probes] == [0.02] * 3
+    assert len(ob.Probe("P", 0.0, 0.0, 0.02).offsets(dx)) == 8  # δx/4 apart
+    read = [
+        np.asarray(solver.observables(s.model, jnp.asarray(0.0), s.state, s.params)["probes"]) for s in (point, sensor)
+    ]
+    np.testing.assert_allclose(read[1][:2], 1000 * 9.81 * (h - np.asarray([0.03, 0.06])), rtol=1e-6)
+    np.testing.assert_allclose(read[1][:2], read[0][:2], rtol=1e-6)
+    # at the surface: the wet half's mean, about ρg (0.01/2) / 2, well above the point's fade to 0
+    assert read[0][2] < 0.5 * read[1][2]
+    assert 0.3 < read[1][2] / (1000 * 9.81 * 0.005 / 2) < 1.2
+
+
+def test_a_probe_window_in_seconds_sets_the_average():
+    cfg = {"dx": 0.01, "length": 1.0, "gauges": [0.5], "probes": [0.03]}
+    s = scenes.build("soliton", {**cfg, "probe_window": 0.005})
+    assert s.model.observers.probe_average == max(1, round(0.005 / s.dt))
+    assert scenes.build("soliton", {**cfg, "probe_average": 7}).model.observers.probe_average == 7
+    with pytest.raises(ConfigError, match="probe_window"):
+        scenes.build("soliton", {**cfg, "probe_window": -1.0})
+
+
 def test_wall_pressure_fades_to_zero_when_dry():
     kern = truncated_gaussian()
     x = jnp.asarray([[0.0, 0.0]])

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from jsph import validate as val
@@ -98,3 +99,23 @@ def test_every_case_measures_and_plots_at_smoke_size(name, tmp_path):
     fig.savefig(tmp_path / f"{name}.png")
     plt.close(fig)
     assert (tmp_path / f"{name}.png").stat().st_size > 1000
+
+
+def test_dam_break_wall_readings_of_a_made_up_record():
+    """The landmarks of a record whose values are known: arrival at the first p > 0.1, the
+    largest p in the 0.5 after it, the plateau's mean and spread over 3.5-5.0, the time of
+    the largest p in 5.0-6.5; and the laboratory's record reads as the case says it does."""
+    from jsph.validate import dam_break_wall as dbw
+
+    t = np.linspace(0.0, 8.0, 8001)
+    p = np.where(t > 2.5, 0.5, 0.0) + np.where(np.abs(t - 2.6) < 0.01, 1.0, 0.0)
+    p = p + np.where(np.abs(t - 6.0) < 0.01, 0.4, 0.0) + np.where(t > 3.5, 0.01 * np.sin(40 * t), 0.0)
+    r = dbw.readings(t, p)
+    assert r["arrival"] == pytest.approx(2.501, abs=2e-3)
+    assert r["first peak"] == pytest.approx(1.5, abs=1e-6)
+    assert r["plateau mean"] == pytest.approx(0.5, abs=1e-3)
+    assert r["plateau sd"] == pytest.approx(0.01 / np.sqrt(2), rel=0.05)
+    assert r["second peak time"] == pytest.approx(6.0, abs=0.011)
+    assert dbw.rms_difference(t, p, t, p) == 0.0
+    lab = dbw.readings(*dbw.laboratory())
+    assert 2.4 < lab["arrival"] < 2.6 and 0.5 < lab["plateau mean"] < 0.6 and 5.5 < lab["second peak time"] < 6.2

@@ -10,7 +10,7 @@ summary over the tiers' records.
 A module per case, registered by name (:func:`jsph.validate.core.register`), measuring in
 its case function and plotting in its ``plot``:
 
-  still_water, dam_break, regular_waves, soliton, rebound, breaking, convergence,
+  still_water, still_water_wall, dam_break, dam_break_wall, regular_waves, soliton, rebound, breaking, convergence,
   soliton_width, impact, cfl, sound_speed, precision
 
 Tiers: ``quick`` runs in minutes on 2 CPU cores (coarse, short); ``standard`` is the CPU
@@ -30,7 +30,9 @@ from jsph import provenance
 # isort: off
 from jsph.validate import (  # noqa: F401  (each registers its case: the catalogue's order)
     still_water,
+    still_water_wall,
     dam_break,
+    dam_break_wall,
     regular_waves,
     soliton,
     rebound,
@@ -47,7 +49,17 @@ from jsph.validate import (  # noqa: F401  (each registers its case: the catalog
 from jsph.validate.core import CASES, SMOKE, TIERS, Case, Measure, register, run_scene
 from jsph.validate.report import case_passed, load_cases, write_report, write_summary
 
-QUICK = ("still-water", "dam-break", "regular-waves", "soliton", "cfl", "sound-speed", "precision")
+QUICK = (
+    "still-water",
+    "still-water-wall",
+    "dam-break",
+    "dam-break-wall",
+    "regular-waves",
+    "soliton",
+    "cfl",
+    "sound-speed",
+    "precision",
+)
 
 __all__ = [
     "CASES",

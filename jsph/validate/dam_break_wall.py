@@ -1,0 +1,157 @@
+"""Dam break on a wall: a column 2H wide and H = 0.6 m high collapsing onto the far wall of
+a 5.366 H tank (the `dam-break-wall` scene); the pressure at the wall's sensor P1 (9 mm
+across, its top 0.16 m above the bed) against Buchner's (2002) laboratory record
+(``jsph/data/dam_break_buchner_2002``), in the laboratory's units t √(g/H), p / ρgH.
+
+Judged (the record is digitised to about ±0.02 in both units): the arrival (the first
+reading above 0.1 ρgH) within 0.1 of the record's, the quasi-steady plateau (the mean over
+3.5-5.0) within 10 %, the time of the second peak (the plunging jet's return, the largest
+reading in 5.0-6.5) within 0.2, and the RMS difference over 2.5-7.3 below 0.1 ρgH. The first
+peak is reported, not judged: an impact peak is a distribution over repeats. Beyond the
+quick tier the run has :data:`TWINS` - 1 round-off twins (ρ0 × (1 + k 10⁻⁶)), and the
+first peak and the plateau are reported as the ensemble's mean and standard deviation."""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+from jsph.validate.core import Case, Measure, reference_csv, register, reported, row, run_scene
+
+LAB = "dam_break_buchner_2002/pressure_p1.csv"
+SOURCE = f"Buchner (2002), jsph/data/{LAB}"
+RMS_WINDOW = (2.5, 7.3)
+TWINS = 4  # runs per δx beyond the quick tier: the first and its round-off twins
+
+
+def readings(t: np.ndarray, p: np.ndarray) -> dict:
+    """The record's landmarks, in t √(g/H) and p / ρgH: ``arrival`` (first p > 0.1),
+    ``first peak`` (largest p in the 0.5 after the arrival), ``plateau mean`` and
+    ``plateau sd`` (over 3.5-5.0), ``second peak time`` (of the largest p in 5.0-6.5)."""
+    wet = p > 0.1
+    arrive = float(t[np.argmax(wet)]) if np.any(wet) else float("nan")
+    first = p[(t >= arrive) & (t <= arrive + 0.5)]
+    steady = (t >= 3.5) & (t <= 5.0)
+    late = (t >= 5.0) & (t <= 6.5)
+    return {
+        "arrival": arrive,
+        "first peak": float(first.max()) if first.size else float("nan"),
+        "plateau mean": float(p[steady].mean()) if steady.any() else float("nan"),
+        "plateau sd": float(p[steady].std()) if steady.any() else float("nan"),
+        "second peak time": float(t[late][np.argmax(p[late])]) if late.any() else float("nan"),
+    }
+
+
+def laboratory() -> tuple[np.ndarray, np.ndarray]:
+    """Buchner's P1 record, (t √(g/H), p / ρgH), in time order."""
+    lab = reference_csv(LAB)
+    order = np.argsort(lab[:, 0])
+    return lab[order, 0], lab[order, 1]
+
+
+def rms_difference(t, p, t_lab, p_lab) -> float:
+    """RMS of p - p_lab over :data:`RMS_WINDOW` (or up to the run's end), p_lab interpolated."""
+    w = (t >= RMS_WINDOW[0]) & (t <= min(RMS_WINDOW[1], t[-1]))
+    return float(np.sqrt(np.mean((p[w] - np.interp(t[w], t_lab, p_lab)) ** 2))) if w.any() else float("nan")
+
+
+@register("dam-break-wall")
+def dam_break_wall(tier: str) -> Case:
+    """The P1 record of one run against the laboratory's."""
+    H = 0.6
+    dx = {"smoke": H / 10, "quick": H / 20, "standard": H / 40, "paper": H / 80}[tier]
+    t_end = {"smoke": 0.3, "quick": 1.8, "standard": 1.8, "paper": 1.8}[tier]
+    case = Case("dam-break-wall", f"Dam break on a wall, H = {H} m, δx = H/{H / dx:.0f}, {t_end:g} s")
+    t_lab, p_lab = laboratory()
+    members = 1 if tier in ("smoke", "quick") else TWINS
+    records = []
+    for k in range(members):
+        cfg = {"dx": dx, "t_end": t_end, "snapshot_every": t_end}  # the scene's P1: the laboratory's sensor
+        if k:
+            cfg["rho0"] = 1000.0 * (1.0 + k * 1e-6)
+        s, r, base_k = run_scene("dam-break-wall", cfg)
+        o = r.observables
+        scale = np.sqrt(float(s.config["g"]) / H)
+        t = np.asarray(o["t"]) * scale
+        p = np.asarray(o["probes"]).reshape(len(t), -1)[:, 0] / (1000.0 * float(s.config["g"]) * H)
+        records.append((t, p))
+        if k == 0:
+            base = base_k
+    t, p = records[0]
+    mine, lab = readings(t, p), readings(t_lab, p_lab)
+    rms = rms_difference(t, p, t_lab, p_lab)
+    coarse = f"δx = H/{H / dx:.0f}"
+
+    def near(name, tol, what):
+        ok = abs(mine[name] - lab[name]) < tol
+        return Measure(what, mine[name], lab[name], "-", SOURCE, f"within ±{tol:g}", ok, "" if ok else coarse)
+
+    plateau_ok = abs(mine["plateau mean"] / lab["plateau mean"] - 1.0) < 0.10
+    measures = [
+        near("arrival", 0.1, "arrival at P1, t √(g/H) of the first p > 0.1 ρgH"),
+        reported("first peak at P1 / ρgH (one run)", mine["first peak"], lab["first peak"], "-", SOURCE),
+        Measure(
+            "plateau at P1, mean p / ρgH over t √(g/H) = 3.5-5.0",
+            mine["plateau mean"],
+            lab["plateau mean"],
+            "-",
+            SOURCE,
+            "within 10 %",
+            plateau_ok,
+            "" if plateau_ok else coarse,
+        ),
+        reported("plateau at P1, standard deviation / ρgH", mine["plateau sd"], lab["plateau sd"], "-", SOURCE),
+        near("second peak time", 0.2, "second peak at P1 (the jet's return), t √(g/H)"),
+        Measure(
+            f"RMS difference from the record over t √(g/H) = {RMS_WINDOW[0]:g}-{RMS_WINDOW[1]:g} / ρgH",
+            rms,
+            0.0,
+            "-",
+            SOURCE,
+            "< 0.1",
+            rms < 0.1,
+            "" if rms < 0.1 else coarse,
+        ),
+    ]
+    if members > 1:
+        each = [readings(tk, pk) for tk, pk in records]
+        for name in ("first peak", "plateau mean"):
+            v = np.array([e[name] for e in each])
+            measures += [
+                reported(f"{name} at P1 / ρgH, mean of {members} twins", float(v.mean()), lab[name], "-", SOURCE),
+                reported(
+                    f"{name} at P1 / ρgH, standard deviation of {members} twins",
+                    float(v.std(ddof=1)),
+                    None,
+                    "-",
+                    "round-off twins ρ0 × (1 + k 10⁻⁶)",
+                ),
+            ]
+    case.rows.append(row(case.name, "Rusanov + Δρ", base, *measures))
+    case.figure = partial(plot, records=records, t_lab=t_lab, p_lab=p_lab, label=f"jsph, {coarse}")
+    return case
+
+
+def plot(ax, records, t_lab, p_lab, label) -> None:
+    """P1's pressure against time: the first run, the band of its twins (where there are),
+    and the laboratory."""
+    t, p = records[0]
+    if len(records) > 1:
+        n = min(len(tk) for tk, _ in records)
+        band = np.stack([pk[:n] for _, pk in records])
+        ax.fill_between(
+            t[:n],
+            band.min(axis=0),
+            band.max(axis=0),
+            color="C0",
+            alpha=0.3,
+            lw=0,
+            label=f"{len(records)} round-off twins",
+        )
+    ax.plot(t, p, lw=0.8, color="C0", label=label)
+    ax.plot(t_lab, p_lab, "k.", ms=3, label="Buchner (2002)")
+    ax.set_xlim(1.5, max(7.5, float(t[-1]) if len(t) else 7.5))
+    ax.set_xlabel("t √(g/H)")
+    ax.set_ylabel("p / ρgH at P1")
+    ax.legend(fontsize=7)

@@ -1,0 +1,92 @@
+"""Still water against a wall: the `dam-break-wall` tank filled to H = 0.6 m over its whole
+length and left at rest; the probes on the right wall (9 mm sensors, the size of the
+laboratory's) and the wall load against hydrostatics.
+
+Reference: p = ρ0 g (H - y) at a probe, F = ρ0 g H² / 2 per metre of wall. Judged over the
+second half of the run (the lattice settles in the first): each probe's mean within
+0.01 ρ0 g H of hydrostatics (half the still-water case's bound on the particles' own
+pressures, since the probe's linear fit is exact for a linear field and only the density
+field's departure from hydrostatics is left), the force's mean within 1 % and its
+fluctuation (standard deviation) below 1 % of ρ0 g H² / 2.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+from jsph.validate.core import Case, Measure, register, reported, row, run_scene
+
+H = 0.6
+LENGTH = 5.366 * H  # the dam-break-wall tank
+HEIGHTS = (0.02, 0.16, 0.30, 0.45)  # probe centres above the bed (m)
+SENSOR = 0.009  # sensor diameter (m)
+SOURCE = "hydrostatics p = ρ0 g (H - y), F = ρ0 g H²/2"
+
+
+@register("still-water-wall")
+def still_water_wall(tier: str) -> Case:
+    """Probe pressures and the wall force in a tank at rest, against hydrostatics."""
+    dx = {"smoke": H / 10, "quick": H / 20, "standard": H / 40, "paper": H / 80}[tier]
+    t_end = {"smoke": 0.2, "quick": 1.0, "standard": 2.0, "paper": 2.0}[tier]
+    case = Case("still-water-wall", f"Still water at a wall, H = {H} m, δx = H/{H / dx:.0f}, {t_end:g} s")
+    cfg = {
+        "width": LENGTH,
+        "dx": dx,
+        "t_end": t_end,
+        "snapshot_every": t_end,
+        "probes": list(HEIGHTS),
+        "probe_size": SENSOR,
+        "probe_window": 0.005,
+    }
+    s, r, base = run_scene("dam-break-wall", cfg)
+    o = r.observables
+    t = np.asarray(o["t"])
+    rho_g = float(s.config["rho0"]) * float(s.config["g"])
+    late = t > 0.5 * t_end
+    p = np.asarray(o["probes"]).reshape(len(t), -1)
+    ys = np.array([pr.y for pr in s.model.observers.probes])
+    err = (p[late].mean(axis=0) - rho_g * (H - ys)) / (rho_g * H)
+    force = np.asarray(o["force"])
+    f0 = rho_g * H**2 / 2
+    f_err = float(force[late].mean() / f0 - 1.0)
+    f_sd = float(force[late].std() / f0)
+    measures = [
+        Measure(
+            f"probe at {y * 1000:.0f} mm: mean error / ρ0 g H",
+            e,
+            0.0,
+            "-",
+            SOURCE,
+            "|·| < 0.01",
+            abs(e) < 0.01,
+        )
+        for y, e in zip(HEIGHTS, err)
+    ]
+    measures += [
+        Measure("wall force: mean / (ρ0 g H²/2) - 1", f_err, 0.0, "-", SOURCE, "|·| < 0.01", abs(f_err) < 0.01),
+        Measure("wall force: standard deviation / (ρ0 g H²/2)", f_sd, 0.0, "-", "rest", "< 0.01", f_sd < 0.01),
+        reported(
+            "largest wall pressure / ρ0 g H (mean)",
+            float(np.asarray(o["p_max"])[late].mean() / rho_g / H),
+            1.0,
+            "-",
+            "ρ0 g H at the bed, read half a cell above it",
+        ),
+    ]
+    case.rows.append(row(case.name, "Rusanov + Δρ", base, *measures))
+    case.figure = partial(plot, t=t, p=p / (rho_g * H), ys=ys, force=force / f0)
+    return case
+
+
+def plot(ax, t, p, ys, force) -> None:
+    """Each probe's reading (solid) and its hydrostatic value (dotted), and the wall force
+    over ρ0 g H²/2, against time."""
+    for j, y in enumerate(ys):
+        ax.plot(t, p[:, j], color=f"C{j}", label=f"probe {y * 1000:.0f} mm")
+        ax.axhline(1.0 - y / H, color=f"C{j}", ls=":", lw=0.8)
+    ax.plot(t, force, color="k", label="wall force / (ρ0 g H²/2)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("p / ρ0 g H; hydrostatics dotted")
+    ax.legend(fontsize=6)
