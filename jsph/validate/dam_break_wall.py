@@ -81,7 +81,10 @@ def dam_break_wall(tier: str) -> Case:
     t, p = records[0]
     mine, lab = readings(t, p), readings(t_lab, p_lab)
     rms = rms_difference(t, p, t_lab, p_lab)
-    coarse = f"δx = H/{H / dx:.0f}"
+    # Ritter's depth of the surge where it meets the wall, (2√(gH) - x/t)²/(9g) at x = 3.366 H
+    # from the gate (the column's front face) when the record's plateau begins, t √(g/H) = 3.5: 0.12 H
+    layer = (2.0 - 3.366 / 3.5) ** 2 / 9.0 * H
+    coarse = f"δx = H/{H / dx:.0f}: the surge meets the wall {layer / dx:.1f} δx deep (Ritter), its jet unresolved"
 
     def near(name, tol, what):
         ok = abs(mine[name] - lab[name]) < tol
@@ -129,7 +132,7 @@ def dam_break_wall(tier: str) -> Case:
                 ),
             ]
     case.rows.append(row(case.name, "Rusanov + Δρ", base, *measures))
-    case.figure = partial(plot, records=records, t_lab=t_lab, p_lab=p_lab, label=f"jsph, {coarse}")
+    case.figure = partial(plot, records=records, t_lab=t_lab, p_lab=p_lab, label=f"jsph, δx = H/{H / dx:.0f}")
     return case
 
 
