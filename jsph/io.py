@@ -14,7 +14,9 @@ Layout (later versions add groups, never rename)::
                                                      average when one is asked for, p_raw
                                                      the per-step reading
   /runup/{t, eta}                                    run-up above still water (m)
-  /wall/{t, force, p_max}                            force (N/m), maximum pressure (Pa)
+  /wall/{t, force, p_max, moment}  attrs y_bottom, y_top, wall
+                                                     force (N/m), maximum pressure (Pa),
+                                                     moment about the foot y_bottom (N m/m)
 
 Times in s, lengths in m, pressures in Pa. ``status`` is ``interrupted`` until the run
 ends, then ``completed`` or ``unstable``; a file is flushed after every chunk of steps, so
@@ -148,7 +150,12 @@ class RunFile:
             self._series("runup", ("t", "eta"), {"wall": obs.wall_name(obs.runup_wall)})
         if obs.wall_line is not None:
             line = {"y_bottom": obs.wall_line[0], "y_top": obs.wall_line[1], "wall": obs.wall_name(obs.probe_wall)}
-            self._series("wall", ("t", "force", "p_max"), line)
+            self._series("wall", ("t", "force", "p_max", "moment"), line)
+
+    def has(self, path: str) -> bool:
+        """Whether the file has the series ``path`` (a file written by an older version may lack
+        a series added since)."""
+        return path in self.h5
 
     def append(self, path: str, values: np.ndarray) -> None:
         """Appends a 1D array to the dataset at ``path``."""

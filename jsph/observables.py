@@ -22,7 +22,9 @@ is needed) and recorded at every time step inside the compiled chunk.
   pressure cell does; the runner keeps the raw per-step reading and its moving average
   over a window in s.
 - Wall load: the probe estimate on a line of points every δx up the wall, giving the
-  maximum pressure and the horizontal force per metre of span, F = Σ_k p_k δx (N/m).
+  maximum pressure, the horizontal force per metre of span, F = Σ_k p_k δx (N/m), and its
+  overturning moment about the wall's foot, M = Σ_k p_k (y_k - y_foot) δx (N m/m); the
+  force acts at M / F above the foot.
 
 Times in s, lengths in m, pressures in Pa.
 """
@@ -168,7 +170,8 @@ def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: A
       eps: smoothing length (m).
 
     Returns a dict: ``eta`` [gauges] (m), ``runup`` [] (m), ``probes`` [probes] (Pa),
-    ``force`` [] (N/m), ``p_max`` [] (Pa) — each present only when the scene has it.
+    ``force`` [] (N/m), ``moment`` [] (N m/m, about the wall's foot), ``p_max`` [] (Pa) — each
+    present only when the scene has it.
     """
     out = {}
     if obs.gauges:
@@ -196,5 +199,6 @@ def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: A
         pw = wall_pressure(pts, x, p, vol, kernel, eps)
         step = (obs.wall_line[1] - obs.wall_line[0]) / obs.wall_line_points
         out["force"] = jnp.sum(pw) * step
+        out["moment"] = jnp.sum(pw * (y - obs.wall_line[0])) * step
         out["p_max"] = jnp.max(pw)
     return out

@@ -44,7 +44,7 @@ class RunResult:
       diagnostics: per-step series, keys t and :data:`jsph.diagnostics.NAMES`.
       observables: per-step records of the scene's observables (see :func:`observables_of`):
         ``t`` [K] and, where the scene has them, ``eta`` [K, gauges], ``runup`` [K],
-        ``probes`` [K, probes] (moving-averaged), ``probes_raw``, ``force`` [K], ``p_max`` [K].
+        ``probes`` [K, probes] (moving-averaged), ``probes_raw``, ``force`` [K], ``p_max`` [K], ``moment`` [K].
       snapshots: list of dicts (t, x, u, rho, p) when kept in memory.
       redone_chunks: chunks redone after a neighbour-list overflow.
       capacity: final neighbour-list capacity (slots per row, or pairs).
@@ -94,6 +94,8 @@ def _write_observables(f, obs, t: np.ndarray, rec: dict) -> None:
         f.append("wall/t", t)
         f.append("wall/force", rec["force"])
         f.append("wall/p_max", rec["p_max"])
+        if f.has("wall/moment"):  # a resumed file from before the moment was recorded has none
+            f.append("wall/moment", rec["moment"])
 
 
 def run(

@@ -26,7 +26,15 @@ def test_impact_builds_runs_and_records(tmp_path):
         assert sorted(f["probes"]) == ["P1", "P2", "P3"]
         np.testing.assert_allclose(f["probes/P1"].attrs["y"], 10.55 / 14.85 + 0.053)
         assert f["probes/P1"].attrs["average_steps"] == 5
-        for path in ("gauges/G1/eta", "probes/P3/p", "probes/P3/p_raw", "runup/eta", "wall/force", "wall/p_max"):
+        for path in (
+            "gauges/G1/eta",
+            "probes/P3/p",
+            "probes/P3/p_raw",
+            "runup/eta",
+            "wall/force",
+            "wall/p_max",
+            "wall/moment",
+        ):
             assert f[path].shape == (n,), path
             assert np.all(np.isfinite(f[path][()])), path
     g = read_series(str(out), "gauges")["G1"]

@@ -65,6 +65,8 @@ def test_probes_and_wall_load_in_still_water():
     force = 0.5 * 1000 * 9.81 * h**2
     # midpoint rule over the wall's dx cells; only the surface cell, faded to dry, is off
     assert abs(float(o["force"]) - force) / force < 0.01
+    moment = 1000 * 9.81 * h**3 / 6  # about the wall's foot
+    assert abs(float(o["moment"]) - moment) / moment < 0.01
     assert abs(float(o["p_max"]) - 1000 * 9.81 * (h - dx / 2)) < 1.0
     assert abs(float(o["runup"])) < 1e-12
     assert abs(float(o["eta"][0])) < 1.2e-4 * h
@@ -85,9 +87,11 @@ def test_a_sensor_reads_the_mean_over_its_face():
     ]
     np.testing.assert_allclose(read[1][:2], 1000 * 9.81 * (h - np.asarray([0.03, 0.06])), rtol=1e-6)
     np.testing.assert_allclose(read[1][:2], read[0][:2], rtol=1e-6)
-    # at the surface: the wet half's mean, about ρg (0.01/2) / 2, well above the point's fade to 0
+    # at the surface: the wet half's mean pressure over the whole face, ρg (0.01/2) / 2 where the
+    # fit is exact, lowered by the fade to dry within a kernel of the surface (0.85 of it);
+    # the point probe there has faded to 0
     assert read[0][2] < 0.5 * read[1][2]
-    assert 0.3 < read[1][2] / (1000 * 9.81 * 0.005 / 2) < 1.2
+    assert 0.7 < read[1][2] / (1000 * 9.81 * 0.005 / 2) < 1.0
 
 
 def test_a_probe_window_in_seconds_sets_the_average():

@@ -2,12 +2,13 @@
 length and left at rest; the probes on the right wall (9 mm sensors, the size of the
 laboratory's) and the wall load against hydrostatics.
 
-Reference: p = ρ0 g (H - y) at a probe, F = ρ0 g H² / 2 per metre of wall. Judged over the
+Reference: p = ρ0 g (H - y) at a probe, F = ρ0 g H² / 2 per metre of wall and its moment
+about the wall's foot M = ρ0 g H³ / 6 (the force acting at H/3). Judged over the
 second half of the run (the lattice settles in the first): each probe's mean within
 0.01 ρ0 g H of hydrostatics (half the still-water case's bound on the particles' own
 pressures, since the probe's linear fit is exact for a linear field and only the density
-field's departure from hydrostatics is left), the force's mean within 1 % and its
-fluctuation (standard deviation) below 1 % of ρ0 g H² / 2.
+field's departure from hydrostatics is left), the force's and the moment's means within 1 %
+and the force's fluctuation (standard deviation) below 1 % of ρ0 g H² / 2.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ H = 0.6
 LENGTH = 5.366 * H  # the dam-break-wall tank
 HEIGHTS = (0.02, 0.16, 0.30, 0.45)  # probe centres above the bed (m)
 SENSOR = 0.009  # sensor diameter (m)
-SOURCE = "hydrostatics p = ρ0 g (H - y), F = ρ0 g H²/2"
+SOURCE = "hydrostatics p = ρ0 g (H - y), F = ρ0 g H²/2, M = ρ0 g H³/6"
 
 
 @register("still-water-wall")
@@ -52,6 +53,7 @@ def still_water_wall(tier: str) -> Case:
     f0 = rho_g * H**2 / 2
     f_err = float(force[late].mean() / f0 - 1.0)
     f_sd = float(force[late].std() / f0)
+    m_err = float(np.asarray(o["moment"])[late].mean() / (rho_g * H**3 / 6) - 1.0)
     measures = [
         Measure(
             f"probe at {y * 1000:.0f} mm: mean error / ρ0 g H",
@@ -66,6 +68,15 @@ def still_water_wall(tier: str) -> Case:
     ]
     measures += [
         Measure("wall force: mean / (ρ0 g H²/2) - 1", f_err, 0.0, "-", SOURCE, "|·| < 0.01", abs(f_err) < 0.01),
+        Measure(
+            "wall moment about the foot: mean / (ρ0 g H³/6) - 1",
+            m_err,
+            0.0,
+            "-",
+            SOURCE,
+            "|·| < 0.01",
+            abs(m_err) < 0.01,
+        ),
         Measure("wall force: standard deviation / (ρ0 g H²/2)", f_sd, 0.0, "-", "rest", "< 0.01", f_sd < 0.01),
         reported(
             "largest wall pressure / ρ0 g H (mean)",
