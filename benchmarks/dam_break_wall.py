@@ -2,13 +2,14 @@
 
     jsph run dam-break-wall --dx 0.015 --out dbw_40.h5      # H/40; --dx 0.0075 for H/80
     python benchmarks/dam_break_wall.py dbw_40.h5 [dbw_80.h5 ...] [--record FILE.jsonl]
+    python benchmarks/dam_break_wall.py --summary FILE.jsonl --summary-to PAGE.md
 
 Prints a Markdown table in the laboratory's units (t √(g/H), p / ρgH, H = 0.6 m) of the
 landmarks :func:`jsph.validate.dam_break_wall.readings` reads (arrival, first peak, the
 plateau's mean and standard deviation over 3.5-5.0, the second peak's time) and the RMS
 difference from the record over 2.5-7.3, with the laboratory's own row. ``--record`` appends
 one JSON line per run (its readings, the run file's configuration and provenance, this
-command's provenance).
+command's provenance); ``--summary`` writes the table of such a file's records to a page.
 """
 
 import argparse
@@ -16,48 +17,94 @@ import json
 
 import numpy as np
 
+HEADER = (
+    "| run | δx | P1 centre, size (m) | {keys} | RMS 2.5-7.3 | wall time (s) | steps | commit | date |",
+    "|---|---|---|{cols}---|---|---|---|---|",
+)
 
-def main() -> None:
+
+def table(rows: list) -> list:
+    """Markdown lines: the laboratory's row, then one per record (from ``--record``)."""
+    lab = rows[0]["laboratory"]
+    keys = list(lab)
+    out = [HEADER[0].format(keys=" | ".join(keys)), HEADER[1].format(cols="---|" * len(keys))]
+    out.append(
+        "| Buchner (2002) | - | 0.1555, 0.009 | " + " | ".join(f"{lab[k]:.3f}" for k in keys) + " | - | - | - | - | - |"
+    )
+    for r in rows:
+        made = r.get("run_provenance") or {}
+        commit = (made.get("commit") or "?")[:7] + ("+" if made.get("dirty") else "")
+        cells = " | ".join(f"{r['readings'][k]:.3f}" for k in keys)
+        dx = r["config"]["dx"]
+        probe = f"{r['config']['probes'][0]:g}, {r['config'].get('probe_size', 0.0):g}"
+        out.append(
+            f"| {r['run']} | H/{r['config']['H'] / dx:.0f} | {probe} | {cells} | {r['rms']:.3f} | "
+            f"{r['run_wall_time_s']:.0f} | {r['steps']} | {commit} | {made.get('date', '?')[:10]} |"
+        )
+    return out
+
+
+def read_run(path: str) -> dict:
+    """One run file's readings, as a record line."""
     from jsph import provenance
     from jsph.io import read_attrs, read_series
     from jsph.validate.dam_break_wall import laboratory, readings, rms_difference
 
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs", nargs="+", help="HDF5 files of dam-break-wall runs")
-    ap.add_argument("--record", help="append one JSON line per run to this file")
-    args = ap.parse_args()
     t_lab, p_lab = laboratory()
-    lab = readings(t_lab, p_lab)
-    keys = list(lab)
-    print("| run | δx | " + " | ".join(keys) + " | RMS 2.5-7.3 | wall time (s) |")
-    print("|---|---|" + "---|" * (len(keys) + 2))
-    print("| Buchner (2002) | - | " + " | ".join(f"{lab[k]:.3f}" for k in keys) + " | - | - |")
-    for path in args.runs:
-        attrs = read_attrs(path)
-        cfg = attrs["config"]
-        H, g, rho0 = cfg["H"], cfg["g"], cfg["rho0"]
-        probe = read_series(path, "probes")["P1"]
-        t = np.asarray(probe["t"]) * np.sqrt(g / H)
-        p = np.asarray(probe["p"]) / (rho0 * g * H)
-        mine = readings(t, p)
-        rms = rms_difference(t, p, t_lab, p_lab)
-        wall = float(attrs.get("wall_time_s", float("nan")))
-        cells = " | ".join(f"{mine[k]:.3f}" for k in keys)
-        print(f"| {path} | H/{H / cfg['dx']:.0f} | {cells} | {rms:.3f} | {wall:.0f} |")
-        if args.record:
-            line = {
-                "run": path,
-                "readings": mine,
-                "rms": rms,
-                "laboratory": lab,
-                "config": cfg,
-                "run_provenance": attrs.get("provenance"),
-                "run_wall_time_s": wall,
-                "steps": int(attrs.get("steps", 0)),
-                "provenance": provenance.record(),
-            }
-            with open(args.record, "a") as f:
-                f.write(json.dumps(line, default=float) + "\n")
+    attrs = read_attrs(path)
+    cfg = attrs["config"]
+    H, g, rho0 = cfg["H"], cfg["g"], cfg["rho0"]
+    probe = read_series(path, "probes")["P1"]
+    t = np.asarray(probe["t"]) * np.sqrt(g / H)
+    p = np.asarray(probe["p"]) / (rho0 * g * H)
+    return {
+        "run": path,
+        "readings": readings(t, p),
+        "rms": rms_difference(t, p, t_lab, p_lab),
+        "laboratory": readings(t_lab, p_lab),
+        "config": cfg,
+        "run_provenance": json.loads(made) if isinstance(made := attrs.get("provenance"), str) else made,
+        "run_wall_time_s": float(attrs.get("wall_time_s", float("nan"))),
+        "steps": int(attrs.get("steps", 0)),
+        "provenance": provenance.record(),
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="*", help="HDF5 files of dam-break-wall runs")
+    ap.add_argument("--record", help="append one JSON line per run to this file")
+    ap.add_argument("--summary", help="a file of records (from --record) to tabulate")
+    ap.add_argument("--summary-to", help="the page the summary table is written to")
+    args = ap.parse_args()
+    if args.summary:
+        rows = [json.loads(line) for line in open(args.summary) if line.strip()]
+        lines = [
+            "# Dam break on a wall: P1 against Buchner (2002)",
+            "",
+            f"Generated by `python benchmarks/dam_break_wall.py --summary {args.summary} --summary-to "
+            f"{args.summary_to}` from the records of `python benchmarks/dam_break_wall.py RUN.h5 --record "
+            f"{args.summary}`; each run made by `jsph run dam-break-wall --dx DX --out RUN.h5` (its command, "
+            "commit and device are in the record). Units t √(g/H), p / ρgH, H = 0.6 m; arrival: first p > "
+            "0.1; first peak: largest p in the 0.5 after it; plateau: mean and standard deviation over "
+            "3.5-5.0; second peak: time of the largest p in 5.0-6.5 (`jsph.validate.dam_break_wall.readings`). "
+            "Commit `+`: the run's tree had changes beside that commit.",
+            "",
+            *table(rows),
+            "",
+        ]
+        text = "\n".join(lines)
+        if args.summary_to:
+            with open(args.summary_to, "w") as f:
+                f.write(text)
+        print(text)
+        return
+    rows = [read_run(path) for path in args.runs]
+    print("\n".join(table(rows)))
+    if args.record:
+        with open(args.record, "a") as f:
+            for r in rows:
+                f.write(json.dumps(r, default=float) + "\n")
 
 
 if __name__ == "__main__":

@@ -85,7 +85,7 @@ def sech2_fit(
         raise ValueError(f"{len(ts)} samples over the crest: too few for a sech² fit (need 6)")
     p = np.array([a0, tc, t0])
     for _ in range(50):
-        z = (ts - p[1]) / p[2]
+        z = np.clip((ts - p[1]) / p[2], -300.0, 300.0)  # sech² 300 = 1e-260: 0 to the fit, and no overflow
         s, th = 1.0 / np.cosh(z) ** 2, np.tanh(z)
         jac = np.stack([s, 2 * p[0] * s * th / p[2], 2 * p[0] * s * th * z / p[2]], axis=1)
         step = np.linalg.lstsq(jac, ys - p[0] * s, rcond=None)[0]

@@ -73,7 +73,7 @@ def still_water(tier: str) -> Case:
         ("δ-SPH, viscosity", {"diffusion": "delta-sph", "viscosity": True}, False),
     ]
     if tier == "smoke":
-        variants = variants[:2]
+        variants = variants[:1]
     case = Case("still-water", f"Still water, H = {H} m, {t_end:g} s")
     series, energy_t = {}, {}
     for label, extra, judged in variants:
