@@ -23,6 +23,12 @@ HEADER = (
 )
 
 
+def laboratory():
+    from jsph.validate.dam_break_wall import laboratory as lab
+
+    return lab()
+
+
 def table(rows: list) -> list:
     """Markdown lines: the laboratory's row, then one per record (from ``--record``)."""
     lab = rows[0]["laboratory"]
@@ -31,6 +37,15 @@ def table(rows: list) -> list:
     out.append(
         "| Buchner (2002) | - | 0.1555, 0.009 | " + " | ".join(f"{lab[k]:.3f}" for k in keys) + " | - | - | - | - | - |"
     )
+    from jsph.validate.dam_break_wall import PEER_RESOLUTIONS, peer, readings, rms_difference
+
+    t_lab, p_lab = laboratory()
+    for n in PEER_RESOLUTIONS:  # the peer's δ-SPH records of the same sensor
+        t, p = peer(n)
+        theirs = readings(t, p)
+        cells = " | ".join(f"{theirs[k]:.3f}" for k in keys)
+        rms = rms_difference(t, p, t_lab, p_lab)
+        out.append(f"| δ-SPH, Marrone et al. (2011) | H/{n} | P1 | {cells} | {rms:.3f} | - | - | - | - |")
     for r in rows:
         made = r.get("run_provenance") or {}
         commit = (made.get("commit") or "?")[:7] + ("+" if made.get("dirty") else "")
@@ -88,7 +103,8 @@ def main() -> None:
             "commit and device are in the record). Units t √(g/H), p / ρgH, H = 0.6 m; arrival: first p > "
             "0.1; first peak: largest p in the 0.5 after it; plateau: mean and standard deviation over "
             "3.5-5.0; second peak: time of the largest p in 5.0-6.5 (`jsph.validate.dam_break_wall.readings`). "
-            "Commit `+`: the run's tree had changes beside that commit.",
+            "Commit `+`: the run's tree had changes beside that commit. Wall time: the run's own, as it "
+            "went on the record's device (runs that shared its cores with others took longer).",
             "",
             *table(rows),
             "",

@@ -119,3 +119,6 @@ def test_dam_break_wall_readings_of_a_made_up_record():
     assert dbw.rms_difference(t, p, t, p) == 0.0
     lab = dbw.readings(*dbw.laboratory())
     assert 2.4 < lab["arrival"] < 2.6 and 0.5 < lab["plateau mean"] < 0.6 and 5.5 < lab["second peak time"] < 6.2
+    for n in dbw.PEER_RESOLUTIONS:  # the peer's δ-SPH records: the laboratory's plateau, a later second peak
+        theirs = dbw.readings(*dbw.peer(n))
+        assert 0.5 < theirs["plateau mean"] < 0.6 and 6.2 < theirs["second peak time"] < 6.5, n

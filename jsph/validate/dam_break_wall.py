@@ -9,7 +9,9 @@ reading above 0.1 ρgH) within 0.1 of the record's, the quasi-steady plateau (th
 reading in 5.0-6.5) within 0.2, and the RMS difference over 2.5-7.3 below 0.1 ρgH. The first
 peak is reported, not judged: an impact peak is a distribution over repeats. Beyond the
 quick tier the run has :data:`TWINS` - 1 round-off twins (ρ0 × (1 + k 10⁻⁶)), and the
-first peak and the plateau are reported as the ensemble's mean and standard deviation."""
+first peak and the plateau are reported as the ensemble's mean and standard deviation.
+At H/40 and H/80 the plateau and the second peak of δ-SPH (Marrone et al. 2011) at the same
+δx are reported beside (``jsph/data/dam_break_buchner_2002/delta_sph_p1.csv``)."""
 
 from __future__ import annotations
 
@@ -21,6 +23,9 @@ from jsph.validate.core import Case, Measure, reference_csv, register, reported,
 
 LAB = "dam_break_buchner_2002/pressure_p1.csv"
 SOURCE = f"Buchner (2002), jsph/data/{LAB}"
+PEER = "dam_break_buchner_2002/delta_sph_p1.csv"
+PEER_SOURCE = f"δ-SPH, Marrone et al. (2011), jsph/data/{PEER}"
+PEER_RESOLUTIONS = (40, 80, 320)  # H/δx of the peer's records
 RMS_WINDOW = (2.5, 7.3)
 TWINS = 4  # runs per δx beyond the quick tier: the first and its round-off twins
 
@@ -48,6 +53,12 @@ def laboratory() -> tuple[np.ndarray, np.ndarray]:
     lab = reference_csv(LAB)
     order = np.argsort(lab[:, 0])
     return lab[order, 0], lab[order, 1]
+
+
+def peer(resolution: int) -> tuple[np.ndarray, np.ndarray]:
+    """The δ-SPH record of P1 at δx = H/``resolution`` (one of :data:`PEER_RESOLUTIONS`)."""
+    data = reference_csv(PEER)
+    return data[:, 0], data[:, 1 + PEER_RESOLUTIONS.index(resolution)]
 
 
 def rms_difference(t, p, t_lab, p_lab) -> float:
@@ -131,14 +142,30 @@ def dam_break_wall(tier: str) -> Case:
                     "round-off twins ρ0 × (1 + k 10⁻⁶)",
                 ),
             ]
+    resolution = int(round(H / dx))
+    twin = None
+    if resolution in PEER_RESOLUTIONS:  # the peer at the same δx, reported beside
+        twin = peer(resolution)
+        theirs = readings(*twin)
+        measures += [
+            reported(
+                f"{name} at P1, δ-SPH at H/{resolution} (reference: the laboratory's)",
+                theirs[name],
+                lab[name],
+                "-",
+                PEER_SOURCE,
+            )
+            for name in ("plateau mean", "plateau sd", "second peak time")
+        ]
     case.rows.append(row(case.name, "Rusanov + Δρ", base, *measures))
-    case.figure = partial(plot, records=records, t_lab=t_lab, p_lab=p_lab, label=f"jsph, δx = H/{H / dx:.0f}")
+    label = f"jsph, δx = H/{resolution}"
+    case.figure = partial(plot, records=records, peer=twin, t_lab=t_lab, p_lab=p_lab, label=label)
     return case
 
 
-def plot(ax, records, t_lab, p_lab, label) -> None:
+def plot(ax, records, t_lab, p_lab, label, peer=None) -> None:
     """P1's pressure against time: the first run, the band of its twins (where there are),
-    and the laboratory."""
+    the laboratory, and δ-SPH at the same δx (where there is one)."""
     t, p = records[0]
     if len(records) > 1:
         n = min(len(tk) for tk, _ in records)
@@ -154,6 +181,8 @@ def plot(ax, records, t_lab, p_lab, label) -> None:
         )
     ax.plot(t, p, lw=0.8, color="C0", label=label)
     ax.plot(t_lab, p_lab, "k.", ms=3, label="Buchner (2002)")
+    if peer is not None:
+        ax.plot(peer[0], peer[1], color="C3", lw=0.8, ls="--", label="δ-SPH, Marrone et al. (2011), same δx")
     ax.set_xlim(1.5, max(7.5, float(t[-1]) if len(t) else 7.5))
     ax.set_xlabel("t √(g/H)")
     ax.set_ylabel("p / ρgH at P1")
