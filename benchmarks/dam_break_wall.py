@@ -17,16 +17,14 @@ import json
 
 import numpy as np
 
+from jsph import provenance
+from jsph.io import read_attrs, read_series
+from jsph.validate.dam_break_wall import PEER_RESOLUTIONS, laboratory, peer, readings, rms_difference
+
 HEADER = (
     "| run | δx | P1 centre, size (m) | {keys} | RMS 2.5-7.3 | wall time (s) | steps | commit | date |",
     "|---|---|---|{cols}---|---|---|---|---|",
 )
-
-
-def laboratory():
-    from jsph.validate.dam_break_wall import laboratory as lab
-
-    return lab()
 
 
 def table(rows: list) -> list:
@@ -37,8 +35,6 @@ def table(rows: list) -> list:
     out.append(
         "| Buchner (2002) | - | 0.1555, 0.009 | " + " | ".join(f"{lab[k]:.3f}" for k in keys) + " | - | - | - | - | - |"
     )
-    from jsph.validate.dam_break_wall import PEER_RESOLUTIONS, peer, readings, rms_difference
-
     t_lab, p_lab = laboratory()
     for n in PEER_RESOLUTIONS:  # the peer's δ-SPH records of the same sensor
         t, p = peer(n)
@@ -61,10 +57,6 @@ def table(rows: list) -> list:
 
 def read_run(path: str) -> dict:
     """One run file's readings, as a record line."""
-    from jsph import provenance
-    from jsph.io import read_attrs, read_series
-    from jsph.validate.dam_break_wall import laboratory, readings, rms_difference
-
     t_lab, p_lab = laboratory()
     attrs = read_attrs(path)
     cfg = attrs["config"]

@@ -544,7 +544,7 @@ def _observers(sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, 
                         f"config key 'probes': probe {y} m above the bed is off the wall; "
                         f"allowed [0, {top - foot:.4g}] m"
                     )
-            size = float(_optional(sc.probes.get("size", "probe_size"), cfg, "[probes] size") or 0.0)
+            size = _value(sc.probes.get("size", "probe_size"), cfg, "[probes] size")
             probes = tuple(Probe(f"P{k + 1}", wx, foot + y, size) for k, y in enumerate(heights))
             average = int(expressions.evaluate(sc.probes.get("average", 1), cfg, "[probes] average"))
             window = _optional(sc.probes.get("window", "probe_window"), cfg, "[probes] window")

@@ -19,7 +19,7 @@ from functools import partial
 
 import numpy as np
 
-from jsph.validate.core import Case, Measure, reference_csv, register, reported, row, run_scene
+from jsph.validate.core import Case, Measure, reference_csv, register, reported, row, run_scene, within
 
 LAB = "dam_break_buchner_2002/pressure_p1.csv"
 SOURCE = f"Buchner (2002), jsph/data/{LAB}"
@@ -85,6 +85,7 @@ def dam_break_wall(tier: str) -> Case:
         o = r.observables
         scale = np.sqrt(float(s.config["g"]) / H)
         t = np.asarray(o["t"]) * scale
+        # in the laboratory's ρgH (ρ = 1000 kg/m³) for every twin, whose ρ0 differs by 10⁻⁶
         p = np.asarray(o["probes"]).reshape(len(t), -1)[:, 0] / (1000.0 * float(s.config["g"]) * H)
         records.append((t, p))
         if k == 0:
@@ -92,28 +93,30 @@ def dam_break_wall(tier: str) -> Case:
     t, p = records[0]
     mine, lab = readings(t, p), readings(t_lab, p_lab)
     rms = rms_difference(t, p, t_lab, p_lab)
+    resolution = int(round(H / dx))
+    theirs = readings(*peer(resolution)) if resolution in PEER_RESOLUTIONS else None
     # Ritter's depth of the surge where it meets the wall, (2√(gH) - x/t)²/(9g) at x = 3.366 H
     # from the gate (the column's front face) when the record's plateau begins, t √(g/H) = 3.5: 0.12 H
     layer = (2.0 - 3.366 / 3.5) ** 2 / 9.0 * H
-    coarse = f"δx = H/{H / dx:.0f}: the surge meets the wall {layer / dx:.1f} δx deep (Ritter), its jet unresolved"
+    why = f"δx = H/{resolution}: the surge meets the wall {layer / dx:.1f} δx deep (Ritter)"
+    if theirs is not None:
+        why += f"; δ-SPH at this δx: plateau {theirs['plateau mean']:.3f}, second peak {theirs['second peak time']:.2f}"
 
     def near(name, tol, what):
         ok = abs(mine[name] - lab[name]) < tol
-        return Measure(what, mine[name], lab[name], "-", SOURCE, f"within ±{tol:g}", ok, "" if ok else coarse)
+        return Measure(what, mine[name], lab[name], "-", SOURCE, f"within ±{tol:g}", ok, "" if ok else why)
 
-    plateau_ok = abs(mine["plateau mean"] / lab["plateau mean"] - 1.0) < 0.10
     measures = [
         near("arrival", 0.1, "arrival at P1, t √(g/H) of the first p > 0.1 ρgH"),
         reported("first peak at P1 / ρgH (one run)", mine["first peak"], lab["first peak"], "-", SOURCE),
-        Measure(
+        within(
             "plateau at P1, mean p / ρgH over t √(g/H) = 3.5-5.0",
             mine["plateau mean"],
             lab["plateau mean"],
             "-",
             SOURCE,
-            "within 10 %",
-            plateau_ok,
-            "" if plateau_ok else coarse,
+            0.10,
+            note=why,
         ),
         reported("plateau at P1, standard deviation / ρgH", mine["plateau sd"], lab["plateau sd"], "-", SOURCE),
         near("second peak time", 0.2, "second peak at P1 (the jet's return), t √(g/H)"),
@@ -125,7 +128,7 @@ def dam_break_wall(tier: str) -> Case:
             SOURCE,
             "< 0.1",
             rms < 0.1,
-            "" if rms < 0.1 else coarse,
+            "" if rms < 0.1 else why,
         ),
     ]
     if members > 1:
@@ -142,11 +145,7 @@ def dam_break_wall(tier: str) -> Case:
                     "round-off twins ρ0 × (1 + k 10⁻⁶)",
                 ),
             ]
-    resolution = int(round(H / dx))
-    twin = None
-    if resolution in PEER_RESOLUTIONS:  # the peer at the same δx, reported beside
-        twin = peer(resolution)
-        theirs = readings(*twin)
+    if theirs is not None:  # the peer at the same δx, reported beside
         measures += [
             reported(
                 f"{name} at P1, δ-SPH at H/{resolution} (reference: the laboratory's)",
@@ -159,6 +158,7 @@ def dam_break_wall(tier: str) -> Case:
         ]
     case.rows.append(row(case.name, "Rusanov + Δρ", base, *measures))
     label = f"jsph, δx = H/{resolution}"
+    twin = peer(resolution) if theirs is not None else None
     case.figure = partial(plot, records=records, peer=twin, t_lab=t_lab, p_lab=p_lab, label=label)
     return case
 
