@@ -4,7 +4,9 @@ Each case runs in a fresh subprocess so its peak memory is its own. Cases:
 
 - ``block``: a square block of still water, side 1 m, N ≈ n particles, in a walled tank;
 - ``dam-break``: the dam-break scene at spacing dx (column 1 m × 2 m, tank 4 m, c0 = 20√(gH));
-- ``soliton``, ``impact``: the flume scenes at spacing dx, observables included;
+- ``soliton``, ``impact``: the flume scenes at spacing dx, observables included; a whole
+  soliton run (``--sim-time``) also reports what its speed bought: the crest height at 2 m
+  and the celerity's error, from its own gauges (:func:`soliton_accuracy`);
 - ``block-jaxmd``: the reference, the same block stepped by a plain jax-md WC-SPH RK4 step
   written the textbook way (:func:`reference_block`): jax-md ``Sparse`` list, ``[P, 2]`` pair
   arrays, ``segment_sum``, continuity + pressure + Rusanov + gravity, no walls. It times
@@ -30,6 +32,8 @@ import resource
 import subprocess
 import sys
 import time
+
+import numpy as np
 
 KEYS = (
     "case",
@@ -57,6 +61,10 @@ KEYS = (
 
 # A flow at a tenth of the sound speed: the bound of weak compressibility.
 MAX_MACH = 0.1
+
+# Gauges of the soliton case (m from the piston): its whole run (``--sim-time``) reports the
+# crest at 2 m and the celerity over the gauges the crest has passed.
+SOLITON_GAUGES = (0.5, 1.0, 1.5, 2.0)
 
 
 def _chunk_memory_kb(chunk, args, n_particles: int):
@@ -128,7 +136,9 @@ def measure(
         setup = scenes.build("still-water", {**common, "length": 1.0, "h": 1.0, "dx": dx})
     elif case == "dam-break":
         setup = scenes.build("dam-break", {**common, "dx": dx, "c0_factor": 20.0})
-    elif case in ("soliton", "impact"):
+    elif case == "soliton":
+        setup = scenes.build(case, {**common, "dx": dx, "gauges": list(SOLITON_GAUGES)})
+    elif case == "impact":
         setup = scenes.build(case, {**common, "dx": dx})
     else:
         raise ValueError(f"bench case {case!r}: allowed block, dam-break, soliton, impact")
@@ -162,7 +172,8 @@ def measure(
     rebuilds = redone = None
     if sim_time is not None:
         driver = Driver.start(m, setup.params, setup.dt, setup.state, length=steps, chunk=chunk)
-        wall, n_steps, rebuilds, redone, out = _timed_run(driver, setup.state, sim_time)
+        gauges = [] if case == "soliton" else None
+        wall, n_steps, rebuilds, redone, out = _timed_run(driver, setup.state, sim_time, gauges)
         s_step = wall / n_steps
         if rebuilds is not None:
             rebuild_every = n_steps / max(rebuilds, 1)
@@ -194,12 +205,47 @@ def measure(
         "chunk_mem_per_particle_kb": chunk_kb,
         "force_pass_s": force_s,
         "force_pass_pairs_per_s": pairs / force_s,
+        **(soliton_accuracy(setup, gauges) if sim_time is not None and case == "soliton" else {}),
     }
 
 
-def _timed_run(driver, state, sim_time: float):
+def soliton_accuracy(setup, gauges: list) -> dict:
+    """What a soliton run's speed bought: the crest height at 2 m over a (a sech² fitted over
+    its passage, :func:`jsph.analysis.sech2_fit`) and the celerity's error against
+    c = √(g(h + a)) (Lu et al. 2021, eq. 16) from the crest times at the gauges
+    :data:`SOLITON_GAUGES`, read off the run's own records (``gauges``: (t [K], η [K, 4])
+    per chunk). Gauges the crest has not passed by the run's end are left out (None)."""
+    from jsph import analysis
+    from jsph import wavemaker as wm
+
+    cfg = setup.config
+    a, h, length = float(cfg["a"]), float(cfg["h"]), float(cfg["length"])
+    t = np.concatenate([tt for tt, _ in gauges])
+    eta = np.concatenate([e for _, e in gauges])
+    width = cfg.get("soliton_width", "kdv")
+    t_wall = wm.goring_crest_time(length, a, h, width=width)
+    crests = {}
+    for k, x in enumerate(SOLITON_GAUGES):
+        # passed: the crest is due a quarter of its width in time before the run ends
+        if wm.goring_crest_time(x, a, h, width=width) + 0.25 < t[-1]:
+            crests[x] = analysis.sech2_fit(t, eta[:, k], h, before=t_wall)
+    c16 = float(wm.solitary_celerity(a, h))
+    passed = sorted(crests)
+    celerity = (
+        analysis.celerity(np.array(passed), np.array([crests[x][1] for x in passed])) if len(passed) > 1 else None
+    )
+    return {
+        "crest_2m_over_a": crests[2.0][0] / a if 2.0 in crests else None,
+        "celerity_m_s": celerity,
+        "celerity_error": None if celerity is None else celerity / c16 - 1.0,
+        "celerity_gauges_m": passed,
+    }
+
+
+def _timed_run(driver, state, sim_time: float, gauges: list | None = None):
     """Runs ``driver`` from ``state`` at t = 0 for ``sim_time`` (s) in chunks of its length,
-    timed whole.
+    timed whole; with a list ``gauges``, appends each chunk's gauge records (t [K] (s), η [K, n] (m))
+    to it (copied to the host in the timing, as a run records them).
 
     Returns (wall s, steps, list rebuilds during the run — None for a list that does not
     count them, jax-md's —, chunks redone after an overflow, last chunk's output). A chunk that
@@ -219,6 +265,10 @@ def _timed_run(driver, state, sim_time: float):
         if driver.redone > redone:
             before = 1  # a fresh list counts its own build
         rebuilds += int(getattr(out.nbrs, "rebuilds", 0)) - before
+        if gauges is not None:
+            taken = int(out.steps)
+            times = (step + 1 + np.arange(taken)) * float(driver.dt)
+            gauges.append((times, np.asarray(out.obs["eta"])[np.asarray(out.valid)]))
         state, step = out.state, step + int(out.steps)
         if int(out.failure.code) != 0:
             break
@@ -371,6 +421,14 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, 
             f"{r['peak_mem_mb']:8.0f} {r['force_pass_s']:8.4f} {r['force_pass_pairs_per_s']:12.3g}",
             flush=True,
         )
+        if r.get("crest_2m_over_a") is not None or r.get("celerity_error") is not None:
+            crest, cel = r.get("crest_2m_over_a"), r.get("celerity_error")
+            print(
+                f"{'':10s} crest at 2 m {'-' if crest is None else f'{crest:.3f}'} a; celerity "
+                f"{'-' if cel is None else f'{100 * cel:+.2f} %'} against √(g(h + a)) "
+                f"(gauges {', '.join(f'{x:g}' for x in r['celerity_gauges_m'])} m)",
+                flush=True,
+            )
     for fmt in formats:
         blocks = [r for r in records if r["case"] == "block" and r["format"] == fmt]
         blocks.sort(key=lambda r: r["n_particles"])

@@ -81,6 +81,35 @@ def cmd_run(args) -> int:
     return 0 if res.status == "completed" else 3
 
 
+def cmd_ensemble(args) -> int:
+    from jsph import ensemble
+
+    # joins the processes before JAX starts its backends
+    ensemble.initialize(args.coordinator, args.processes, args.process_id, args.distributed)
+    over = _overrides(args)
+    if over.get("dtype") == "float64":
+        import jax
+
+        jax.config.update("jax_enable_x64", True)
+    if (args.twins is None) == (args.sweep is None):
+        raise ConfigError("jsph ensemble needs one of --twins N or --sweep KEY=V1,V2,...")
+    if args.twins is not None:
+        configs = ensemble.twins(over, args.twins)
+    else:
+        key, values = parse_assignment(args.sweep)
+        configs = ensemble.sweep(over, key, values if isinstance(values, list) else [values])
+
+    def progress(k, res):
+        print(f"member {k}: {res.status}, t = {res.t:.4g} s, {res.steps} steps in {res.wall_time_s:.1f} s", flush=True)
+
+    rec = ensemble.run(args.scene, configs, args.out_dir, progress)
+    if rec["processes"] == 1 or args.process_id in (None, 0):
+        for label, s in rec["spread"].items():
+            print(f"{label}: maximum {s['mean']:.6g} ± {s['sd']:.3g} over {s['members']} members")
+        print(f"{len(rec['members'])} members -> {args.out_dir}/ensemble.json")
+    return 0
+
+
 def cmd_plot(args) -> int:
     from jsph.io import check_run_file
     from jsph.plot import plot_series, plot_snapshots
@@ -159,7 +188,9 @@ def cmd_bench(args) -> int:
     if args.summary:
         from jsph import perf_report
 
-        return _summary(args, lambda: perf_report.write_summary(args.summary, args.summary_to, args.attempts))
+        return _summary(
+            args, lambda: perf_report.write_summary(args.summary, args.summary_to, args.attempts, args.reference)
+        )
 
     records = bench.main(
         args.cases or ["block"],
@@ -286,6 +317,26 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="also write PNGs of the run")
     r.set_defaults(func=cmd_run)
 
+    e = sub.add_parser(
+        "ensemble", help="run a scene's round-off twins or a parameter sweep, over processes (jax.distributed)"
+    )
+    e.add_argument("scene", help="scene name (see 'jsph scenes')")
+    e.add_argument("--twins", type=int, metavar="N", help="N round-off twins, ρ0 × (1 + k 1e-6)")
+    e.add_argument("--sweep", metavar="KEY=V1,V2,...", help="one member per value of a scene key")
+    e.add_argument("--out-dir", dest="out_dir", default="ensemble", help="member_KKK.h5 and ensemble.json")
+    e.add_argument("--dx", type=float, help="particle spacing (m)")
+    e.add_argument("--t-end", dest="t_end", type=float, help="simulated time (s)")
+    e.add_argument("--snapshot-every", dest="snapshot_every", type=float, help="snapshot interval (s)")
+    e.add_argument("--dtype", choices=("float32", "float64"))
+    e.add_argument("--set", action="append", metavar="KEY=VALUE", help="any scene or numerics key")
+    e.add_argument("--processes", type=int, help="processes of the ensemble (jax.distributed), one command each")
+    e.add_argument("--process-id", dest="process_id", type=int, help="this process's index, 0 … P-1")
+    e.add_argument("--coordinator", metavar="HOST:PORT", help="process 0's address, the same for every process")
+    e.add_argument(
+        "--distributed", action="store_true", help="take the processes from the job scheduler (Slurm, Open MPI)"
+    )
+    e.set_defaults(func=cmd_ensemble)
+
     p = sub.add_parser(
         "plot", help="PNGs of particles coloured by pressure, and of gauges, probes, run-up and wall load"
     )
@@ -330,6 +381,11 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--summary", nargs="+", metavar="FILE.jsonl", help="run nothing: write --summary-to from records")
     b.add_argument("--summary-to", dest="summary_to", default="docs/performance.md", metavar="FILE")
     b.add_argument("--attempts", metavar="FILE.md", help="the account of what was tried, included in the summary")
+    b.add_argument(
+        "--reference",
+        metavar="FILE.json",
+        help="another code's figures on the same cases (benchmarks/results/dualsphysics.json), shown beside jsph's",
+    )
     b.set_defaults(func=cmd_bench)
 
     c = sub.add_parser("calibrate", help="fit a solitary wave's (a, h) to a gauge trace by gradients through SPH")

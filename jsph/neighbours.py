@@ -34,7 +34,7 @@ class NeighbourSpec(NamedTuple):
       size: side lengths of that box (m).
       capacity_multiplier: head-room of the allocated list over the current occupancy.
       row_devices: the pair pass over the fluid rows splits them over this many of
-        ``jax.devices()`` (see :func:`jsph.pairs.split_rows`); 1 keeps them on one.
+        ``jax.local_devices()`` (see :func:`jsph.pairs.split_rows`); 1 keeps them on one.
     """
 
     format: str

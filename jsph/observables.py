@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple, Optional
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -103,6 +104,24 @@ class Observers:
     wall_line: Optional[tuple[float, float]] = None
     probe_average: int = 1
     wall_names: tuple[str, ...] = ()
+    reach: float = 0.0
+
+    def near_wall_capacity(self, n_fluid: int) -> int:
+        """How many particles the probes' and the wall load's sums take (see
+        :func:`wall_readings`): those within ``reach`` (m, the kernel's support at the
+        scene's ε; 0: every particle) of the wall segment their points span, bounded by
+        1.5 particles per δx² of that neighbourhood (the density band allows 1.25), and
+        0 (every particle) where that is more than half the fluid."""
+        if self.reach <= 0.0 or self.probe_wall is None:
+            return 0
+        ys = [pr.y + dy for pr in self.probes for dy in pr.offsets(self.dx)] + list(
+            self.wall_line_y() if self.wall_line is not None else []
+        )
+        if not ys:
+            return 0
+        area = 2.0 * self.reach * (max(ys) - min(ys)) + math.pi * self.reach**2
+        capacity = math.ceil(1.5 * area / self.dx**2) + 16
+        return 0 if capacity > n_fluid // 2 else capacity
 
     def wall_name(self, index: Optional[int]) -> str:
         """The name of wall ``index`` ("" when unknown)."""
@@ -152,6 +171,48 @@ def wall_pressure(points: Array, x: Array, p: Array, vol: Array, kernel: Kernel,
     return ramp * ramp * (3.0 - 2.0 * ramp) * value[:, 0]
 
 
+def wall_readings(
+    ys: Array, wall_x: Array, x: Array, p: Array, vol: Array, kernel: Kernel, eps: Array, capacity: int
+) -> Array:
+    """:func:`wall_pressure` (Pa) at the points (``wall_x``, ``ys`` [M]) of a vertical wall,
+    summed over the particles within the kernel's reach of the segment those points span.
+
+    The particles in reach (distance to the segment below ``kernel.support · eps``) are
+    gathered into a table of ``capacity`` rows, the rest padded with zero volume far away;
+    a particle out of reach has W = 0 at every point, so the reading is the sum over all
+    particles, in another order. When more than ``capacity`` particles are in reach (or
+    ``capacity`` is 0) every particle is summed. A wall load's line of points over a whole
+    flume's particles so costs what its neighbourhood holds.
+    """
+    n = x.shape[0]
+    if capacity <= 0 or capacity >= n:
+        return wall_pressure(jnp.stack([jnp.full_like(ys, wall_x), ys], axis=1), x, p, vol, kernel, eps)
+    lo, hi = jnp.min(ys), jnp.max(ys)
+    along = jnp.maximum(jnp.maximum(lo - x[:, 1], x[:, 1] - hi), 0.0)
+    d2 = (x[:, 0] - wall_x) ** 2 + along**2
+    near = d2 < (kernel.support * eps) ** 2
+    slot = jnp.where(near, jnp.cumsum(near) - 1, capacity)
+    take = jnp.full((capacity,), n, jnp.int32).at[slot].set(jnp.arange(n, dtype=jnp.int32), mode="drop")
+    pts = jnp.stack([jnp.full_like(ys, wall_x), ys], axis=1)
+    far = jnp.asarray([[1.0, 1.0]], x.dtype) * (jnp.abs(wall_x) + hi - lo + 1e3 * kernel.support * eps)
+
+    def nearby(_):
+        xs = jnp.concatenate([x, far])[take]
+        return wall_pressure(
+            pts,
+            xs,
+            jnp.concatenate([p, jnp.zeros(1, p.dtype)])[take],
+            jnp.concatenate([vol, jnp.zeros(1, vol.dtype)])[take],
+            kernel,
+            eps,
+        )
+
+    def every(_):
+        return wall_pressure(pts, x, p, vol, kernel, eps)
+
+    return jax.lax.cond(jnp.sum(near) <= capacity, nearby, every, None)
+
+
 def runup(x: Array, wall_x: Array, dx: float, bed: float, h: float) -> Array:
     """Run-up (m) above ``h`` at the vertical wall at ``wall_x`` (m)."""
     touching = jnp.abs(x[:, 0] - wall_x) < dx
@@ -181,22 +242,24 @@ def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: A
         out["eta"] = column_height(xg, x, vol, eps, mirrors) + bed - obs.h
     if obs.runup_wall is not None:
         out["runup"] = runup(x, wall_points[obs.runup_wall, 0], obs.dx, obs.runup_bed, obs.h)
-    shift = wall_points[obs.probe_wall, 0] if obs.probe_wall is not None else 0.0
+    if obs.probe_wall is None or not (obs.probes or obs.wall_line is not None):
+        return out
+    shift = wall_points[obs.probe_wall, 0]
+    rows = [(k, pr.y + dy) for k, pr in enumerate(obs.probes) for dy in pr.offsets(obs.dx)]
+    line_y = obs.wall_line_y() if obs.wall_line is not None else np.zeros(0)
+    ys = jnp.asarray(np.concatenate([np.array([y for _, y in rows]), line_y]), x.dtype)
+    pw = wall_readings(ys, shift, x, p, vol, kernel, eps, obs.near_wall_capacity(x.shape[0]))
     if obs.probes:
-        rows = [(k, pr.y + dy) for k, pr in enumerate(obs.probes) for dy in pr.offsets(obs.dx)]
-        ys = jnp.asarray([y for _, y in rows], x.dtype)
-        pts = jnp.stack([jnp.full_like(ys, shift), ys], axis=1)
-        pw = wall_pressure(pts, x, p, vol, kernel, eps)
         if len(rows) == len(obs.probes):  # point probes
-            out["probes"] = pw
+            out["probes"] = pw[: len(rows)]
         else:
             owner = np.asarray([k for k, _ in rows])
             weight = np.asarray([1.0 / np.sum(owner == k) for k in owner])
-            out["probes"] = jnp.zeros(len(obs.probes), pw.dtype).at[owner].add(pw * jnp.asarray(weight, pw.dtype))
+            out["probes"] = (
+                jnp.zeros(len(obs.probes), pw.dtype).at[owner].add(pw[: len(rows)] * jnp.asarray(weight, pw.dtype))
+            )
     if obs.wall_line is not None:
-        y = jnp.asarray(obs.wall_line_y(), x.dtype)
-        pts = jnp.stack([jnp.full_like(y, shift), y], axis=1)
-        pw = wall_pressure(pts, x, p, vol, kernel, eps)
+        pw, y = pw[len(rows) :], ys[len(rows) :]
         step = (obs.wall_line[1] - obs.wall_line[0]) / obs.wall_line_points
         out["force"] = jnp.sum(pw) * step
         out["moment"] = jnp.sum(pw * (y - obs.wall_line[0])) * step

@@ -71,7 +71,7 @@ class Pairs(NamedTuple):
       used: None, or an int32 scalar: rows from ``used`` on have no pairs, and
         :func:`pair_sum` leaves out all but a few of them.
       devices: a dense table's rows are summed split over the first ``devices`` of
-        ``jax.devices()`` (static; 1: on the default device, see :func:`split_rows`).
+        ``jax.local_devices()`` (static; 1: on the default device, see :func:`split_rows`).
     """
 
     i: Array
@@ -91,7 +91,7 @@ def cpu_row_devices() -> int:
     """How many devices a pass splits its rows over by default: every device when JAX's
     default backend is the CPU (one per core, see :mod:`jsph`), else 1 (a GPU's pass
     already fills it)."""
-    return len(jax.devices()) if jax.default_backend() == "cpu" else 1
+    return len(jax.local_devices()) if jax.default_backend() == "cpu" else 1
 
 
 def dense_pairs(
@@ -263,8 +263,9 @@ def pair_sum(
 
 
 def row_mesh(devices: int) -> Mesh:
-    """The one-axis mesh (axis ``"rows"``) of the first ``devices`` of ``jax.devices()``."""
-    return Mesh(np.asarray(jax.devices()[:devices]), ("rows",))
+    """The one-axis mesh (axis ``"rows"``) of this process's first ``devices`` devices (in an
+    ensemble over processes, :mod:`jsph.ensemble`, each member splits its rows over its own)."""
+    return Mesh(np.asarray(jax.local_devices()[:devices]), ("rows",))
 
 
 def replicated(devices: int) -> Optional[NamedSharding]:
@@ -274,7 +275,7 @@ def replicated(devices: int) -> Optional[NamedSharding]:
 
 
 def split_rows(fn: Callable, rows: Any, shared: Any, devices: int, *, fill: Any = 0) -> Any:
-    """``fn(rows, shared)`` computed on the first ``devices`` of ``jax.devices()``, each
+    """``fn(rows, shared)`` computed on the first ``devices`` of ``jax.local_devices()``, each
     device its share of the rows, the results gathered back.
 
     Args:

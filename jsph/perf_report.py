@@ -65,8 +65,61 @@ def _device(d: dict) -> str:
     return f"{d.get('platform')} ({d.get('device_kind')})"
 
 
-def write_summary(paths: list, out: Path, attempts: Path | None = None) -> None:
-    """Writes ``out`` from the record files ``paths`` and the account ``attempts``."""
+def _pct(v) -> str:
+    return "–" if v is None else f"{100 * v:+.1f} %"
+
+
+def error_against_cost(records: list, reference: dict | None) -> list:
+    """The soliton's error against its cost: each whole soliton run's wall time, crest at 2 m
+    and celerity error (newest record per δx), beside the reference code's rows."""
+    runs = {}
+    for r in records:
+        if r["case"] == "soliton" and r.get("sim_time") and r.get("crest_2m_over_a") is not None:
+            runs[(r["dx"], r.get("row_devices"))] = r
+    if not runs:
+        return []
+    lines = [
+        "",
+        "### The soliton's error against its cost",
+        "",
+        "A whole run of the soliton flume (a/h = 0.25, h = 0.1 m, 5 m) from rest: the crest at 2 m over a "
+        "(a sech² fitted over its passage) and the celerity's error against √(g(h + a)) (Lu et al. 2021, "
+        "eq. 16) from the crest times at the gauges 0.5–2 m, read off the run's own records "
+        "(`jsph bench soliton --format cells --sim-time 3.5 --dx DX`).",
+        "",
+        "| code | δx (m) | particles over h | N | wall s (run) | wall s / sim s | crest at 2 m / a | celerity "
+        "| commit |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for (dx, _), r in sorted(runs.items(), key=lambda kv: -kv[0][0]):
+        wall = r["wall_s_per_sim_s"] * r["sim_time"]
+        lines.append(
+            f"| jsph | {dx:g} | {0.1 / dx:.0f} | {r['n_particles']:,} | {wall:.0f} | {r['wall_s_per_sim_s']:.4g} | "
+            f"{r['crest_2m_over_a']:.3f} | {_pct(r.get('celerity_error'))} | "
+            f"{(r.get('provenance', {}).get('commit') or '–')[:7]} |"
+        )
+    if reference:
+        for row in reference.get("rows", []):
+            if row["case"] != "soliton":
+                continue
+            lines.append(
+                f"| {reference['code']} | {row['dx']:g} | {0.1 / row['dx']:.0f} | – | {row['wall_s']:.0f} | "
+                f"{row['wall_s'] / row['sim_time']:.4g} | {_g(row.get('crest_2m_over_a'), '.3f')} | "
+                f"{_pct(row.get('celerity_error'))} | – |"
+            )
+        lines += ["", f"{reference['code']} ({reference['build']}): {reference['source']}; {reference['device']}."]
+        for row in reference.get("rows", []):
+            if row["case"] == "dam-break":
+                lines.append(
+                    f"Its dam break ({row['what']}; {row['scheme']}, {row['steps']:,} steps): "
+                    f"{row['wall_s']:g} s, {row['wall_s_per_sim_s']:g} wall s per simulated s."
+                )
+    return lines
+
+
+def write_summary(paths: list, out: Path, attempts: Path | None = None, reference: Path | None = None) -> None:
+    """Writes ``out`` from the record files ``paths``, the account ``attempts`` and another
+    code's figures ``reference`` (a JSON file, see ``benchmarks/results/dualsphysics.json``)."""
     out = Path(out)
     lines = [
         "# Performance",
@@ -75,6 +128,7 @@ def write_summary(paths: list, out: Path, attempts: Path | None = None) -> None:
         + " ".join(str(p) for p in paths)
         + f" --summary-to {out}"
         + (f" --attempts {attempts}" if attempts else "")
+        + (f" --reference {reference}" if reference else "")
         + "` from the",
         "benchmark records; do not edit by hand. Each record comes from `jsph bench ... --json FILE.jsonl`",
         "and carries its commit, versions, command, date and device (`provenance`). `s / RK4 step` is one",
@@ -98,6 +152,7 @@ def write_summary(paths: list, out: Path, attempts: Path | None = None) -> None:
         if notes:
             lines += ["", "Records whose provenance was reconstructed from the commit that added them:", ""]
             lines += [f"- {n}" for n in notes]
+        lines += error_against_cost(records, json.loads(Path(reference).read_text()) if reference else None)
         if older:
             lines += ["", f"### Earlier records ({len(older)})", ""] + _table(older[::-1])
     if attempts is not None:

@@ -74,7 +74,8 @@ def device() -> dict:
     return {
         "platform": d.platform,
         "device_kind": d.device_kind,
-        "device_count": jax.device_count(),
+        "device_count": jax.local_device_count(),
+        "process_count": jax.process_count(),
         "cpu_model": cpu_model(),
         "cpu_cores": cores(),
     }

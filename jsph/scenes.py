@@ -96,8 +96,8 @@ class Setup:
 
 def _row_devices(wanted: int) -> int:
     """The ``row_devices`` of a configuration: 0 for the default (:func:`jsph.pairs.cpu_row_devices`),
-    else 1 to the number of devices JAX has."""
-    available = len(jax.devices())
+    else 1 to the number of this process's devices."""
+    available = len(jax.local_devices())
     if wanted > available:
         raise ConfigError(
             f"config key 'row_devices' = {wanted}: allowed 0 (the default) or 1 to {available} (JAX's devices)"
@@ -502,9 +502,12 @@ def _warn_off_lattice(walls: tuple, origin, spacing) -> None:
                     )
 
 
-def _observers(sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, ghost_top: float, dt: float):
+def _observers(
+    sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, ghost_top: float, dt: float, reach: float
+):
     """The :class:`jsph.observables.Observers` of the scene's [gauges], [probes], [runup] and
-    [load]; a probe window in s becomes a number of steps of ``dt`` (s)."""
+    [load]; a probe window in s becomes a number of steps of ``dt`` (s); ``reach`` (m) is the
+    kernel's support, within which of a wall the probes' sums look for particles."""
     if not sc.observables:
         return None
     names = [w.name for w in walls]
@@ -569,6 +572,7 @@ def _observers(sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, 
         wall_line=wall_line,
         probe_average=average,
         wall_names=tuple(names),
+        reach=reach,
     )
 
 
@@ -644,7 +648,7 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
             )
         damping = (end, zone)
     dt = float(time_step(cfg["cfl"], eps, c0))
-    observers = _observers(sc, cfg, walls, level0, extent, ghost_top, dt)
+    observers = _observers(sc, cfg, walls, level0, extent, ghost_top, dt, support)
 
     eos = tait.Tait(cfg["rho0"], c0, 7.0)
     rho = np.asarray(tait.hydrostatic_density(eos, cfg["g"], jnp.asarray(levels - water[:, 1])), dtype=float)

@@ -43,6 +43,28 @@ def test_a_timed_run_counts_the_rebuilds_it_did():
     assert 4 <= rec["rebuilds"] <= steps
 
 
+def test_the_soliton_run_reports_its_crest_and_celerity():
+    """Read off records of an exact sech² crest travelling at √(g(h + a)): crest 1.000 a at
+    2 m and no celerity error; a gauge the crest has not reached by the end is left out."""
+    from types import SimpleNamespace
+
+    from jsph import wavemaker as wm
+
+    a, h = 0.025, 0.1
+    setup = SimpleNamespace(config={"a": a, "h": h, "length": 5.0})
+    c = float(wm.solitary_celerity(a, h))
+    kc = math.sqrt(3 * a / (4 * h**3)) * c
+    t = np.arange(0.0, 3.5, 2e-3)
+    arrive = [wm.goring_crest_time(x, a, h) for x in bench.SOLITON_GAUGES]
+    eta = np.stack([a / np.cosh(kc * (t - ta)) ** 2 for ta in arrive], axis=1)
+    got = bench.soliton_accuracy(setup, [(t[:900], eta[:900]), (t[900:], eta[900:])])
+    assert abs(got["crest_2m_over_a"] - 1.0) < 1e-3
+    assert abs(got["celerity_error"]) < 1e-3
+    assert got["celerity_gauges_m"] == list(bench.SOLITON_GAUGES)
+    early = bench.soliton_accuracy(setup, [(t[t < 2.0], eta[t < 2.0])])
+    assert early["crest_2m_over_a"] is None and 2.0 not in early["celerity_gauges_m"]
+
+
 def test_a_case_with_a_bad_spacing_says_why_in_one_line(capsys):
     """The soliton flume (h = 0.1 m) at dx = 0.02 m has 5 particles over the depth: the
     case's subprocess fails, and the table names the key and its limit, no traceback."""

@@ -103,6 +103,37 @@ def test_a_probe_window_in_seconds_sets_the_average():
         scenes.build("soliton", {**cfg, "probe_window": -1.0})
 
 
+def test_wall_readings_sum_only_the_particles_in_reach():
+    """The probes and the wall load sum the particles within the kernel's reach of the wall
+    (a table of `capacity` of them): the same readings as the sum over every particle, and
+    the same gradient; with too small a table they fall back to every particle."""
+    import jax
+
+    kern = truncated_gaussian()
+    dx, eps = 0.01, 0.0133
+    rng = np.random.default_rng(3)
+    x = np.stack([rng.uniform(0.0, 1.0, 4000), rng.uniform(0.0, 0.3, 4000)], axis=1)
+    x, p, vol = jnp.asarray(x), jnp.asarray(1e3 * (0.3 - x[:, 1]) + rng.normal(0, 50, 4000)), jnp.full(4000, dx**2)
+    ys = jnp.asarray(np.linspace(0.0, 0.3, 30))
+    pts = jnp.stack([jnp.full_like(ys, 1.0), ys], axis=1)
+    dense = ob.wall_pressure(pts, x, p, vol, kern, eps)
+    in_reach = int(np.sum(np.asarray(x[:, 0]) > 1.0 - 3 * eps))
+    assert 100 < in_reach < 1000
+    for capacity in (in_reach, 1000, in_reach - 1, 0):  # exact fit, room, too small, off
+        near = ob.wall_readings(ys, jnp.asarray(1.0), x, p, vol, kern, eps, capacity)
+        np.testing.assert_allclose(near, dense, rtol=1e-12, atol=1e-9)
+
+    def force(x, capacity):
+        return jnp.sum(ob.wall_readings(ys, jnp.asarray(1.0), x, p, vol, kern, eps, capacity))
+
+    g_near, g_all = jax.grad(force)(x, 1000), jax.grad(force)(x, 0)
+    np.testing.assert_allclose(g_near, g_all, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(g_all))))
+    assert float(jnp.max(jnp.abs(g_all))) > 0.0
+    # the scene's table at H/40: its wall's neighbourhood, well below the 3200 particles
+    s = scenes.build("dam-break-wall", {"dx": 0.015})
+    assert 0 < s.model.observers.near_wall_capacity(s.model.n_fluid) < s.model.n_fluid
+
+
 def test_wall_pressure_fades_to_zero_when_dry():
     kern = truncated_gaussian()
     x = jnp.asarray([[0.0, 0.0]])

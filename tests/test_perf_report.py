@@ -47,3 +47,26 @@ def test_a_bad_line_is_named(tmp_path):
     f.write_text(json.dumps(_record(0.1, "d", "c")) + "\n{not json\n")
     with pytest.raises(ValueError, match="line 2"):
         perf_report.read_records(f)
+
+
+def test_the_soliton_error_against_cost_table_sits_beside_the_reference(tmp_path):
+    rec = {
+        **_record(0.03, "2026-03-01 00:00:00 UTC", "c" * 40),
+        "case": "soliton",
+        "n_particles": 5000,
+        "dx": 0.01,
+        "sim_time": 3.5,
+        "wall_s_per_sim_s": 40.0,
+        "crest_2m_over_a": 0.957,
+        "celerity_error": -0.004,
+    }
+    f = tmp_path / "cpu-2core.jsonl"
+    f.write_text(json.dumps(rec) + "\n")
+    ref = tmp_path / "other.json"
+    row = {"case": "soliton", "dx": 0.01, "sim_time": 3.5, "wall_s": 45.0, "crest_2m_over_a": 0.76}
+    ref.write_text(json.dumps({"code": "Other 1.0", "build": "b", "device": "d", "source": "s", "rows": [row]}))
+    out = tmp_path / "performance.md"
+    assert main(["bench", "--summary", str(f), "--summary-to", str(out), "--reference", str(ref)]) == 0
+    text = out.read_text()
+    assert "| jsph | 0.01 | 10 | 5,000 | 140 | 40 | 0.957 | -0.4 % | ccccccc |" in text
+    assert "| Other 1.0 | 0.01 | 10 | – | 45 | 12.86 | 0.760 | – | – |" in text

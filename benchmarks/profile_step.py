@@ -1,0 +1,111 @@
+"""Where one RK4 step goes: the pieces of a step timed alone, each compiled on its own.
+
+    python benchmarks/profile_step.py [--case dam-break] [--dx 0.01] [--cfl 1.2] [--calls 30]
+
+From a state some steps after rest (``--warm`` steps), each piece is compiled, called
+``--calls`` times and its minimum and median printed (ms): one right-hand side; of it the
+fields (the ghost values by MLS at the mirror points) and the fluid rows' pair pass; the
+walls' contact force; the step's check; the neighbour list's update when nothing moved (the
+test alone) and its rebuild; the diagnostics and the observables of a state; and one step
+of a compiled chunk (the chunk's time over its length), which is what a run pays.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import jax
+import jax.numpy as jnp
+
+
+def timed(f, *args, calls: int) -> tuple[float, float]:
+    """(min, median) ms of ``calls`` calls of ``f(*args)`` after one to compile."""
+    jax.block_until_ready(f(*args))
+    times = []
+    for _ in range(calls):
+        t0 = time.perf_counter()
+        jax.block_until_ready(f(*args))
+        times.append(1e3 * (time.perf_counter() - t0))
+    return min(times), statistics.median(times)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--case", default="dam-break", help="dam-break (c0 = 20 √(gH)), soliton or impact")
+    parser.add_argument("--dx", type=float, default=0.01)
+    parser.add_argument("--cfl", type=float, default=1.2)
+    parser.add_argument("--calls", type=int, default=30)
+    parser.add_argument("--warm", type=int, default=20, help="steps from rest before timing")
+    parser.add_argument("--chunk", type=int, default=20, help="steps of the timed chunk")
+    args = parser.parse_args(argv)
+
+    from jsph import scenes
+    from jsph import walls as wl
+    from jsph.diagnostics import diagnostics
+    from jsph.driver import make_chunk, neighbour_list, updated_list
+    from jsph.neighbours import pairs_of
+    from jsph.solver import check, fields, observables, point_positions, rhs
+    from jsph.terms import sum_rates
+
+    config = {"dx": args.dx, "cfl": args.cfl, "t_end": 1.0, "snapshot_every": 1.0}
+    if args.case == "dam-break":
+        config["c0_factor"] = 20.0
+    setup = scenes.build(args.case, config)
+    m, params = setup.model, setup.params
+    nbrs = neighbour_list(m, 0.0, setup.state.x, params)
+    warm = make_chunk(m, args.warm)(setup.state, nbrs, 0.0, args.warm, params)
+    state, nbrs, t = warm.state, warm.nbrs, warm.t
+    n, g = m.n_fluid, m.n_ghosts
+    print(f"{args.case} dx = {args.dx} m: {n} fluid particles, {g} ghosts, {m.neighbours.row_devices} row device(s)")
+
+    def pass_only(state, idx):
+        f, _ = fields(m, t, state, params, idx)
+        return sum_rates(m.terms, pairs_of(m.neighbours, idx, 0, n, n + g), f, params.physics, m.kernel)
+
+    shift = jnp.zeros_like(state.x).at[:, 0].add(0.6 * m.neighbours.skin)
+    pieces = {
+        "right-hand side": (jax.jit(lambda s, i: rhs(m, t, s, (params, i))), state, nbrs.idx),
+        "  fields and ghost values": (jax.jit(lambda s, i: fields(m, t, s, params, i)[0]), state, nbrs.idx),
+        "  fields + fluid pair pass": (jax.jit(pass_only), state, nbrs.idx),
+        "  contact force": (
+            jax.jit(
+                lambda s: wl.contact_acceleration(
+                    m.walls, wl.wall_state(m.walls, t, params.walls, s.x.dtype), s.x, params.physics.c0
+                )
+            ),
+            state,
+        ),
+        "check": (jax.jit(lambda s: check(m, t, s, params)), state),
+        "list update, nothing moved": (jax.jit(lambda nb, x: updated_list(m, nb, t, x, params)), nbrs, state.x),
+        "list rebuild": (
+            jax.jit(lambda nb, x: updated_list(m, nb, t, x + shift, params)),
+            nbrs,
+            state.x,
+        ),
+        "point positions": (jax.jit(lambda x: point_positions(m, t, x, params)), state.x),
+        "diagnostics": (jax.jit(lambda s: diagnostics(s, t, params, m.gravity, 0)), state),
+        "observables": (jax.jit(lambda s: observables(m, t, s, params)), state),
+    }
+    print(f"{'piece':34s} {'min ms':>8s} {'median ms':>10s}")
+    for name, (f, *a) in pieces.items():
+        lo, med = timed(f, *a, calls=args.calls)
+        print(f"{name:34s} {lo:8.2f} {med:10.2f}", flush=True)
+    chunk = make_chunk(m, args.chunk)
+    times = []
+    for _ in range(max(3, args.calls // 5)):
+        t0 = time.perf_counter()
+        out = chunk(state, nbrs, float(t), args.chunk, params)
+        jax.block_until_ready(out.state)
+        times.append(1e3 * (time.perf_counter() - t0) / args.chunk)
+    rebuilds = int(out.nbrs.rebuilds) - int(nbrs.rebuilds) if hasattr(nbrs, "rebuilds") else None
+    print(
+        f"{'one step of a ' + str(args.chunk) + '-step chunk':34s} {min(times[1:]):8.2f} "
+        f"{statistics.median(times[1:]):10.2f}   ({rebuilds} rebuilds in the chunk)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

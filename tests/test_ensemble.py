@@ -1,0 +1,82 @@
+"""Ensembles over processes: the members' records do not depend on how many processes ran them."""
+
+import json
+import os
+import socket
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from jsph import ensemble
+from jsph.config import ConfigError
+
+# a dam break on a wall, coarse and short: two members, a few dozen steps each
+ARGS = ["ensemble", "dam-break-wall", "--twins", "2", "--dx", "0.06", "--t-end", "0.06", "--snapshot-every", "0.03"]
+
+
+def test_twins_and_sweeps_are_the_members_asked_for():
+    members = ensemble.twins({"dx": 0.01}, 3)
+    assert members[0] == {"dx": 0.01}
+    assert [m["rho0"] for m in members[1:]] == [1000.0 * (1 + 1e-6), 1000.0 * (1 + 2e-6)]
+    assert [m["a"] for m in ensemble.sweep({"h": 0.1}, "a", [0.02, 0.03])] == [0.02, 0.03]
+    with pytest.raises(ConfigError, match="--twins 0"):
+        ensemble.twins({}, 0)
+    spread = ensemble.spread([{"maxima": {"force": {"max": v, "t": 0.0}}} for v in (1.0, 2.0, 3.0)])
+    assert spread["force"] == {"mean": 2.0, "sd": 1.0, "min": 1.0, "max": 3.0, "members": 3}
+    a = {"t": np.arange(3.0), "force": np.ones(3)}
+    assert ensemble.digest(a) == ensemble.digest(dict(a)) != ensemble.digest({**a, "force": np.zeros(3)})
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_two_processes_give_the_records_of_one(tmp_path):
+    """The twins run as one process, and as two processes joined by jax.distributed (member k
+    in process k mod 2, the summaries all-gathered over Gloo): the same records, bit for bit."""
+    env = {**os.environ, "JSPH_CPU_DEVICES": "1", "JAX_PLATFORMS": "cpu"}
+    cmd = [sys.executable, "-m", "jsph.cli", *ARGS]
+    one, two = tmp_path / "one", tmp_path / "two"
+    port = _free_port()
+    procs = [
+        subprocess.Popen(
+            [
+                *cmd,
+                "--out-dir",
+                str(two),
+                "--processes",
+                "2",
+                "--process-id",
+                str(i),
+                "--coordinator",
+                f"127.0.0.1:{port}",
+            ],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        for i in (0, 1)
+    ]
+    outs = [p.communicate(timeout=600)[0] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], "\n".join(o[-2000:] for o in outs)
+    single = subprocess.run([*cmd, "--out-dir", str(one)], env=env, capture_output=True, text=True, timeout=600)
+    assert single.returncode == 0, single.stdout[-2000:] + single.stderr[-2000:]
+    rec1, rec2 = (json.loads((d / "ensemble.json").read_text()) for d in (one, two))
+    assert rec2["processes"] == 2 and rec1["processes"] == 1
+    assert [m["member"] for m in rec2["members"]] == [0, 1]
+    assert [m["varied"] for m in rec2["members"]] == [{}, {"rho0": 1000.0 * (1 + 1e-6)}]
+    assert all(m["status"] == "completed" and m["steps"] > 10 for m in rec2["members"])
+    assert [m["digest"] for m in rec1["members"]] == [m["digest"] for m in rec2["members"]]
+    assert rec1["spread"] == rec2["spread"]
+    # the twins are two runs (their ρ0 differs), and each member's file holds its records
+    assert rec2["members"][0]["digest"] != rec2["members"][1]["digest"]
+    for k in (0, 1):
+        with h5py.File(one / f"member_{k:03d}.h5") as a, h5py.File(two / f"member_{k:03d}.h5") as b:
+            np.testing.assert_array_equal(a["wall/force"][()], b["wall/force"][()])
+            np.testing.assert_array_equal(a["probes/P1/p"][()], b["probes/P1/p"][()])
