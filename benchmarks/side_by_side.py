@@ -117,21 +117,13 @@ def main(argv=None) -> int:
                     f"{o[key]:10.4g} {n[key]:10.4g} {ratio:7.3f}"
                 )
     if args.record:
-        from jsph.provenance import record
+        from jsph.cli import write_records
 
         old_commit = subprocess.run(
             ["git", "-C", str(old_code), "rev-parse", "HEAD"], capture_output=True, text=True, check=True
         ).stdout.strip()
-        entry = {
-            "old_commit": old_commit,
-            "repeats": args.repeats,
-            "jsph_command": ["jsph", *jsph_args],
-            "old": old,
-            "new": new,
-            "provenance": record(),
-        }
-        with open(args.record, "a") as f:
-            f.write(json.dumps(entry) + "\n")
+        entry = {"old_commit": old_commit, "repeats": args.repeats, "jsph_command": ["jsph", *jsph_args]}
+        write_records(args.record, [{**entry, "old": old, "new": new}])
         print(f"appended to {args.record}")
     return 0
 

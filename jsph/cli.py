@@ -1,4 +1,5 @@
-"""Command line: ``jsph run``, ``plot``, ``export``, ``scenes``, ``bench``, ``calibrate``, ``validate``."""
+"""Command line: ``jsph run``, ``ensemble``, ``plot``, ``export``, ``scenes``, ``bench``, ``calibrate``,
+``validate``."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 import json
 import logging
 import sys
+from pathlib import Path
 
 from jsph.config import ConfigError, parse_assignment
 
@@ -44,8 +46,18 @@ def cmd_run(args) -> int:
 
     from jsph import runner, scenes
 
-    setup = runner.resume_setup(args.resume, over.get("t_end")) if args.resume else scenes.build(args.scene, over)
     out = args.resume or args.out or f"{args.scene}.h5"
+    window = None
+    if args.coarse:
+        if args.resume or over.get("window_start") is None:
+            raise ConfigError("--coarse FILE.h5 drives a nested window: give --set window_start=X (m) with it")
+        from jsph import window as win
+
+        stroke = str(Path(out).with_suffix(".stroke.csv"))
+        window = win.coupling(args.coarse, float(over["window_start"]), stroke, over.get("window_t0"))
+        over = {**over, "window_stroke": window["window_stroke"], "window_t0": window["window_t0"]}
+        over.setdefault("t_end", window["t_end"])
+    setup = runner.resume_setup(args.resume, over.get("t_end")) if args.resume else scenes.build(args.scene, over)
     n_steps = int(round(setup.t_end / setup.dt))
     print(
         f"jsph run {args.scene}: {setup.model.n_fluid} particles, {setup.model.n_ghosts} ghosts, "
@@ -53,6 +65,8 @@ def cmd_run(args) -> int:
         + (" (resumed)" if args.resume else ""),
         file=sys.stderr,
     )
+    if window is not None:
+        print(win.describe(setup, window), file=sys.stderr)
     bar = tqdm(total=n_steps, unit="step", file=sys.stderr, dynamic_ncols=True)
 
     def progress(t, step, n, sps):
@@ -70,6 +84,8 @@ def cmd_run(args) -> int:
         )
         return 130
     bar.close()
+    if window is not None:
+        win.mark(out, args.coarse, setup, window)
     print(f"{res.status}: t = {res.t:.4g} s, {res.steps} steps in {res.wall_time_s:.1f} s", file=sys.stderr)
     if res.failure:
         print(res.failure, file=sys.stderr)
@@ -97,6 +113,8 @@ def cmd_ensemble(args) -> int:
         configs = ensemble.twins(over, args.twins)
     else:
         key, values = parse_assignment(args.sweep)
+        if isinstance(values, str):  # KEY=V1,V2,...: each value read as --set reads one
+            values = [parse_assignment(f"{key}={v}")[1] for v in values.split(",") if v.strip()]
         configs = ensemble.sweep(over, key, values if isinstance(values, list) else [values])
 
     def progress(k, res):
@@ -314,6 +332,11 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--dtype", choices=("float32", "float64"))
     r.add_argument("--set", action="append", metavar="KEY=VALUE", help="any scene or numerics key")
     r.add_argument("--out", metavar="FILE.h5")
+    r.add_argument(
+        "--coarse",
+        metavar="FILE.h5",
+        help="a coarser run of the whole flume driving this one's window (--set window_start=X; its gauge at X)",
+    )
     r.add_argument("--plot", action="store_true", help="also write PNGs of the run")
     r.set_defaults(func=cmd_run)
 

@@ -7,7 +7,7 @@ Layout (later versions add groups, never rename)::
                                 dt, c0, n_particles, wall_time_s, status, [failure]
   /diagnostics/{t, mass, kinetic_energy, potential_energy, max_speed, min_rho, max_rho}
   /snapshots/NNNNNN/{x [N,2], u [N,2], rho [N], p [N]}   attr t
-  /gauges/NAME/{t, eta}            attrs x, bed      free-surface elevation (m)
+  /gauges/NAME/{t, eta, q}         attrs x, bed      free-surface elevation (m), volume flux (m²/s)
   /probes/NAME/{t, p, [p_raw]}     attrs x, y, size, average_steps, average_window_s, wall
                                                      wall pressure (Pa), the mean over the
                                                      sensor's face (size m); p is the moving
@@ -131,7 +131,7 @@ class RunFile:
         """Creates the groups of a :class:`jsph.observables.Observers` (``dt``: the time step, s,
         for the probes' averaging window)."""
         for gauge in obs.gauges:
-            self._series(f"gauges/{gauge.name}", ("t", "eta"), {"x": gauge.x, "bed": gauge.bed})
+            self._series(f"gauges/{gauge.name}", ("t", "eta", "q"), {"x": gauge.x, "bed": gauge.bed})
         extra = ("p_raw",) if obs.probe_average > 1 else ()
         for probe in obs.probes:
             self._series(

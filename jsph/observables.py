@@ -158,6 +158,19 @@ def column_height(x_gauge: Array, x: Array, vol: Array, eps: Array, mirrors: Arr
     return d
 
 
+def column_flux(x_gauge: Array, x: Array, u: Array, vol: Array, eps: Array, mirrors: Array) -> Array:
+    """Horizontal volume flux (m²/s per metre of span) through the columns at ``x_gauge`` [M]:
+    q = Σ_j V_j u_j w₁(x_g - x_j), the column sum of :func:`column_height` weighted by the
+    horizontal velocities ``u`` [N] (m/s), so q / d is the depth-averaged velocity. Images
+    across ``mirrors`` [K] (m, walls at rest) carry -u."""
+    xs = x[:, 0]
+    q = jnp.sum((vol * u)[None, :] * column_kernel(x_gauge[:, None] - xs[None, :], eps), axis=1)
+    for k in range(mirrors.shape[0]):
+        image = 2.0 * mirrors[k] - xs
+        q = q - jnp.sum((vol * u)[None, :] * column_kernel(x_gauge[:, None] - image[None, :], eps), axis=1)
+    return q
+
+
 def wall_pressure(points: Array, x: Array, p: Array, vol: Array, kernel: Kernel, eps: Array) -> Array:
     """Fluid pressure (Pa) at ``points`` [M, 2] by linear MLS (see :mod:`jsph.mls`), zero where dry."""
     d = x[None, :, :] - points[:, None, :]
@@ -220,7 +233,16 @@ def runup(x: Array, wall_x: Array, dx: float, bed: float, h: float) -> Array:
     return jnp.where(jnp.isfinite(top), jnp.maximum(top + 0.5 * dx, bed), bed) - h
 
 
-def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: Array, p: Array, eps: Array) -> dict:
+def observe(
+    obs: Observers,
+    kernel: Kernel,
+    wall_points: Array,
+    x: Array,
+    vol: Array,
+    p: Array,
+    eps: Array,
+    u: Optional[Array] = None,
+) -> dict:
     """All observables of one fluid state.
 
     Args:
@@ -229,10 +251,11 @@ def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: A
       wall_points: [W, 2] a point of each wall at this time (m) (from the wall state).
       x, vol, p: particle positions [N, 2] (m), volumes [N] (m²), pressures [N] (Pa).
       eps: smoothing length (m).
+      u: particle velocities [N, 2] (m/s), for the gauges' flux (None: no flux).
 
-    Returns a dict: ``eta`` [gauges] (m), ``runup`` [] (m), ``probes`` [probes] (Pa),
-    ``force`` [] (N/m), ``moment`` [] (N m/m, about the wall's foot), ``p_max`` [] (Pa) — each
-    present only when the scene has it.
+    Returns a dict: ``eta`` [gauges] (m), ``q`` [gauges] (m²/s, with ``u``), ``runup`` [] (m),
+    ``probes`` [probes] (Pa), ``force`` [] (N/m), ``moment`` [] (N m/m, about the wall's
+    foot), ``p_max`` [] (Pa) — each present only when the scene has it.
     """
     out = {}
     if obs.gauges:
@@ -240,6 +263,8 @@ def observe(obs: Observers, kernel: Kernel, wall_points: Array, x: Array, vol: A
         bed = jnp.asarray([g.bed for g in obs.gauges], x.dtype)
         mirrors = jnp.stack([wall_points[w, 0] for w in obs.mirror_walls]) if obs.mirror_walls else jnp.zeros(0)
         out["eta"] = column_height(xg, x, vol, eps, mirrors) + bed - obs.h
+        if u is not None:
+            out["q"] = column_flux(xg, x, u[:, 0], vol, eps, mirrors)
     if obs.runup_wall is not None:
         out["runup"] = runup(x, wall_points[obs.runup_wall, 0], obs.dx, obs.runup_bed, obs.h)
     if obs.probe_wall is None or not (obs.probes or obs.wall_line is not None):

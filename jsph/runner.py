@@ -94,6 +94,8 @@ def _write_observables(f, obs, t: np.ndarray, rec: dict) -> None:
     for k, gauge in enumerate(obs.gauges):
         f.append(f"gauges/{gauge.name}/t", t)
         f.append(f"gauges/{gauge.name}/eta", rec["eta"][:, k])
+        if "q" in rec and f.has(f"gauges/{gauge.name}/q"):  # a resumed file from before q has none
+            f.append(f"gauges/{gauge.name}/q", rec["q"][:, k])
     for k, probe in enumerate(obs.probes):
         f.append(f"probes/{probe.name}/t", t)
         f.append(f"probes/{probe.name}/p", rec["probes"][:, k])

@@ -177,6 +177,28 @@ WAVE_MAKER_PARAMS: dict[str, dict[str, Param]] = {
         Param("stroke_t0", "float", None, "s", "the file's time at the run's t = 0 (default: its first sample)"),
     ),
 }
+# A nested window (one-way coupling, :mod:`jsph.window`): keys of every scene with a wave maker.
+WINDOW_PARAMS = _params(
+    Param(
+        "window_start",
+        "float",
+        None,
+        "m",
+        "a nested fine window: the flume is cut at this x, where the piston then stands, driven by "
+        "window_stroke (a whole number of dx from the piston at rest)",
+        lo=0.0,
+        lo_open=True,
+    ),
+    Param(
+        "window_stroke",
+        "str",
+        None,
+        "-",
+        "CSV t (s), x (m): the window's piston, from a coarser run's gauge at window_start "
+        "(jsph run ... --coarse FILE.h5 writes it)",
+    ),
+    Param("window_t0", "float", None, "s", "the coarser run's time at the window's t = 0 (default: 0)", lo=0.0),
+)
 DAMPING_PARAMS = _params(
     _p("damping_length", None, "m", "damping-zone length L_t (default: linear wavelength)", lo=0.0, lo_open=True)
 )
@@ -273,6 +295,7 @@ class Scene:
         ps = dict(self.parameters)
         if self.wave_maker is not None:
             ps.update(WAVE_MAKER_PARAMS[self.wave_maker["kind"]])
+            ps.update(WINDOW_PARAMS)
         if self.damping is not None:
             ps.update(DAMPING_PARAMS)
         for o in self.observables:

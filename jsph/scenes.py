@@ -321,7 +321,7 @@ def _vertical(pts: list) -> bool:
     return len(pts) == 2 and abs(pts[0][0] - pts[1][0]) <= 1e-12 * max(1.0, abs(pts[0][0]))
 
 
-def _bed_at(walls: tuple, x: float, below: float) -> Optional[float]:
+def bed_at(walls: tuple, x: float, below: float) -> Optional[float]:
     """The highest point under ``x`` (m) of the walls' upward-facing segments that lies at or
     below ``below`` (m): the bed a gauge stands on."""
     best = None
@@ -345,7 +345,7 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
     pts, rows, columns = [], [], []
     for i in range(nx):
         x = x0 + (i + 0.5) * hx
-        bed = _bed_at(walls, x, level)
+        bed = bed_at(walls, x, level)
         if bed is None or bed >= level:
             continue
         n = max(1, round((level - bed) / dx))
@@ -404,6 +404,8 @@ def _fluid(sc: Scene, cfg: dict, walls: tuple, extent: tuple) -> tuple[np.ndarra
             x0, x1 = (xmin, xmax)
             if "x" in region:
                 x0, x1 = (_value(v, cfg, f"{where} x[{i}]") for i, v in enumerate(region["x"]))
+            if cfg.get("window_start") is not None:  # a nested window: the fluid from its start on
+                x0 = max(x0, xmin)
             y0 = ymin
             key = _key_of(region["below"])
             if not (xmin - 1e-9 <= x0 < x1 <= xmax + 1e-9):
@@ -527,7 +529,7 @@ def _observers(
                 raise ConfigError(
                     f"config key 'gauges': gauge at x = {x} m is outside the flume; allowed ({xmin:g}, {xmax:g}) m"
                 )
-            bed = _bed_at(walls, x, level)
+            bed = bed_at(walls, x, level)
             gauges.append(Gauge(f"G{k + 1}", float(x), 0.0 if bed is None else float(bed)))
     probe_wall = None
     probes, wall_line, average = (), None, 1
@@ -576,10 +578,62 @@ def _observers(
     )
 
 
+def _clip(pts: list, x_c: float) -> list:
+    """The part x >= ``x_c`` of the polyline ``pts`` (one piece; [] when none is left)."""
+
+    def cut(p, q):  # where segment pq crosses x = x_c
+        return (x_c, p[1] + (q[1] - p[1]) * (x_c - p[0]) / (q[0] - p[0]))
+
+    out = []
+    for a, b in zip(pts, pts[1:]):
+        if max(a[0], b[0]) <= x_c:
+            continue
+        seg = [a if a[0] >= x_c else cut(a, b), b if b[0] >= x_c else cut(a, b)]
+        if out and out[-1] != seg[0]:
+            raise ConfigError(f"config key 'window_start' = {x_c}: a wall crosses x = {x_c} m more than once")
+        out = out + seg[1:] if out else seg
+    return out
+
+
+def _windowed(shapes: list, piston: int, x_c: float, dx: float) -> list:
+    """The walls of a nested window from ``x_c`` (m) on: every wall but the piston cut at x_c
+    (one wholly before it dropped), the piston moved to x_c, from its top down to the bed there."""
+    (px, top), _ = shapes[piston][1]
+    hi = max(x for _, pts in shapes for x, _ in pts)
+    cells = (x_c - px) / dx
+    if not (px < x_c < hi) or abs(cells - round(cells)) > 1e-6:
+        raise ConfigError(
+            f"config key 'window_start' = {x_c}: allowed a whole number of dx = {dx:g} m from the piston "
+            f"at x = {px:g} m, below the far end {hi:g} m (e.g. {px + round(cells) * dx:g})"
+        )
+    out = []
+    for k, (name, pts) in enumerate(shapes):
+        if k == piston:
+            continue
+        clipped = _clip(pts, x_c)
+        if len(clipped) >= 2:
+            out.append((name, clipped))
+    beds = [pts[0][1] for _, pts in out if pts[0][0] == x_c] + [pts[-1][1] for _, pts in out if pts[-1][0] == x_c]
+    if not beds:
+        raise ConfigError(f"config key 'window_start' = {x_c}: no bed crosses x = {x_c} m")
+    out.insert(piston, (shapes[piston][0], [(x_c, top), (x_c, min(beds))]))
+    return out
+
+
 def _assemble(sc: Scene, cfg: dict) -> Setup:
     dtype, kernel, eps, support = _numerics(cfg)
     dx = cfg["dx"]
     shapes = _wall_vertices(sc, cfg)
+    window = cfg.get("window_start")
+    if window is not None:
+        if cfg.get("window_stroke") is None:
+            raise ConfigError(
+                "config key 'window_stroke': a window (window_start) needs its piston's CSV t, x "
+                "(jsph run ... --coarse FILE.h5 writes it from a coarser run)"
+            )
+        piston_name = sc.wave_maker["wall"]
+        floor = min(p[1] for _, pts in shapes for p in pts)  # the whole flume's: its fluid lattice
+        shapes = _windowed(shapes, [n for n, _ in shapes].index(piston_name), window, dx)
     names = [n for n, _ in shapes]
     top = _value(sc.domain.get("top", max(p[1] for _, pts in shapes for p in pts)), cfg, "[domain] top")
     ghost_top = min(top, _value(sc.domain.get("ghost_top", top), cfg, "[domain] ghost_top"))
@@ -592,7 +646,11 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
         if not _vertical(shapes[piston][1]):
             raise ConfigError(f"scene {sc.name!r}: [wave_maker] wall {names[piston]!r} is not a straight vertical wall")
         depth = _value(sc.wave_maker.get("depth", "h"), cfg, "[wave_maker] depth")
-        stroke, wall_params, stroke_range = _wave_maker(cfg, sc.wave_maker["kind"], depth)
+        if window is None:
+            stroke, wall_params, stroke_range = _wave_maker(cfg, sc.wave_maker["kind"], depth)
+        else:  # the window's piston replays the coarser run's flux at window_start
+            series = {"stroke_file": cfg["window_stroke"], "stroke_column": "x", "stroke_t0": cfg["window_t0"] or 0.0}
+            stroke, wall_params, stroke_range = _wave_maker({**cfg, **series}, "series", depth)
 
         def motion(t, params):
             x_b, u_b = stroke(t, params)
@@ -603,7 +661,10 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
     xs = [p[0] for _, pts in shapes for p in pts]
     ys = [p[1] for _, pts in shapes for p in pts]
     extent = ((min(xs), min(ys)), (max(xs), max(ys)))
-    water, areas, levels, regions = _fluid(sc, cfg, walls, extent)
+    # a window fills its fluid on the whole flume's lattice: the particles the whole flume has there
+    water, areas, levels, regions = _fluid(
+        sc, cfg, walls, extent if window is None else (extent[0][:1] + (floor,), extent[1])
+    )
     level0 = regions[0][0]
     for level, *_ in regions:
         if top <= level:

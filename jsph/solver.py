@@ -156,7 +156,7 @@ def observables(model: Model, t: Array, state: State, params: Params) -> dict:
     phys = params.physics
     p = tait.pressure(tait.Tait(phys.rho0, phys.c0, phys.gamma), state.rho)
     points = wl.wall_points(model.walls.walls, t, params.walls, state.x.dtype)
-    return observe(model.observers, model.kernel, points, state.x, params.mass / state.rho, p, phys.eps)
+    return observe(model.observers, model.kernel, points, state.x, params.mass / state.rho, p, phys.eps, state.u)
 
 
 def step(model: Model, t: Array, state: State, params: Params, idx: Array) -> tuple[State, Array]:

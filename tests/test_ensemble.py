@@ -30,6 +30,20 @@ def test_twins_and_sweeps_are_the_members_asked_for():
     assert ensemble.digest(a) == ensemble.digest(dict(a)) != ensemble.digest({**a, "force": np.zeros(3)})
 
 
+def test_a_sweep_reads_its_values_as_set_does(tmp_path, monkeypatch):
+    from jsph import cli
+
+    seen = {}
+
+    def run(scene, configs, out_dir, progress):  # the members, not their runs
+        seen["configs"] = configs
+        return {"processes": 1, "spread": {}, "members": []}
+
+    monkeypatch.setattr(ensemble, "run", run)
+    assert cli.main(["ensemble", "soliton", "--sweep", "a=0.02,0.03", "--out-dir", str(tmp_path)]) == 0
+    assert [c["a"] for c in seen["configs"]] == [0.02, 0.03]
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

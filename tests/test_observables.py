@@ -52,6 +52,21 @@ def test_gauge_sinusoidal_surface_within_a_tenth_of_dx():
     assert err.max() < 1.2 * amp * (1 - np.exp(-((k * 1.33 * dx) ** 2) / 4)) + 1e-6
 
 
+def test_gauge_flux_of_a_uniform_stream():
+    """A layer of depth h moving at U: the flux through a column is U h to the lattice sum's
+    accuracy, and a wall's image (carrying -U) cancels it at the wall."""
+    dx, h, length, speed = 0.01, 0.1, 1.0, 0.3
+    x, vol = columns(length, lambda xc: np.full_like(xc, h), dx)
+    u = np.full(len(x), speed)
+    xg = jnp.asarray([0.3, 0.5, 0.7])
+    q = ob.column_flux(xg, jnp.asarray(x), jnp.asarray(u), jnp.asarray(vol), 1.33 * dx, jnp.zeros(0))
+    np.testing.assert_allclose(q, speed * h, rtol=1.2e-4)
+    at_wall = ob.column_flux(
+        jnp.asarray([0.0]), jnp.asarray(x), jnp.asarray(u), jnp.asarray(vol), 1.33 * dx, jnp.asarray([0.0])
+    )
+    assert abs(float(at_wall[0])) < 1e-12
+
+
 def test_probes_and_wall_load_in_still_water():
     h, dx = 0.1, 0.01
     heights = [0.0, 0.02, 0.05, 0.09, 0.11]

@@ -1,0 +1,111 @@
+"""Nested windows: the flume cut at x_c, the piston there replaying a coarser run's flux."""
+
+import h5py
+import numpy as np
+import pytest
+
+from jsph import scenes
+from jsph import window as win
+from jsph.config import ConfigError
+
+
+def test_a_window_is_the_flume_from_its_start_on(tmp_path):
+    """The impact flume cut at 11 m: the piston stands there down to the beach, the bed
+    before it is gone, and the fluid is the whole flume's from 11 m on, particle for particle
+    (but the corner's few, nearer than the walls allow to the new piston)."""
+    stroke = win.write_stroke(str(tmp_path / "s.csv"), np.array([0.0, 1.0, 9.0]), np.array([0.0, 0.01, 0.01]))
+    full = scenes.build("impact", {"dx": 0.02})
+    cut = scenes.build("impact", {"dx": 0.02, "window_start": 11.0, "window_stroke": stroke, "gauges": [12.0]})
+    walls = {w.name: w for w in cut.model.walls.walls}
+    assert "bottom" not in walls
+    toe = 14.5 - 10.55
+    assert walls["piston"].vertices == ((11.0, 2.139), (11.0, pytest.approx((11.0 - toe) / 14.85)))
+    assert walls["beach"].vertices[0] == walls["piston"].vertices[1]
+    x_full, x_cut = np.asarray(full.state.x), np.asarray(cut.state.x)
+    beyond = x_full[x_full[:, 0] > 11.0]
+    assert 0 <= len(beyond) - len(x_cut) <= 3
+    d = np.min(np.linalg.norm(beyond[:, None, :] - x_cut[None, :, :], axis=-1), axis=0)
+    assert np.max(d) < 1e-6  # every window particle is one of the full flume's
+    assert cut.dt == full.dt  # the same c0 and δt
+    # its piston follows the stroke file
+    off, _ = walls["piston"].motion(0.5, cut.params.walls)
+    assert float(off[0]) == pytest.approx(0.005, rel=1e-5)
+
+
+@pytest.mark.parametrize(
+    "over, match",
+    [
+        ({"window_start": 11.01}, "whole number of dx"),
+        ({"window_start": 15.0}, "below the far end"),
+        ({"window_start": 11.0, "window_stroke": None}, "window_stroke"),
+    ],
+)
+def test_a_bad_window_is_named(tmp_path, over, match):
+    stroke = win.write_stroke(str(tmp_path / "s.csv"), np.array([0.0, 1.0]), np.array([0.0, 0.0]))
+    with pytest.raises(ConfigError, match=match):
+        scenes.build("impact", {"dx": 0.02, "window_stroke": stroke, **over})
+
+
+def test_the_piston_moves_with_the_depth_averaged_velocity():
+    """A uniform stream U = 0.2 m/s from t = 1 s under η = 0: the stroke is U (t - 1); the
+    window starts START_MARGIN before the water moves."""
+    t = np.linspace(0.0, 3.0, 301)
+    u = np.where(t >= 1.0, 0.2, 0.0)
+    sec = win.Section(t, np.zeros_like(t), u * 0.5, 5.0, 0.0, 0.5)  # d_c = 0.5 m
+    t0, ts, xs = win.piston_stroke(sec)
+    assert t0 == pytest.approx(1.0 - win.START_MARGIN, abs=0.011)
+    np.testing.assert_allclose(np.interp(3.0, ts, xs), 0.2 * 2.0, atol=0.2 * 0.011)
+
+
+def test_the_piston_follows_the_water_at_its_own_place():
+    """A wave of permanent form, U(x, t) = U0 sech²(k (x - x_c - c (t - 2))): the stroke read
+    off the record at x_c is the path of a piston moving with the water where it stands,
+    dX/dt = U(x_c + X, t) (integrated here directly), not ∫ U(x_c, t) dt."""
+    d, a, u0, k = 0.24, 0.09, 0.5, 2.2
+    c = np.sqrt(9.81 * (d + a))
+    t = np.linspace(0.0, 5.0, 5001)
+
+    def speed(x, tt):
+        return u0 / np.cosh(k * (x - c * (tt - 2.0))) ** 2
+
+    def gauge(x):  # (x, η, q, bed) of a gauge x m past x_c
+        eta = a * speed(x, t) / u0
+        return 11.0 + x, eta, speed(x, t) * (d + eta), 0.713 - d
+
+    _, eta, q, bed = gauge(0.0)
+    alone = win.Section(t, eta, q, 11.0, bed, 0.713)  # U past x_c from the delay
+    array = alone._replace(downstream=tuple(gauge(x) for x in np.arange(1, 11) * 0.05))  # and read off
+    strokes = [win.piston_stroke(sec, 0.0)[1:] for sec in (alone, array)]
+    x, path = 0.0, [0.0]
+    for t0, t1 in zip(t[:-1], t[1:]):  # RK4 on the true piston path
+        h = t1 - t0
+        k1 = speed(x, t0)
+        k2 = speed(x + h * k1 / 2, t0 + h / 2)
+        k3 = speed(x + h * k2 / 2, t0 + h / 2)
+        k4 = speed(x + h * k3, t1)
+        x += h * (k1 + 2 * k2 + 2 * k3 + k4) / 6
+        path.append(x)
+    for ts, xs in strokes:
+        np.testing.assert_allclose(np.interp(t, ts, xs), path, atol=2e-3 * path[-1])
+    naive = np.concatenate([[0.0], np.cumsum(0.5 * (speed(0.0, t)[1:] + speed(0.0, t)[:-1]) * np.diff(t))])
+    assert np.max(np.abs(naive - np.array(path))) > 0.05 * path[-1]  # what the correction is for
+
+
+def test_the_reflection_returns_after_the_shallow_water_travel_time():
+    """Over a flat bed of depth d the run out to the wall and back takes 2 L / √(g (d + a))."""
+    s = scenes.build("soliton", {"dx": 0.0125, "length": 2.0, "gauges": [1.0]})
+    back = win.reflection_return(s.model.walls.walls, 0.5, 2.0, 0.1, 0.02)
+    assert back == pytest.approx(2 * 1.5 / np.sqrt(9.81 * 0.12), rel=1e-3)
+
+
+def test_a_coarse_file_without_the_gauge_is_refused(tmp_path):
+    path = tmp_path / "c.h5"
+    with h5py.File(path, "w") as f:
+        f.attrs["scene"] = "impact"
+        f.attrs["config"] = '{"h": 0.713}'
+        f.attrs["dx"] = 0.02
+        g = f.create_group("gauges/G1")
+        g.attrs["x"], g.attrs["bed"] = 2.8, 0.0
+        g["t"], g["eta"], g["q"] = np.zeros(3), np.zeros(3), np.zeros(3)
+    with pytest.raises(ConfigError, match="no gauge at x = 11 m .its gauges: 2.8 m."):
+        win.read_section(str(path), 11.0)
