@@ -31,3 +31,8 @@ window 0.04 0.04
 window 0.04 0.08
 window 0.02 0.04
 window 0.02 0.08
+# the spread the comparison has to beat: the whole flume at 40 mm against its round-off twin
+jsph run impact --dx 0.04 --t-end 11.5 --snapshot-every 0.5 --set cfl=1.0 --set "gauges=$gauges" --set rho0=1000.001 \
+  --out "$dir/full_0.04_twin.h5"
+python benchmarks/window_coupling.py --full "$dir/full_0.04.h5" --window "$dir/full_0.04_twin.h5" \
+  --record benchmarks/results/window_coupling.jsonl
