@@ -114,14 +114,19 @@ class Observers:
         0 (every particle) where that is more than half the fluid."""
         if self.reach <= 0.0 or self.probe_wall is None:
             return 0
-        ys = [pr.y + dy for pr in self.probes for dy in pr.offsets(self.dx)] + list(
-            self.wall_line_y() if self.wall_line is not None else []
-        )
-        if not ys:
+        _, ys = self.wall_samples()
+        if not len(ys):
             return 0
         area = 2.0 * self.reach * (max(ys) - min(ys)) + math.pi * self.reach**2
         capacity = math.ceil(1.5 * area / self.dx**2) + 16
         return 0 if capacity > n_fluid // 2 else capacity
+
+    def wall_samples(self) -> tuple[list[int], np.ndarray]:
+        """The points the wall is read at, by height (m, static): each probe's sampling points
+        (their probe's index in ``owners``), then the wall-load line's (no owner)."""
+        rows = [(k, pr.y + dy) for k, pr in enumerate(self.probes) for dy in pr.offsets(self.dx)]
+        line = self.wall_line_y() if self.wall_line is not None else np.zeros(0)
+        return [k for k, _ in rows], np.concatenate([np.array([y for _, y in rows]), line])
 
     def wall_name(self, index: Optional[int]) -> str:
         """The name of wall ``index`` ("" when unknown)."""
@@ -269,22 +274,19 @@ def observe(
         out["runup"] = runup(x, wall_points[obs.runup_wall, 0], obs.dx, obs.runup_bed, obs.h)
     if obs.probe_wall is None or not (obs.probes or obs.wall_line is not None):
         return out
-    shift = wall_points[obs.probe_wall, 0]
-    rows = [(k, pr.y + dy) for k, pr in enumerate(obs.probes) for dy in pr.offsets(obs.dx)]
-    line_y = obs.wall_line_y() if obs.wall_line is not None else np.zeros(0)
-    ys = jnp.asarray(np.concatenate([np.array([y for _, y in rows]), line_y]), x.dtype)
-    pw = wall_readings(ys, shift, x, p, vol, kernel, eps, obs.near_wall_capacity(x.shape[0]))
+    owners, heights = obs.wall_samples()
+    ys = jnp.asarray(heights, x.dtype)
+    pw = wall_readings(ys, wall_points[obs.probe_wall, 0], x, p, vol, kernel, eps, obs.near_wall_capacity(x.shape[0]))
+    n = len(owners)
     if obs.probes:
-        if len(rows) == len(obs.probes):  # point probes
-            out["probes"] = pw[: len(rows)]
+        if n == len(obs.probes):  # point probes
+            out["probes"] = pw[:n]
         else:
-            owner = np.asarray([k for k, _ in rows])
+            owner = np.asarray(owners)
             weight = np.asarray([1.0 / np.sum(owner == k) for k in owner])
-            out["probes"] = (
-                jnp.zeros(len(obs.probes), pw.dtype).at[owner].add(pw[: len(rows)] * jnp.asarray(weight, pw.dtype))
-            )
+            out["probes"] = jnp.zeros(len(obs.probes), pw.dtype).at[owner].add(pw[:n] * jnp.asarray(weight, pw.dtype))
     if obs.wall_line is not None:
-        pw, y = pw[len(rows) :], ys[len(rows) :]
+        pw, y = pw[n:], ys[n:]
         step = (obs.wall_line[1] - obs.wall_line[0]) / obs.wall_line_points
         out["force"] = jnp.sum(pw) * step
         out["moment"] = jnp.sum(pw * (y - obs.wall_line[0])) * step
