@@ -619,7 +619,8 @@ def legacy_to_data(raw: dict, source: str) -> dict:
     ]
     if beach:
         out["walls"].append({"name": "beach", "points": [["length - beach_length", 0.0], foot]})
-    out["fluid"] = [{"below": "h", "x": [0.0, "length"]}]
+    # over a beach the fluid is filled column by column, as the shipped impact scene is
+    out["fluid"] = [{"below": "h", "x": [0.0, "length"]} | ({"fill": "columns"} if beach else {})]
     kind = raw["wave_maker"]
     depth = "h + a" if kind == "goring" else "h"
     out["domain"] = {"top": "box_height", "ghost_top": top, "lattice": {"x": [0.0, "length"], "y": [0.0, "h"]}}

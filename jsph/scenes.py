@@ -336,10 +336,15 @@ def bed_at(walls: tuple, x: float, below: float) -> Optional[float]:
 
 def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
     """Particles filling [x0, x1] below ``level`` (m) column by column, each column from the
-    bed under it up, its rows spaced to fill it with whole cells: over a sloping bed the
-    lowest particle sits half a cell above it everywhere (a horizontal lattice cut by the bed
-    leaves gaps of up to 1.4 δx there). Returns (x [n, 2], column spacing (m), row spacings
-    [n] (m), columns (x, bed, half width, row spacing) for their ghosts)."""
+    bed under it up: its rows δx apart from half a cell above the bed, the top row's cell
+    taking what is left of the depth (between δx/2 and 3δx/2). Over a sloping bed the lowest
+    particle sits half a cell above it everywhere (a horizontal lattice cut by the bed leaves
+    gaps of up to 1.4 δx there), and where the number of rows changes from one column to the
+    next only the top row is out of line, where the pressure is small: a column of rows
+    spaced evenly over its depth shifts every row there, and the pressure force across that
+    seam kept 3 % of ρ0 g H and 0.03 √(gH) of motion in still water over the composite bed.
+    Returns (x [n, 2], column spacing (m), row spacings [n] (m), columns (x, bed, half
+    width, the lowest particle's height above the bed, δx) (m) for their ghosts)."""
     nx = max(1, round((x1 - x0) / dx))
     hx = (x1 - x0) / nx
     pts, rows, columns = [], [], []
@@ -349,18 +354,20 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
         if bed is None or bed >= level:
             continue
         n = max(1, round((level - bed) / dx))
-        hy = (level - bed) / n
-        pts.append(np.stack([np.full(n, x), bed + (np.arange(n) + 0.5) * hy], axis=1))
-        rows.append(np.full(n, hy))
-        columns.append((x, bed, hx / 2, hy))
+        hy = np.full(n, dx)
+        hy[-1] = (level - bed) - (n - 1) * dx
+        pts.append(np.stack([np.full(n, x), bed + np.cumsum(hy) - hy / 2], axis=1))
+        rows.append(hy)
+        columns.append((x, bed, hx / 2, float(hy[0]) / 2, dx))
     return np.concatenate(pts), hx, np.concatenate(rows), columns
 
 
 def _column_ghosts(walls: tuple, patch, columns: list, depth: float):
     """The fixed walls' ghost ``patch`` (points, owners) with the lattice points under the bed
     of each fluid column (within ``depth`` (m) below it) replaced by that column continued
-    downwards: ghosts at bed - (k + 1/2) h_y, the fluid's rows mirrored through the bed, so
-    that fluid and ghosts leave no gap at a sloping bed."""
+    downwards: ghosts at bed - e - k δx, the first the mirror image through the bed of the
+    column's lowest particle (e above it), the rest δx apart, so that fluid and ghosts
+    leave no gap at a sloping bed."""
     pts, owner = patch
     x = np.array([c[0] for c in columns])
     bed = np.array([c[1] for c in columns])
@@ -368,8 +375,8 @@ def _column_ghosts(walls: tuple, patch, columns: list, depth: float):
     k = np.argmin(np.abs(pts[:, 0:1] - x[None, :]), axis=1)
     under = (np.abs(pts[:, 0] - x[k]) <= half[k]) & (pts[:, 1] < bed[k]) & (pts[:, 1] >= bed[k] - depth)
     extra = []
-    for xc, b, _, hy in columns:
-        ys = b - (np.arange(int(depth / hy) + 1) + 0.5) * hy
+    for xc, b, _, lowest, spacing in columns:
+        ys = b - lowest - np.arange(int(depth / spacing) + 1) * spacing
         extra.append(np.stack([np.full(len(ys), xc), ys], axis=1))
     extra = np.concatenate(extra)
     proj, outside = wl.host_nearest(walls, extra, tuple(i for i, w in enumerate(walls) if w.motion is None))

@@ -349,20 +349,65 @@ def test_still_water_over_a_composite_bed_holds_its_walls_and_a_column_fill_keep
     """Flat, 1:53, 1:150 (a reflex kink of the fluid), 1:13 and a vertical wall, at h/8, 1 s in
     float32 with the viscosity on. Filled on the horizontal lattice (gaps of up to 1.4 δx over
     the slopes) the largest speed reached 0.54 √(gH) and the pressure 13 % of ρ0 g H off
-    hydrostatics; the column fill brings both an order of magnitude down (0.037, 0.029)."""
+    hydrostatics."""
     s, r, p_err, speed = composite_still
     assert s.model.walls.boundary.convex.count(False) == 1  # the 1:53 -> 1:150 kink
     assert r.status == "completed" and np.sum(r.diagnostics["wall_reflections"]) == 0
     assert speed < 0.054 and p_err < 0.05
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the column fill changes its row count where the depth crosses a half cell, and the "
-    "rows shift there: 0.037 √(gH) and 2.9 % of ρ0 g H at 1 s (a flat tank: under 2 %)",
-)
 def test_still_water_over_a_composite_bed_is_as_still_as_the_flat_tank(composite_still):
     """The still-water tank's bounds (tests/test_still_water.py): pressure within 2 % of ρ0 g H of
-    hydrostatics below 3 δx, the largest speed under 2 % of √(gH)."""
+    hydrostatics below 3 δx, the largest speed under 2 % of √(gH). Measured: 1.1 % and 0.015.
+    With each column's rows spread evenly over its depth (every row shifted where the row
+    count changes) it was 2.9 % and 0.037."""
     _, _, p_err, speed = composite_still
     assert p_err < 0.02 and speed < 0.02
+
+
+def test_a_column_fill_keeps_its_rows_a_cell_apart_from_the_bed_up():
+    """Each column: the lowest particle half a cell above the bed, the rows δx apart, the top
+    row's cell what is left of the depth (δx/2 to 3δx/2); the cells fill the column to the
+    level exactly, and the ghosts under it continue it, the first the lowest particle's mirror
+    image through the bed."""
+    dx, level = 0.05, 0.3
+    walls = (
+        scenes.wl.wall("left", [[0.0, 0.5], [0.0, 0.0]]),
+        scenes.wl.wall("bed", [[0.0, 0.0], [1.0, 0.0], [3.0, 0.2]]),
+        scenes.wl.wall("right", [[3.0, 0.2], [3.0, 0.5]]),
+    )
+    pts, hx, rows, columns = scenes._columns(walls, 0.0, 3.0, level, dx)
+    assert hx == pytest.approx(dx) and len(columns) == 60
+    counts = set()
+    for xc, bed, _, lowest, spacing in columns:
+        mine = np.abs(pts[:, 0] - xc) < 1e-9
+        y, h = pts[mine, 1], rows[mine]
+        assert bed == pytest.approx(0.0 if xc < 1.0 else 0.1 * (xc - 1.0))
+        assert y[0] - bed == pytest.approx(h[0] / 2) and lowest == pytest.approx(h[0] / 2) and spacing == dx
+        assert np.allclose(h[:-1], dx) and 0.5 * dx - 1e-12 <= h[-1] < 1.5 * dx
+        assert bed + np.sum(h) == pytest.approx(level) and y[-1] == pytest.approx(level - h[-1] / 2)
+        counts.add(len(y))
+    assert counts == {2, 3, 4, 5, 6}  # the depth 0.3 m to 0.1 m: the row count changes four times
+    ghosts, owners = scenes._column_ghosts(walls, (np.zeros((0, 2)), np.zeros(0, np.int32)), columns, 3 * dx)
+    xc, bed = columns[30][0], columns[30][1]
+    below = np.sort(ghosts[np.abs(ghosts[:, 0] - xc) < 1e-9, 1])[::-1]
+    assert below[0] == pytest.approx(bed - columns[30][3]) and np.allclose(-np.diff(below), dx)
+
+
+def test_still_water_in_the_impact_flume_stays_level_over_its_beach():
+    """The impact flume at δx = 0.08 m (9 particles over the 0.713 m depth), the wave maker
+    still, 2 s: the column fill keeps the level within 1.5 mm at 6 and 9 m (over the beach,
+    which starts at 3.95 m) and the pressure within 2 % of ρ0 g h of hydrostatics. Filled on
+    the horizontal lattice the beach's ghosts under the gaps were dry: the level fell 37 and
+    56 mm and the pressure was 11 % off. (Nearer the wall, 2 δx deep and less, the water's
+    edge slides up the beach and draws the level down: 11 mm at 11 m.)"""
+    still = {"dx": 0.08, "a": 1e-5, "t_end": 2.0, "snapshot_every": 2.0, "gauges": [6.0, 9.0], "cfl": 1.0}
+    s = scenes.build("impact", still)
+    r = runner.run(s)
+    h = 0.713
+    assert r.status == "completed"
+    assert np.max(np.abs(r.observables["eta"])) < 0.0015
+    x = np.asarray(r.state.x, dtype=float)
+    p = np.asarray(eos.pressure(eos.Tait(1000.0, s.c0, 7.0), np.asarray(r.state.rho, dtype=float)))
+    below = x[:, 1] < h - 3 * s.dx
+    assert np.max(np.abs(p[below] - 1000.0 * 9.81 * (h - x[below, 1]))) / (1000.0 * 9.81 * h) < 0.02
