@@ -47,7 +47,10 @@ def summary(path: str, out: str) -> None:
         "and at each wall probe the impact's time and pressure impulse over 50 ms",
         "(`jsph.analysis.impact_pressure`). δt is the window's time step. A row without a window",
         "compares the whole flume with its round-off twin (ρ0 × (1 + 10⁻⁶)): the spread any",
-        "comparison of one run with another has at that δx.",
+        "comparison of one run with another has at that δx. The rows of a9ed826 filled the flume on",
+        "the horizontal lattice, whose still water drained off the beach (at 80 mm the level fell",
+        "37 mm at 6 m in 2 s); from 7e7ce05 on it is filled by columns (1.1 mm): compare rows of",
+        "one commit only.",
         "",
         "| window δx (m) | driven by δx (m) | elevation at 13.5 m | its time (δt) | impact time at P1, P2, P3 (δt) "
         "| impulse at P1, P2, P3 | commit | date |",

@@ -6,9 +6,11 @@ The forward model is the whole simulation, (a, h, t0, offset) → Goring stroke 
 - the flume is built once, at the initial guess (a₀, h₀); its sound speed, time step, step
   count, particle count and neighbour-list capacity are fixed for the whole fit, so every
   candidate runs the same compiled program;
-- h enters the initial layout by scaling the particle lattice vertically (y → y h/h₀, the
-  masses with it, the densities hydrostatic below h), and the piston law and the
-  hydrostatic reference of the density diffusion;
+- h enters the initial layout by stretching each particle's column between the bed under
+  it, b(x), and the surface (y → b + (y − b)(h − b)/(h₀ − b), the masses with it, the
+  densities hydrostatic below h: over a flat bed y h/h₀), and the piston law and the
+  hydrostatic reference of the density diffusion; the walls stay where they are, so a
+  beach, a composite bed or a step is calibrated in the flume it is;
 - a enters the piston law (Goring's stroke is differentiable in a and h);
 - t0 shifts the simulated trace in time and ``offset`` adds a constant to it.
 
@@ -166,6 +168,7 @@ class ForwardModel:
     Attributes:
       setup: the scene's :class:`jsph.scenes.Setup` at (a₀, h₀) with the one gauge.
       a0, h0: the guess it was built at (m).
+      bed: [N] the bed's height under each particle at rest (m).
       n_steps: steps per evaluation (fixed).
       chunk_steps: steps per checkpointed chunk (reverse mode).
       nbrs: the neighbour list allocated at h₀ (its capacity is fixed).
@@ -177,6 +180,7 @@ class ForwardModel:
     n_steps: int
     chunk_steps: int
     nbrs: Any
+    bed: Any = None
     _chunk: Callable = field(repr=False, default=None)
     _chunk_remat: Callable = field(repr=False, default=None)
 
@@ -196,12 +200,17 @@ def forward_model(
     chunk_steps: int = 100,
     capacity_multiplier: float = 1.6,
 ) -> ForwardModel:
-    """Builds the :class:`ForwardModel` of ``scene`` (a flat flume with a Goring piston)
-    with one gauge at ``gauge_x`` (m), run to ``t_end`` (s), at ``init`` = {a, h} (m)."""
+    """Builds the :class:`ForwardModel` of ``scene`` (any bed, its water still below one level
+    ``h``, a Goring piston) with one gauge at ``gauge_x`` (m), run to ``t_end`` (s), at
+    ``init`` = {a, h} (m)."""
     sc = scenes.load(scene)
-    flat = sorted(sc.wall_names) == ["bottom", "end", "piston"] and len(sc.fluid) == 1
-    if not flat or sc.wave_maker is None or sc.wave_maker["kind"] != "goring":
-        raise ConfigError(f"calibrate: scene {sc.name!r} must be a flat flume with a Goring wave maker")
+    kind = sc.wave_maker["kind"] if sc.wave_maker else None
+    if kind != "goring":
+        raise ConfigError(
+            f"calibrate: scene {sc.name!r} needs a Goring wave maker (a and h are its wave's); it has {kind}"
+        )
+    if len(sc.fluid) != 1 or sc.fluid[0].get("below") != "h":
+        raise ConfigError(f'calibrate: scene {sc.name!r} needs one [[fluid]] region, still water below = "h"')
     defaults = {k: v for k, v in sc.defaults.items() if k not in ("probes", "probe_average")}
     no_walls = {"probes": None, "runup": None, "load": None}
     only_gauge = dataclasses.replace(sc, gauges={"x": "gauges"}, defaults=defaults, **no_walls)
@@ -214,25 +223,33 @@ def forward_model(
         "snapshot_every": t_end,
         "capacity_multiplier": capacity_multiplier,
     }
-    setup = scenes.build(only_gauge, cfg)
-    if not 0.0 < gauge_x < setup.config["length"]:
-        raise ConfigError(f"--gauge-x {gauge_x}: outside the flume; allowed (0, {setup.config['length']}) m")
+    try:
+        setup = scenes.build(only_gauge, cfg)
+    except ConfigError as e:
+        if "gauge at x" in str(e):
+            raise ConfigError(f"--gauge-x {gauge_x}: {str(e).split(': ', 1)[1]}") from None
+        raise
     m = setup.model
+    walls = m.walls.walls
+    x = np.asarray(setup.state.x, dtype=float)
+    bed = np.array([scenes.bed_at(walls, xi, yi) for xi, yi in x], dtype=float)  # fluid lies above a bed
     nbrs = neighbour_list(m, 0.0, setup.state.x, setup.params)
     n_steps = int(round(t_end / setup.dt))
     chunk_steps = max(1, min(chunk_steps, n_steps))
-    fm = ForwardModel(setup, float(init["a"]), float(init["h"]), n_steps, chunk_steps, nbrs)
+    bed = jnp.asarray(bed, setup.state.x.dtype)
+    fm = ForwardModel(setup, float(init["a"]), float(init["h"]), n_steps, chunk_steps, nbrs, bed)
     fm._chunk = make_chunk(m, chunk_steps)
     fm._chunk_remat = make_chunk(m, chunk_steps, remat_steps=True)  # compiled only if reverse mode uses it
     return fm
 
 
 def initial_state(fm: ForwardModel, h: Any) -> tuple[State, Any]:
-    """The still flume at depth ``h`` (m): the h₀ lattice scaled vertically; (state, masses)."""
+    """The still flume at level ``h`` (m): each particle's column at h₀ stretched between the
+    bed under it and the surface; (state, masses)."""
     s = fm.setup
     x0 = s.state.x
-    scale = h / fm.h0
-    x = jnp.stack([x0[:, 0], x0[:, 1] * scale], axis=1)
+    scale = (h - fm.bed) / (fm.h0 - fm.bed)
+    x = jnp.stack([x0[:, 0], fm.bed + (x0[:, 1] - fm.bed) * scale], axis=1)
     phys = s.params.physics
     eos = tait.Tait(phys.rho0, phys.c0, phys.gamma)
     rho = tait.hydrostatic_density(eos, phys.g, h - x[:, 1])
@@ -508,7 +525,8 @@ def fit(
 
     Args:
       trace: the measured record.
-      scene: a flat Goring flume (``soliton`` or a scene file like it).
+      scene: a scene with a Goring piston and its water still below ``h``, over any bed
+        (``soliton``, ``impact`` or a scene file).
       gauge_x: where the trace was measured (m from the piston at rest).
       init: starting values; missing ones from :func:`analytic_guess` (a, h; t0 only when
         fitted), offset 0.

@@ -414,7 +414,9 @@ def parser() -> argparse.ArgumentParser:
     c = sub.add_parser("calibrate", help="fit a solitary wave's (a, h) to a gauge trace by gradients through SPH")
     c.add_argument("--trace", required=True, metavar="FILE", help="CSV (columns t, eta) or a jsph HDF5 file")
     c.add_argument("--trace-gauge", metavar="NAME", help="the gauge of an HDF5 trace (e.g. G1)")
-    c.add_argument("--scene", default="soliton", help="a flat Goring flume (default soliton)")
+    c.add_argument(
+        "--scene", default="soliton", help="a scene with a Goring piston and still water below h (default soliton)"
+    )
     c.add_argument("--gauge-x", dest="gauge_x", type=float, required=True, help="gauge position (m from the piston)")
     c.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"), help="time window of the fit (s)")
     c.add_argument("--init", metavar="a=...,h=...", help="starting values (default: sech² fit of the trace)")

@@ -110,8 +110,43 @@ def test_bad_traces_get_clear_errors(tmp_path):
         cal.read_trace(str(csv))
     with pytest.raises(ConfigError, match="outside the flume"):
         cal.forward_model("soliton", 7.0, 0.1, {"a": 0.03, "h": 0.1}, SMALL)
-    with pytest.raises(ConfigError, match="flat flume"):
-        cal.forward_model("impact", 2.8, 0.1, {"a": 0.0864, "h": 0.713}, {"dx": 0.08})
+    with pytest.raises(ConfigError, match="needs a Goring wave maker"):
+        cal.forward_model("regular-waves", 1.0, 0.1, {"a": 0.01, "h": 0.3}, {"dx": 0.05})
+    with pytest.raises(ConfigError, match="--gauge-x 20.0: gauge at x = 20.0 m is outside the flume"):
+        cal.forward_model("impact", 20.0, 0.1, {"a": 0.0864, "h": 0.713}, {"dx": 0.08})
+
+
+# The impact flume shrunk: 0.4 m flat, a 1:14.85 beach over the last 0.6 m (0.04 m high at the
+# end wall), h = 0.1 m, 8 particles over the depth, float64.
+BEACH = {"dx": 0.0125, "length": 1.0, "beach_length": 0.6, "h": 0.1, "dtype": "float64", "cfl": 1.0}
+
+
+def test_a_flume_with_a_beach_is_calibratable_its_still_water_stretched_to_each_h():
+    """The forward model of a flume with a beach stretches each column between the bed and
+    the surface: at h₀ ± 2 % with a still piston the gauge over the beach (0.5 m, the bed
+    6.7 mm up) reads under 0.15 mm in 0.3 s (measured 0.07 / 0.08 / 0.11 mm at 0.98, 1, 1.02 h₀;
+    the flat flume's y h/h₀ scaling moved the water into the beach: 0.23 / 0.25 mm); and the
+    derivatives of the gauge's record in a and h by forward mode match central differences
+    (steps 10⁻⁵ of the free coordinates) to 10⁻⁴."""
+    fm = cal.forward_model("impact", 0.5, 0.3, {"a": 1e-6, "h": 0.1}, BEACH, chunk_steps=20)
+    last_column = (0.6 - 0.0125 / 2) / 14.85  # the bed under the last column's centre
+    assert float(fm.bed.max()) == pytest.approx(last_column) and float(fm.bed.min()) == 0.0
+    run = jax.jit(lambda a, h: cal.simulate(fm, a, h))
+    for h in (0.098, 0.1, 0.102):
+        eta, bad = run(1e-6, h)
+        assert not bool(bad) and float(jnp.max(jnp.abs(eta))) < 1.5e-4, h
+    t = np.asarray(fm.t[::4])
+    trace = cal.Trace(t, np.zeros(len(t)))
+    theta = {"a": 0.02, "h": 0.1, "t0": 0.0, "offset": 0.0}
+    z0 = jnp.stack([cal.to_free({"a": 0.02, "h": 0.1})[k] for k in ("a", "h")])
+    r, J, _ = jax.jit(cal.forward_jacobian_fn(fm, trace, ("a", "h"), theta))(z0)
+    residual = jax.jit(cal.residual_fn(fm, trace, ("a", "h"), theta))
+    for i in range(2):
+        d = 1e-5 * max(1.0, abs(float(z0[i])))
+        e = jnp.zeros(2).at[i].set(d)
+        fd = (residual(z0 + e)[0] - residual(z0 - e)[0]) / (2 * d)
+        scale = float(jnp.max(jnp.abs(fd)))
+        np.testing.assert_allclose(np.asarray(J[:, i]), np.asarray(fd), rtol=1e-4, atol=1e-4 * scale)
 
 
 @pytest.mark.slow
