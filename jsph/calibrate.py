@@ -403,6 +403,7 @@ class FitResult:
       wall_time_s: wall-clock time of the fit (s).
       t, eta_measured, eta_fitted: the window's samples and the fitted trace (m).
       init: the starting values.
+      builds: one entry per compiled flume of the fit (see :func:`fit`'s ``rebuilds``).
     """
 
     params: dict
@@ -415,9 +416,11 @@ class FitResult:
     eta_measured: np.ndarray
     eta_fitted: np.ndarray
     init: dict
+    builds: list = field(default_factory=list)
 
     def to_json(self) -> dict:
         return {
+            "builds": self.builds,
             "params": self.params,
             "stderr": self.stderr,
             "rms_residual": self.rms_residual,
@@ -502,7 +505,53 @@ def jacobian(residual, zv, mode: str = "forward"):
     return r, J, bad
 
 
-def fit(
+def fit(trace: Trace, scene: str = "soliton", *, rebuilds: int = 0, **options) -> FitResult:
+    """Fits as :func:`fit_once` does (``options`` are its keywords), then ``rebuilds`` times
+    builds the flume again at the fitted values and fits on from there.
+
+    The flume a fit runs is compiled at its start: its c0, δt and lattice (stretched to each
+    h) are the start's, so a fit that moved h far runs a flume that is not the one it
+    arrived at. A rebuild makes it so, and its first loss is the loss of the rebuilt flume
+    at the fitted values (re-evaluated, not carried over). The result is the last fit's,
+    its ``loss_history`` and ``iterations`` those of every stage, ``builds`` one entry per
+    stage (its start, its fitted values, its first and last loss, its iterations).
+    """
+    if not isinstance(rebuilds, int) or not 0 <= rebuilds <= 10:
+        raise ConfigError(f"--rebuilds {rebuilds}: allowed an integer in [0, 10]")
+    user = options.pop("progress", None)
+    done = 0
+
+    def progress(k, loss, theta):
+        if user:
+            user(done + k, loss, theta)
+
+    res = fit_once(trace, scene, progress=progress, **options)
+    builds = [_build_entry(res)]
+    for _ in range(rebuilds):
+        done += res.iterations
+        init = {**(options.get("init") or {}), **res.params}
+        nxt = fit_once(trace, scene, progress=progress, **{**options, "init": init})
+        builds.append(_build_entry(nxt))
+        nxt.loss_history = res.loss_history + nxt.loss_history
+        nxt.iterations += res.iterations
+        nxt.wall_time_s += res.wall_time_s
+        nxt.init = res.init
+        res = nxt
+    res.builds = builds
+    return res
+
+
+def _build_entry(res: FitResult) -> dict:
+    return {
+        "start": dict(res.init),
+        "fitted": dict(res.params),
+        "first_loss": res.loss_history[0],
+        "last_loss": res.loss_history[-1],
+        "iterations": res.iterations,
+    }
+
+
+def fit_once(
     trace: Trace,
     scene: str = "soliton",
     *,

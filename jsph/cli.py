@@ -286,7 +286,7 @@ def cmd_calibrate(args) -> int:
 
     trace = cal.read_trace(args.trace, args.trace_gauge)
     fit_params = tuple(p.strip() for p in args.fit.split(",") if p.strip())
-    bar = tqdm(total=args.max_iterations, unit="it", file=sys.stderr, dynamic_ncols=True)
+    bar = tqdm(total=args.max_iterations * (args.rebuilds + 1), unit="it", file=sys.stderr, dynamic_ncols=True)
 
     def progress(k, loss, theta):
         bar.update(1)
@@ -304,6 +304,7 @@ def cmd_calibrate(args) -> int:
         mode=args.mode,
         max_iterations=args.max_iterations,
         progress=progress,
+        rebuilds=args.rebuilds,
     )
     bar.close()
     summary = result.to_json()
@@ -424,6 +425,9 @@ def parser() -> argparse.ArgumentParser:
     c.add_argument("--method", choices=("gauss-newton", "adam", "lbfgs"), default="gauss-newton")
     c.add_argument("--mode", choices=("forward", "reverse"), default="forward", help="derivatives")
     c.add_argument("--max-iterations", dest="max_iterations", type=int, default=15)
+    c.add_argument(
+        "--rebuilds", type=int, default=0, help="build the flume again at the fitted values and fit on, N times"
+    )
     c.add_argument("--dx", type=float, help="particle spacing (m)")
     c.add_argument("--dtype", choices=("float32", "float64"))
     c.add_argument("--set", action="append", metavar="KEY=VALUE", help="any scene or numerics key")

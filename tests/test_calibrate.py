@@ -153,7 +153,8 @@ def test_a_flume_with_a_beach_is_calibratable_its_still_water_stretched_to_each_
 def test_twin_experiment_recovers_a_and_h():
     """A trace made by jsph's runner at a = 0.05 m, h = 0.1 m, with noise of 2 % of a,
     fitted back from a start 10 % off in a and 3 % off in h: both within 1 % in at most
-    four Gauss–Newton iterations.
+    four Gauss–Newton iterations (two in the flume built at the start, two in the flume built
+    again at their result).
 
     Small size: 0.6 m flume, 8 particles over the depth, gauge 0.3 m from the piston,
     c0 = 6 √(g(h + a)) (Mach ≈ 0.08 under the crest), float32 like the product. The model is
@@ -168,8 +169,22 @@ def test_twin_experiment_recovers_a_and_h():
     eta = np.asarray(made.observables["eta"][:, 0])[::5]
     noisy = eta + np.random.default_rng(2026).normal(0.0, 0.02 * truth["a"], eta.shape)
     res = cal.fit(
-        cal.Trace(t, noisy), "soliton", gauge_x=gauge_x, init=start, overrides=cfg, window=(0.5, None), max_iterations=4
+        cal.Trace(t, noisy),
+        "soliton",
+        gauge_x=gauge_x,
+        init=start,
+        overrides=cfg,
+        window=(0.5, None),
+        max_iterations=2,
+        rebuilds=1,
     )
+    # two flumes: the second built at the first's result, its loss re-evaluated there
+    first, second = res.builds
+    assert all(second["start"][k] == first["fitted"][k] for k in truth)
+    assert res.iterations == first["iterations"] + second["iterations"]
+    assert len(res.loss_history) == res.iterations + 2
+    assert res.loss_history[first["iterations"] + 1] == second["first_loss"]
+    assert res.init == {**start, "t0": 0.0, "offset": 0.0}
     for k in truth:
         assert abs(res.params[k] / truth[k] - 1.0) < 0.01, (k, res.params, res.loss_history)
         # the standard error is inside the 1 % tolerance too: the recovery is not luck

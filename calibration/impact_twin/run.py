@@ -6,7 +6,8 @@ whole 14.5 m) at the paper's a = 0.0864 m, h = 0.713 m, at δx ``TRACE_DX`` (def
 δx), sampled every 10 steps, with noise of 2 % of a. The fit starts 10 % off in a and 2 % off
 in h, runs the same flume (built at the start, its c0 and δt the start's) to the window's end
 and fits a and h by Gauss–Newton with forward-mode tangents; t0 is held at 0 (the trace is
-on the model's clock). The impact is then run to 12 s with the fitted (a, h) and its probes
+on the model's clock); then builds the flume again at the fitted values and fits on, twice
+(``REBUILDS``). The impact is then run to 12 s with the fitted (a, h) and its probes
 read as the paper reads them (:func:`jsph.analysis.impact_pressure`).
 
 Run from the repository root:
@@ -31,6 +32,9 @@ HERE = Path(__file__).parent
 TRUTH = {"a": 0.0864, "h": 0.713}
 START = {"a": 0.0778, "h": 0.699}  # 10 % off in a, 2 % off in h
 GAUGE_X, WINDOW, NOISE = 2.8, (3.0, 5.5), 0.02  # m, s (the crest passes 2.8 m at 4.2 s), fraction of a
+# the flume built again at the fitted values twice: fitted in the flume built at the start
+# (c0, δt and lattice the start's), a and h came out 1.3 and 1.2 % high at 0.08 m
+REBUILDS = 2
 
 
 def main(argv=None):
@@ -69,6 +73,7 @@ def main(argv=None):
         window=WINDOW,
         progress=progress,
         max_iterations=6,
+        rebuilds=REBUILDS,
     )
     fitted = {k: res.params[k] for k in TRUTH}
     t1 = time.perf_counter()
