@@ -528,7 +528,7 @@ def fit(trace: Trace, scene: str = "soliton", *, rebuilds: int = 0, **options) -
     res = fit_once(trace, scene, progress=progress, **options)
     builds = [_build_entry(res)]
     for _ in range(rebuilds):
-        done += res.iterations
+        done = res.iterations
         init = {**(options.get("init") or {}), **res.params}
         nxt = fit_once(trace, scene, progress=progress, **{**options, "init": init})
         builds.append(_build_entry(nxt))
@@ -586,7 +586,7 @@ def fit_once(
         the loss falls below ``tol``.
       step_tol: Gauss–Newton also stops when a step moves every fitted parameter by less
         than ``step_tol`` of its standard error (the data cannot tell the two apart).
-      max_rejections: ... and when that many damped retries (λ × 10 each, the value alone)
+      max_rejections: ... and when that many damped retries (λ × 10 each)
         in a row find no lower loss: the linearised model no longer predicts the run.
     """
     bad_names = [p for p in fit_params if p not in FITTABLE]
@@ -628,24 +628,21 @@ def fit_once(
         r, J, bad = step_fn(zv)
         _check(bad)
         history.append(loss_of(r))
-        residual_only = None  # compiled at the first rejected step: a retry needs no Jacobian
         for iterations in range(1, max_iterations + 1):
             JtJ, g = J.T @ J, J.T @ r
             theta_old = _theta_of(zv, names, theta0)
-            first_try, rejected = True, 0
+            rejected = 0
             while True:
                 dz = -jnp.linalg.solve(JtJ + lam * jnp.diag(jnp.diag(JtJ) + 1e-12), g)
-                if first_try:  # usually accepted: value and Jacobian in one run
-                    r_new, J_new, bad = step_fn(zv + dz)
-                else:  # after a rejection, try the value alone (no tangents through the run)
-                    r_new, bad = residual_only(zv + dz)
+                # value and Jacobian in one run, and every value from that one program: the
+                # run without tangents is another compiled program, whose gauge differs at
+                # round-off, and amplified over the run its loss by a few per cent (a step
+                # it accepted came out 4 % above the last loss in the impact flume at 0.08 m)
+                r_new, J_new, bad = step_fn(zv + dz)
                 if not bool(bad) and loss_of(r_new) <= history[-1]:
                     zv, lam = zv + dz, max(lam / 3.0, 1e-9)
-                    r, J, bad = (r_new, J_new, bad) if first_try else step_fn(zv)
+                    r, J = r_new, J_new
                     break
-                if residual_only is None:
-                    residual_only = jax.jit(residual)
-                first_try = False
                 lam *= 10.0
                 rejected += 1
                 if lam > 1e8 or rejected > max_rejections:
