@@ -1,6 +1,7 @@
 """Where one RK4 step goes: the pieces of a step timed alone, each compiled on its own.
 
     python benchmarks/profile_step.py [--case dam-break] [--dx 0.01] [--cfl 1.2] [--calls 30]
+    PYTHONPATH=../wt-REV python benchmarks/profile_step.py ...   # the same pieces at an older commit
 
 From a state some steps after rest (``--warm`` steps), each piece is compiled, called
 ``--calls`` times and its minimum and median printed (ms): one right-hand side; of it the
@@ -13,6 +14,7 @@ of a compiled chunk (the chunk's time over its length), which is what a run pays
 from __future__ import annotations
 
 import argparse
+import inspect
 import statistics
 import time
 
@@ -44,9 +46,24 @@ def main(argv=None) -> int:
     from jsph import scenes
     from jsph import walls as wl
     from jsph.diagnostics import diagnostics
-    from jsph.driver import make_chunk, neighbour_list, updated_list
     from jsph.neighbours import pairs_of
     from jsph.solver import check, fields, observables, point_positions, rhs
+
+    try:
+        from jsph.driver import make_chunk, neighbour_list, updated_list
+    except ImportError:  # a commit before jsph.driver (6bf4996 and older): the same three, from their parts
+        from jsph.neighbours import allocate, neighbour_fns, to_box, update
+        from jsph.solver import make_chunk
+
+        def neighbour_list(m, t, x, params):
+            return allocate(
+                neighbour_fns(m.neighbours, m.n_fluid, m.n_ghosts),
+                to_box(m.neighbours, point_positions(m, t, x, params)),
+            )
+
+        def updated_list(m, nbrs, t, x, params):
+            return update(nbrs, to_box(m.neighbours, point_positions(m, t, x, params)))
+
     from jsph.terms import sum_rates
 
     config = {"dx": args.dx, "cfl": args.cfl, "t_end": 1.0, "snapshot_every": 1.0}
@@ -64,19 +81,18 @@ def main(argv=None) -> int:
         f, _ = fields(m, t, state, params, idx)
         return sum_rates(m.terms, pairs_of(m.neighbours, idx, 0, n, n + g), f, params.physics, m.kernel)
 
+    def contact(s):
+        ws_t = wl.wall_state(m.walls, t, params.walls, s.x.dtype)
+        if "ws" in inspect.signature(wl.contact_acceleration).parameters:
+            return wl.contact_acceleration(m.walls, ws_t, s.x, params.physics.c0)
+        return wl.contact_acceleration(ws_t, s.x, m.walls.dx, params.physics.c0)  # before walls were chains
+
     shift = jnp.zeros_like(state.x).at[:, 0].add(0.6 * m.neighbours.skin)
     pieces = {
         "right-hand side": (jax.jit(lambda s, i: rhs(m, t, s, (params, i))), state, nbrs.idx),
         "  fields and ghost values": (jax.jit(lambda s, i: fields(m, t, s, params, i)[0]), state, nbrs.idx),
         "  fields + fluid pair pass": (jax.jit(pass_only), state, nbrs.idx),
-        "  contact force": (
-            jax.jit(
-                lambda s: wl.contact_acceleration(
-                    m.walls, wl.wall_state(m.walls, t, params.walls, s.x.dtype), s.x, params.physics.c0
-                )
-            ),
-            state,
-        ),
+        "  contact force": (jax.jit(contact), state),
         "check": (jax.jit(lambda s: check(m, t, s, params)), state),
         "list update, nothing moved": (jax.jit(lambda nb, x: updated_list(m, nb, t, x, params)), nbrs, state.x),
         "list rebuild": (
