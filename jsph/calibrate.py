@@ -230,9 +230,7 @@ def forward_model(
             raise ConfigError(f"--gauge-x {gauge_x}: {str(e).split(': ', 1)[1]}") from None
         raise
     m = setup.model
-    walls = m.walls.walls
-    x = np.asarray(setup.state.x, dtype=float)
-    bed = np.array([scenes.bed_at(walls, xi, yi) for xi, yi in x], dtype=float)  # fluid lies above a bed
+    bed = [scenes.bed_at(m.walls.walls, x, y) for x, y in np.asarray(setup.state.x, dtype=float)]  # under each
     nbrs = neighbour_list(m, 0.0, setup.state.x, setup.params)
     n_steps = int(round(t_end / setup.dt))
     chunk_steps = max(1, min(chunk_steps, n_steps))

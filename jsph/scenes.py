@@ -344,7 +344,7 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
     spaced evenly over its depth shifts every row there, and the pressure force across that
     seam kept 3 % of ρ0 g H and 0.03 √(gH) of motion in still water over the composite bed.
     Returns (x [n, 2], column spacing (m), row spacings [n] (m), columns (x, bed, half
-    width, the lowest particle's height above the bed, δx) (m) for their ghosts)."""
+    width, the lowest particle's height above the bed) (m) for their ghosts)."""
     nx = max(1, round((x1 - x0) / dx))
     hx = (x1 - x0) / nx
     pts, rows, columns = [], [], []
@@ -358,16 +358,16 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
         hy[-1] = (level - bed) - (n - 1) * dx
         pts.append(np.stack([np.full(n, x), bed + np.cumsum(hy) - hy / 2], axis=1))
         rows.append(hy)
-        columns.append((x, bed, hx / 2, float(hy[0]) / 2, dx))
+        columns.append((x, bed, hx / 2, float(hy[0]) / 2))
     return np.concatenate(pts), hx, np.concatenate(rows), columns
 
 
-def _column_ghosts(walls: tuple, patch, columns: list, depth: float):
+def _column_ghosts(walls: tuple, patch, columns: list, depth: float, dx: float):
     """The fixed walls' ghost ``patch`` (points, owners) with the lattice points under the bed
     of each fluid column (within ``depth`` (m) below it) replaced by that column continued
-    downwards: ghosts at bed - e - k δx, the first the mirror image through the bed of the
-    column's lowest particle (e above it), the rest δx apart, so that fluid and ghosts
-    leave no gap at a sloping bed."""
+    downwards: ghosts at bed - e - k ``dx``, the first the mirror image through the bed of
+    the column's lowest particle (e above it), the rest its rows' δx apart, so that fluid
+    and ghosts leave no gap at a sloping bed."""
     pts, owner = patch
     x = np.array([c[0] for c in columns])
     bed = np.array([c[1] for c in columns])
@@ -375,8 +375,8 @@ def _column_ghosts(walls: tuple, patch, columns: list, depth: float):
     k = np.argmin(np.abs(pts[:, 0:1] - x[None, :]), axis=1)
     under = (np.abs(pts[:, 0] - x[k]) <= half[k]) & (pts[:, 1] < bed[k]) & (pts[:, 1] >= bed[k] - depth)
     extra = []
-    for xc, b, _, lowest, spacing in columns:
-        ys = b - lowest - np.arange(int(depth / spacing) + 1) * spacing
+    for xc, b, _, lowest in columns:
+        ys = b - lowest - np.arange(int(depth / dx) + 1) * dx
         extra.append(np.stack([np.full(len(ys), xc), ys], axis=1))
     extra = np.concatenate(extra)
     proj, outside = wl.host_nearest(walls, extra, tuple(i for i, w in enumerate(walls) if w.motion is None))
@@ -696,7 +696,7 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
     patches = wl.ghost_lattice(walls, spacing, support, lower, (upper[0], ghost_top), origin)
     columns = [c for r in regions if r[3] is not None for c in r[3]]
     if columns:
-        patches[0] = _column_ghosts(walls, patches[0], columns, support)
+        patches[0] = _column_ghosts(walls, patches[0], columns, support, dx)
     wall_set = wl.make_wall_set(walls, patches, math.sqrt(spacing[0] * spacing[1]))
 
     depth_formula = sc.domain.get("depth")

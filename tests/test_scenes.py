@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from jsph import eos, runner, scene_file, scenes
+from jsph import walls as wl
 from jsph.config import ConfigError
 from jsph.terms import ArtificialViscosity, DeltaSPHDiffusion
 
@@ -372,23 +373,23 @@ def test_a_column_fill_keeps_its_rows_a_cell_apart_from_the_bed_up():
     image through the bed."""
     dx, level = 0.05, 0.3
     walls = (
-        scenes.wl.wall("left", [[0.0, 0.5], [0.0, 0.0]]),
-        scenes.wl.wall("bed", [[0.0, 0.0], [1.0, 0.0], [3.0, 0.2]]),
-        scenes.wl.wall("right", [[3.0, 0.2], [3.0, 0.5]]),
+        wl.wall("left", [[0.0, 0.5], [0.0, 0.0]]),
+        wl.wall("bed", [[0.0, 0.0], [1.0, 0.0], [3.0, 0.2]]),
+        wl.wall("right", [[3.0, 0.2], [3.0, 0.5]]),
     )
     pts, hx, rows, columns = scenes._columns(walls, 0.0, 3.0, level, dx)
     assert hx == pytest.approx(dx) and len(columns) == 60
     counts = set()
-    for xc, bed, _, lowest, spacing in columns:
+    for xc, bed, _, lowest in columns:
         mine = np.abs(pts[:, 0] - xc) < 1e-9
         y, h = pts[mine, 1], rows[mine]
         assert bed == pytest.approx(0.0 if xc < 1.0 else 0.1 * (xc - 1.0))
-        assert y[0] - bed == pytest.approx(h[0] / 2) and lowest == pytest.approx(h[0] / 2) and spacing == dx
+        assert y[0] - bed == pytest.approx(h[0] / 2) and lowest == pytest.approx(h[0] / 2)
         assert np.allclose(h[:-1], dx) and 0.5 * dx - 1e-12 <= h[-1] < 1.5 * dx
         assert bed + np.sum(h) == pytest.approx(level) and y[-1] == pytest.approx(level - h[-1] / 2)
         counts.add(len(y))
     assert counts == {2, 3, 4, 5, 6}  # the depth 0.3 m to 0.1 m: the row count changes four times
-    ghosts, owners = scenes._column_ghosts(walls, (np.zeros((0, 2)), np.zeros(0, np.int32)), columns, 3 * dx)
+    ghosts, owners = scenes._column_ghosts(walls, (np.zeros((0, 2)), np.zeros(0, np.int32)), columns, 3 * dx, dx)
     xc, bed = columns[30][0], columns[30][1]
     below = np.sort(ghosts[np.abs(ghosts[:, 0] - xc) < 1e-9, 1])[::-1]
     assert below[0] == pytest.approx(bed - columns[30][3]) and np.allclose(-np.diff(below), dx)

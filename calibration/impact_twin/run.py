@@ -77,10 +77,10 @@ def main(argv=None):
     )
     fitted = {k: res.params[k] for k in TRUTH}
     t1 = time.perf_counter()
-    impact = runner.run(scenes.build("impact", {**scene, **fitted, "t_end": 12.0, "snapshot_every": 12.0}))
+    impact_setup = scenes.build("impact", {**scene, **fitted, "t_end": 12.0, "snapshot_every": 12.0})
+    impact = runner.run(impact_setup)
     probes = {}
-    heights = scenes.build("impact", {**scene, "t_end": 0.0, "snapshot_every": 1.0}).config["probes"]
-    for k, y in enumerate(heights):
+    for k, y in enumerate(impact_setup.config["probes"]):
         record = np.asarray(impact.observables["probes"][:, k])
         read = analysis.impact_pressure(np.asarray(impact.observables["t"]), record)
         probes[f"P{k + 1} ({1000 * y:.0f} mm)"] = {key: v for key, v in read.items() if np.isscalar(v)}
@@ -97,7 +97,7 @@ def main(argv=None):
         "trace_crest_m": crest,
         "trace_crest_t_s": crest_t,
         "trace_wall_time_s": trace_s,
-        **{k: v for k, v in res.to_json().items()},
+        **res.to_json(),
         "error_vs_truth": {k: fitted[k] / TRUTH[k] - 1.0 for k in TRUTH},
         "iteration_wall_times_s": list(np.diff(stamps)),  # the first includes compiling
         "impact": {"status": impact.status, "wall_time_s": time.perf_counter() - t1, "probes": probes},
