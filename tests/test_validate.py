@@ -139,3 +139,19 @@ def test_dam_break_wall_window_means_and_de_courcys_record():
     assert 0.15 < high[0] < 0.25 and 0.42 < high[4] < 0.48 and 0.85 < low[0] < 0.98 and 0.65 < low[-1] < 0.72
     marrone = dbw.window_means(*dbw.peer(320))
     assert marrone[0] - high[0] > 0.3 and abs(marrone[-1] - high[-1]) < 0.05
+
+
+def test_rebound_reads_the_reflection_window_and_the_momentum_lost():
+    """The window is where a made-up force excess stands above 5 % of its peak; the momentum
+    lost is P(t_0) - P(t_1) / ρ0 at the snapshots that bracket it."""
+    from jsph.validate import rebound
+
+    t = np.linspace(0.0, 4.0, 4001)
+    excess = np.exp(-(((t - 2.0) / 0.2) ** 2))  # above 0.05 for |t - 2| < 0.2 √(ln 20) = 0.3462
+    t_a, t_b = rebound.reflection_window(t, excess)
+    assert t_a == pytest.approx(2.0 - 0.3462, abs=2e-3) and t_b == pytest.approx(2.0 + 0.3462, abs=2e-3)
+    mass = np.full(3, 2.0)
+    snaps = [{"t": s, "u": np.stack([np.full(3, 1.0 - s), np.zeros(3)], axis=1)} for s in np.arange(0.0, 4.01, 0.5)]
+    t0, t1, lost = rebound.momentum_lost(snaps, mass, 1000.0, t_a, t_b)
+    assert (t0, t1) == (1.5, 2.5) and lost == pytest.approx(6.0 * 1.0 / 1000.0)
+    assert rebound.momentum_lost(snaps, mass, 1000.0, 3.0, 9.0)[1] == 4.0  # the run ended first
