@@ -9,6 +9,7 @@ gauge before the wall)."""
 from __future__ import annotations
 
 from functools import partial
+from typing import Optional
 
 import numpy as np
 
@@ -37,120 +38,126 @@ def rebound(tier: str) -> Case:
     six = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
     ratios = {"smoke": [0.3], "quick": [0.1, 0.3, 0.5], "standard": six, "paper": six}
     dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
-    h, g = 0.1, wm.G
     length = SMOKE_LENGTH if tier == "smoke" else LENGTH
     case = Case("rebound", f"Soliton run-up and wall load, δx = {dx} m, {length:g} m flume")
     pts, records = [], []
     for e in ratios[tier]:
-        a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
-        t_wall = wm.goring_crest_time(length, a, h)
-        euler = _euler_table()
-        # a passage: twice the time from the crest to the 5 % level of the exact wave (sech²'s tail beyond it 3·10⁻⁴)
-        half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
-        t_end = t_wall + (0.6 if tier == "smoke" else half + 0.1)  # the smoke tier's run as short as before
-        s, r, base, gauges = soliton_run(a, dx, length, t_end, keep=True)
-        rho0 = float(s.config["rho0"])
-        o = r.observables
-        t, eta = o["t"], o["eta"]
-        last = len(gauges) - 2  # the gauge before the one by the wall: 2 m (1 m in the smoke tier's flume)
-        arrive = analysis.sech2_fit(t, eta[:, last], h, before=t_wall)[0]
-        eps = arrive / h
-        runup = float(np.max(o["runup"]))
-        r2 = h * (2 * eps + 0.5 * eps**2)
-        r3 = r2 + h * 0.75 * eps**3
-        # the wall's load, read as a sensor does, its still-water value taken off
-        force = moving_average(t, o["force"] / rho0, SENSOR_S)
-        y_foot = float(s.model.observers.wall_line_y()[0])  # the lowest point of the wall's line: p_max is read there
-        p_foot = moving_average(t, o["p_max"] / rho0, SENSOR_S)
-        still = (t > STILL_S[0]) & (t < STILL_S[1])
-        f_still, p_still = float(np.median(force[still])), float(np.median(p_foot[still]))
-        excess, p_excess = force - f_still, p_foot - p_still
-        ref = sgn.reflect(arrive, h, g=g)
-        ref_excess = ref.force - 0.5 * g * h**2
-        ref_p = ref.pressure(y_foot) - g * (h - y_foot)
-        # the wall's impulse over the reflection (while its force is above 5 % of the largest)
-        # against the momentum Σ m u_x the fluid loses meanwhile: the bed is level and slips,
-        # the piston has all but stopped (the stroke it has left when the wave's front is at
-        # the wall is 1.5 % of it at a/h = 0.1, less above), so only the wall acts
-        t_a, t_b, lost = momentum_lost(r.snapshots, s.params.mass, rho0, *reflection_window(t, excess))
-        over = (t >= t_a) & (t <= t_b)
-        impulse = float(np.trapezoid(o["force"][over] / rho0 - f_still, t[over]))
-        ref_impulse, hydrostatic = float(np.trapezoid(ref_excess, ref.t)), 0.5 * g * h**2
-        f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
-        p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
-        n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
-        # the foot pressure's dip at the run-up's top, as a fraction of its largest
-        top = int(np.argmax(moving_average(t, o["runup"], SENSOR_S)))
-        dip, dip_ref = float(p_excess[top] / p_max), float(ref_p[np.argmax(ref.runup)] / p_ref)
-        unit_f, unit_p = g * h**2, g * h
-        sgn_src = "Serre–Green–Naghdi reflection of Rayleigh's wave of the arriving crest (jsph.sgn, Δ = h/20)"
-        case.rows.append(
-            row(
-                case.name,
-                f"a/h = {e}",
-                base,
-                # judged against the third order: the second order leaves out 3ε³/4, which at
-                # ε = 0.5 is 0.09 h, as large as the 10 % tolerance itself
-                Measure(
-                    "run-up R (m)",
-                    runup,
-                    r3,
-                    "m",
-                    "Su & Mirie (1980), third order R/h = 2ε + ε²/2 + 3ε³/4, arriving crest (sech² fit, 2 m gauge)",
-                    "within 0.5 δx + 10 %",
-                    abs(runup - r3) < 0.5 * dx + 0.1 * r3,
-                ),
-                reported("run-up against second order (m)", runup, r2, "m", "R/h = 2ε + ε²/2 (Su & Mirie 1980)"),
-                reported("run-up against SGN (m)", runup, float(np.max(ref.runup)), "m", sgn_src),
-                reported("arriving crest a/h", eps, e, "-", "the wave made"),
-                within(
-                    "largest wall force above still water / ρ g h²",
-                    f_max / unit_f,
-                    f_ref / unit_f,
-                    "-",
-                    sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
-                    0.10,
-                    note=f"{h / dx:.0f} particles over the depth",
-                ),
-                within(
-                    f"largest pressure at the wall's foot (y = {y_foot:g} m) above still water / ρ g h",
-                    p_max / unit_p,
-                    p_ref / unit_p,
-                    "-",
-                    sgn_src,
-                    0.10,
-                    note=f"{h / dx:.0f} particles over the depth",
-                ),
-                Measure(
-                    "foot pressure at the run-up's top / its largest (the double peak's dip)",
-                    dip,
-                    dip_ref,
-                    "-",
-                    sgn_src + ": 0.99 at a/h = 0.3, 0.89 at 0.47, 0.77 at 0.6 (Lu et al. 2021, fig. 11b: "
-                    "a double peak from a/h ≥ 0.4)",
-                    "within 0.05 (half the dip at a/h = 0.5)",
-                    abs(dip - dip_ref) < 0.05,
-                    "" if abs(dip - dip_ref) < 0.05 else "the record rings (the column's acoustic modes)",
-                ),
-                reported("peaks of the foot pressure (dips of 5 % of its largest)", n_peaks, n_ref, "-", sgn_src),
-                within(
-                    "wall impulse ∫(F - F_still) dt / ρ while F - F_still > 5 % of its largest (m³/s)",
-                    impulse,
-                    lost,
-                    "m³/s",
-                    "momentum conservation: the x-momentum Σ m u_x / ρ the fluid loses meanwhile",
-                    0.05,
-                    note=f"{h / dx:.0f} particles over the depth",
-                ),
-                reported("wall impulse against SGN's (m³/s)", impulse, ref_impulse, "m³/s", sgn_src),
-                reported("still-water wall force / (ρ g h²/2) - 1", f_still / hydrostatic - 1, 0, "-", "hydrostatics"),
-            )
-        )
-        pts.append((e, eps, runup / h, f_max / unit_f, f_ref / unit_f))
-        k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
-        records.append((e, t - t[k0], excess / unit_f, ref.t - ref.t[k1], ref_excess / unit_f))
+        measures, base, point, record = reflection(e, dx, length, short=tier == "smoke")
+        case.rows.append(row(case.name, f"a/h = {e}", base, *measures))
+        pts.append(point)
+        records.append(record)
     case.figure = partial(plot, pts=pts, records=records)
     return case
+
+
+def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False, extra: Optional[dict] = None):
+    """One soliton a/h = ``e`` reflecting at the end wall of a ``length`` (m) flume at ``dx``
+    (m), with the configuration keys ``extra`` on top of the case's: (its measures, the run's
+    figures, the figure's point, the force records). ``short`` ends the run 0.6 s after the
+    crest's arrival (the smoke tier's), not once the reflection is over."""
+    h, g = 0.1, wm.G  # the depth of soliton_run's flume
+    a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
+    t_wall = wm.goring_crest_time(length, a, h)
+    euler = _euler_table()
+    # a passage: twice the time from the crest to the 5 % level of the exact wave (sech²'s tail beyond it 3·10⁻⁴)
+    half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
+    t_end = t_wall + (0.6 if short else half + 0.1)
+    s, r, base, gauges = soliton_run(a, dx, length, t_end, extra, keep=True)
+    rho0 = float(s.config["rho0"])
+    o = r.observables
+    t, eta = o["t"], o["eta"]
+    last = len(gauges) - 2  # the gauge before the one by the wall: 2 m (1 m in the smoke tier's flume)
+    arrive = analysis.sech2_fit(t, eta[:, last], h, before=t_wall)[0]
+    eps = arrive / h
+    runup = float(np.max(o["runup"]))
+    r2 = h * (2 * eps + 0.5 * eps**2)
+    r3 = r2 + h * 0.75 * eps**3
+    # the wall's load, read as a sensor does, its still-water value taken off
+    force = moving_average(t, o["force"] / rho0, SENSOR_S)
+    y_foot = float(s.model.observers.wall_line_y()[0])  # the lowest point of the wall's line: p_max is read there
+    p_foot = moving_average(t, o["p_max"] / rho0, SENSOR_S)
+    still = (t > STILL_S[0]) & (t < STILL_S[1])
+    f_still, p_still = float(np.median(force[still])), float(np.median(p_foot[still]))
+    excess, p_excess = force - f_still, p_foot - p_still
+    ref = sgn.reflect(arrive, h, g=g)
+    ref_excess = ref.force - 0.5 * g * h**2
+    ref_p = ref.pressure(y_foot) - g * (h - y_foot)
+    # the wall's impulse over the reflection (while its force is above 5 % of the largest)
+    # against the momentum Σ m u_x the fluid loses meanwhile: the bed is level and slips,
+    # the piston has all but stopped (the stroke it has left when the wave's front is at
+    # the wall is 1.5 % of it at a/h = 0.1, less above), so only the wall acts
+    t_a, t_b, lost = momentum_lost(r.snapshots, s.params.mass, rho0, *reflection_window(t, excess))
+    over = (t >= t_a) & (t <= t_b)
+    impulse = float(np.trapezoid(o["force"][over] / rho0 - f_still, t[over]))
+    ref_impulse, hydrostatic = float(np.trapezoid(ref_excess, ref.t)), 0.5 * g * h**2
+    f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
+    p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
+    n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
+    # the foot pressure's dip at the run-up's top, as a fraction of its largest
+    top = int(np.argmax(moving_average(t, o["runup"], SENSOR_S)))
+    dip, dip_ref = float(p_excess[top] / p_max), float(ref_p[np.argmax(ref.runup)] / p_ref)
+    unit_f, unit_p = g * h**2, g * h
+    sgn_src = "Serre–Green–Naghdi reflection of Rayleigh's wave of the arriving crest (jsph.sgn, Δ = h/20)"
+    measures = (
+        # judged against the third order: the second order leaves out 3ε³/4, which at
+        # ε = 0.5 is 0.09 h, as large as the 10 % tolerance itself
+        Measure(
+            "run-up R (m)",
+            runup,
+            r3,
+            "m",
+            "Su & Mirie (1980), third order R/h = 2ε + ε²/2 + 3ε³/4, arriving crest (sech² fit, 2 m gauge)",
+            "within 0.5 δx + 10 %",
+            abs(runup - r3) < 0.5 * dx + 0.1 * r3,
+        ),
+        reported("run-up against second order (m)", runup, r2, "m", "R/h = 2ε + ε²/2 (Su & Mirie 1980)"),
+        reported("run-up against SGN (m)", runup, float(np.max(ref.runup)), "m", sgn_src),
+        reported("arriving crest a/h", eps, e, "-", "the wave made"),
+        within(
+            "largest wall force above still water / ρ g h²",
+            f_max / unit_f,
+            f_ref / unit_f,
+            "-",
+            sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
+            0.10,
+            note=f"{h / dx:.0f} particles over the depth",
+        ),
+        within(
+            f"largest pressure at the wall's foot (y = {y_foot:g} m) above still water / ρ g h",
+            p_max / unit_p,
+            p_ref / unit_p,
+            "-",
+            sgn_src,
+            0.10,
+            note=f"{h / dx:.0f} particles over the depth",
+        ),
+        Measure(
+            "foot pressure at the run-up's top / its largest (the double peak's dip)",
+            dip,
+            dip_ref,
+            "-",
+            sgn_src + ": 0.99 at a/h = 0.3, 0.89 at 0.47, 0.77 at 0.6 (Lu et al. 2021, fig. 11b: "
+            "a double peak from a/h ≥ 0.4)",
+            "within 0.05 (half the dip at a/h = 0.5)",
+            abs(dip - dip_ref) < 0.05,
+            "" if abs(dip - dip_ref) < 0.05 else "the record rings (the column's acoustic modes)",
+        ),
+        reported("peaks of the foot pressure (dips of 5 % of its largest)", n_peaks, n_ref, "-", sgn_src),
+        within(
+            "wall impulse ∫(F - F_still) dt / ρ while F - F_still > 5 % of its largest (m³/s)",
+            impulse,
+            lost,
+            "m³/s",
+            "momentum conservation: the x-momentum Σ m u_x / ρ the fluid loses meanwhile",
+            0.05,
+            note=f"{h / dx:.0f} particles over the depth",
+        ),
+        reported("wall impulse against SGN's (m³/s)", impulse, ref_impulse, "m³/s", sgn_src),
+        reported("still-water wall force / (ρ g h²/2) - 1", f_still / hydrostatic - 1, 0, "-", "hydrostatics"),
+    )
+    k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
+    point = (e, eps, runup / h, f_max / unit_f, f_ref / unit_f)
+    return measures, base, point, (e, t - t[k0], excess / unit_f, ref.t - ref.t[k1], ref_excess / unit_f)
 
 
 def reflection_window(t: np.ndarray, excess: np.ndarray, level: float = 0.05) -> tuple[float, float]:
