@@ -1,7 +1,7 @@
 """Where a still tank's wall force departs from ρ g h²/2: the wall's reading against the
 particles' own pressure, row by row, at the start and after a while.
 
-    python benchmarks/still_wall_pressure.py [--dx 0.0125] [--t-end 0.6]
+    python benchmarks/still_wall_pressure.py [--dx 0.0125] [--t-end 0.6] [--set KEY=VALUE ...]
 
 Builds the soliton flume (h = 0.1 m, 0.5 m long) with still water, runs it ``--t-end`` s and
 prints, at t = 0 and at each snapshot: the wall force's reading over ρ g h²/2 − 1, the
@@ -10,6 +10,7 @@ reading at the wall's lowest points minus ρ g (h − y), and the mean particle 
 """
 
 import argparse
+import json
 
 import jax.numpy as jnp
 import numpy as np
@@ -21,17 +22,20 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, default=0.0125)
     ap.add_argument("--t-end", type=float, default=0.6)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a configuration key (JSON value)")
     args = ap.parse_args()
+    extra = {k: json.loads(v) for k, v in (item.split("=", 1) for item in args.set)}
     h, length, rho0, g = 0.1, 0.5, 1000.0, 9.81
     cfg = {"dx": args.dx, "length": length, "a": 1e-5, "h": h, "t_end": args.t_end, "probes": [], "gauges": []}
-    s = scenes.build("soliton", {**cfg, "snapshot_every": args.t_end / 2})
+    s = scenes.build("soliton", {**cfg, "snapshot_every": args.t_end / 2, **extra})
     r = runner.run(s, keep_snapshots=True)
     ys = s.model.observers.wall_line_y()
     points = jnp.stack([jnp.full(len(ys), length), jnp.asarray(ys)], axis=1)
     exact = np.maximum(rho0 * g * (h - ys), 0.0)
     mass = np.asarray(s.params.mass)
     wet = ys < h
-    print(f"δx = {args.dx} m: reading - ρg(h - y) at the wall's points y < h, and the particles' p - ρg(h - y) by row")
+    variant = "".join(f", {k} = {v}" for k, v in extra.items())
+    print(f"δx = {args.dx} m{variant}: reading - ρg(h - y) at the wall's points y < h, the particles' p - ρg(h - y)")
     for snap in {sn["t"]: sn for sn in r.snapshots}.values():  # the end's snapshot once
         x, p = snap["x"], snap["p"]
         vol, eps = jnp.asarray(mass / snap["rho"]), s.params.physics.eps
