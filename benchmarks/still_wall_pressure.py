@@ -5,8 +5,9 @@ particles' own pressure, row by row, at the start and after a while.
 
 Builds the soliton flume (h = 0.1 m, 0.5 m long) with still water, runs it ``--t-end`` s and
 prints, at t = 0 and at each snapshot: the wall force's reading over ρ g h²/2 − 1, the
-reading at the wall's lowest points minus ρ g (h − y), and the mean particle pressure minus
-ρ g (h − y) in each row within 2 δx of the wall (Pa).
+reading at the wall's points below the surface minus ρ g (h − y), and the mean particle
+pressure minus ρ g (h − y) in each row within 2 δx of the wall and within δx of the tank's
+middle (Pa).
 """
 
 import argparse
@@ -40,13 +41,16 @@ def main() -> None:
         x, p = snap["x"], snap["p"]
         vol, eps = jnp.asarray(mass / snap["rho"]), s.params.physics.eps
         read = np.asarray(observables.wall_pressure(points, jnp.asarray(x), jnp.asarray(p), vol, s.model.kernel, eps))
-        near = x[:, 0] > length - 2 * args.dx
         excess = p - rho0 * g * (h - x[:, 1])
-        rows = [float(np.mean(excess[near & (np.abs(x[:, 1] - y) < 0.5 * args.dx)])) for y in ys[wet]]
+        rows, middle = (
+            [float(np.mean(excess[where & (np.abs(x[:, 1] - y) < 0.5 * args.dx)])) for y in ys[wet]]
+            for where in (x[:, 0] > length - 2 * args.dx, np.abs(x[:, 0] - 0.5 * length) < args.dx)
+        )
         print(
             f"t = {snap['t']:.2f} s: force / (ρ g h²/2) - 1 = {read.sum() / exact.sum() - 1:+.4f}\n"
             f"  reading:   {' '.join(f'{v:+6.1f}' for v in (read - exact)[wet])}\n"
-            f"  particles: {' '.join(f'{v:+6.1f}' for v in rows)}"
+            f"  particles: {' '.join(f'{v:+6.1f}' for v in rows)}\n"
+            f"  mid-tank:  {' '.join(f'{v:+6.1f}' for v in middle)}"
         )
 
 
