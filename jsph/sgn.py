@@ -57,7 +57,7 @@ class Reflection(NamedTuple):
 
     def pressure(self, y: float) -> np.ndarray:
         """p / ρ on the wall at height ``y`` (m) above the bed, 0 above the water (m²/s²):
-        ρ g (H - y) + ρ γ (H² - y²)/(2H), the vertical acceleration being y γ / H."""
+        g (H - y) + γ (H² - y²)/(2H), the vertical acceleration being y γ / H."""
         H = self.h + self.runup
         return np.where(y < H, self.g * (H - y) + self.gamma * (H**2 - y**2) / (2.0 * H), 0.0)
 
