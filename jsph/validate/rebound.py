@@ -79,8 +79,9 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     still = (t > STILL_S[0]) & (t < STILL_S[1])
     f_still, p_still = float(np.median(force[still])), float(np.median(p_foot[still]))
     excess, p_excess = force - f_still, p_foot - p_still
+    hydrostatic = 0.5 * g * h**2
     ref = sgn.reflect(arrive, h, g=g)
-    ref_excess = ref.force - 0.5 * g * h**2
+    ref_excess = ref.force - hydrostatic
     ref_p = ref.pressure(y_foot) - g * (h - y_foot)
     # the wall's impulse over the reflection (while its force is above 5 % of the largest)
     # against the momentum Σ m u_x the fluid loses meanwhile: the bed is level and slips,
@@ -89,7 +90,7 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     t_a, t_b, lost = momentum_lost(r.snapshots, s.params.mass, rho0, *reflection_window(t, excess))
     over = (t >= t_a) & (t <= t_b)
     impulse = float(np.trapezoid(o["force"][over] / rho0 - f_still, t[over]))
-    ref_impulse, hydrostatic = float(np.trapezoid(ref_excess, ref.t)), 0.5 * g * h**2
+    ref_impulse = float(np.trapezoid(ref_excess, ref.t))
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
     n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
@@ -182,13 +183,13 @@ def momentum_lost(snapshots: list, mass, rho0: float, t_a: float, t_b: float) ->
 
 
 def _euler_table() -> dict:
-    """a/h, c/√(gh) ("Fr") and the distance from the crest to 5 % of a over h ("x5") of the
-    exact Euler solitary wave (jsph/data/solitary_wave_exact)."""
+    """a/h and the distance from the crest to 5 % of a over h ("x5") of the exact Euler
+    solitary wave (jsph/data/solitary_wave_exact)."""
     from jsph import data
 
     name = "solitary_wave_exact/exact_solitary_wave_euler_table.csv"
     table = np.genfromtxt(data.path(name), delimiter=",", names=True)
-    return {"a_over_h": table["a_over_h"], "Fr": table["Fr_exact_Euler"], "x5": table[table.dtype.names[-1]]}
+    return {"a_over_h": table["a_over_h"], "x5": table["x_where_eta5pct_of_a_exact"]}
 
 
 def plot(ax, pts, records) -> None:
