@@ -131,7 +131,7 @@ def reflect(
     reflecting at the wall x = 0 and run for ``duration`` (s, default until the reflected
     crest is back at ``start``). ``spacing`` Δ (m, default h/20), ``length`` of the domain
     (m, default 2 × start), time step cfl Δ / √(g(h + a)). Computed in float64."""
-    if not 0.0 < a / h <= 0.7:
+    if not 0.0 < a / h <= 0.7 * (1.0 + 1e-12):  # 0.07 / 0.1 is 0.7000000000000001 in floating point
         raise ValueError(f"a/h = {a / h:g}: allowed 0 < a/h ≤ 0.7 (the SGN wave is smooth and does not break there)")
     spacing = h / 20.0 if spacing is None else spacing
     start = 15.0 * h / np.sqrt(a / h) if start is None else start

@@ -92,3 +92,4 @@ def test_peaks_ignores_noise_smaller_than_the_dip():
 def test_reflect_refuses_a_breaking_wave():
     with pytest.raises(ValueError, match="a/h = 0.8: allowed 0 < a/h ≤ 0.7"):
         sgn.reflect(0.08, 0.1)
+    assert sgn.reflect(0.07, 0.1, duration=0.01).t[-1] > 0  # 0.07 / 0.1 = 0.7000000000000001: the bound itself
