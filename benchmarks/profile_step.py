@@ -75,7 +75,8 @@ def main(argv=None) -> int:
     warm = make_chunk(m, args.warm)(setup.state, nbrs, 0.0, args.warm, params)
     state, nbrs, t = warm.state, warm.nbrs, warm.t
     n, g = m.n_fluid, m.n_ghosts
-    print(f"{args.case} dx = {args.dx} m: {n} fluid particles, {g} ghosts, {m.neighbours.row_devices} row device(s)")
+    devices = getattr(m.neighbours, "row_devices", 1)  # 1 before the rows were split (096101e)
+    print(f"{args.case} dx = {args.dx} m: {n} fluid particles, {g} ghosts, {devices} row device(s)")
 
     def pass_only(state, idx):
         f, _ = fields(m, t, state, params, idx)

@@ -120,9 +120,11 @@ def measure(
     dtype: str = "float32",
     cfl: float | None = None,
     sim_time: float | None = None,
+    overrides: dict | None = None,
 ) -> dict:
     """Times ``steps`` RK4 steps of one case in this process (at the scene's CFL unless ``cfl``),
-    or, with ``sim_time`` (s), a whole run of that length from t = 0 in chunks of ``steps``."""
+    or, with ``sim_time`` (s), a whole run of that length from t = 0 in chunks of ``steps``;
+    ``overrides`` are scene keys set as ``jsph run --set`` sets them (``skin_over_dx``, ...)."""
     import jax
 
     from jsph import scenes
@@ -131,6 +133,7 @@ def measure(
     common = {"neighbour_format": fmt, "dtype": dtype, "t_end": 1.0, "snapshot_every": 1.0}
     if cfl is not None:
         common["cfl"] = cfl
+    common.update(overrides or {})
     if case == "block":
         dx = 1.0 / math.sqrt(n)
         setup = scenes.build("still-water", {**common, "length": 1.0, "h": 1.0, "dx": dx})
@@ -205,6 +208,7 @@ def measure(
         "chunk_mem_per_particle_kb": chunk_kb,
         "force_pass_s": force_s,
         "force_pass_pairs_per_s": pairs / force_s,
+        "overrides": dict(overrides or {}),
         **(soliton_accuracy(setup, gauges) if sim_time is not None and case == "soliton" else {}),
     }
 
@@ -377,8 +381,11 @@ def reference_block(n: int, steps: int) -> dict:
     }
 
 
-def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, sim_time=None) -> list[dict]:
+def main(
+    cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, sim_time=None, overrides=None
+) -> list[dict]:
     """Runs every case and format in a subprocess; prints a table; returns the records.
+    ``overrides``: scene keys for every case (see :func:`measure`).
 
     ``mem_per_particle_kb`` is the growth of peak memory per particle between the
     smallest and the largest block of the same format (JAX's own footprint cancels);
@@ -404,7 +411,10 @@ def main(cases, n=None, dx=None, steps=5, formats=("cells", "dense"), cfl=None, 
             call = f"reference_block({nn!r}, {steps})"
         else:
             run = sim_time if case != "block" else None
-            call = f"measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r}, cfl={cfl!r}, sim_time={run!r})"
+            call = (
+                f"measure({case!r}, {nn!r}, {d!r}, {steps}, {fmt!r}, cfl={cfl!r}, sim_time={run!r}, "
+                f"overrides={overrides!r})"
+            )
         code = f"import json,sys; from jsph.bench import measure, reference_block; print(json.dumps({call}))"
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ.copy())
         if proc.returncode != 0:

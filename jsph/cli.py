@@ -218,6 +218,7 @@ def cmd_bench(args) -> int:
         formats=args.format,
         cfl=args.cfl,
         sim_time=args.sim_time,
+        overrides={k: v for k, v in map(parse_assignment, args.set or [])},
     )
     if args.json:
         write_records(args.json, records)
@@ -410,6 +411,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--dx", type=float, help="spacing for the scenes (m; dam break 0.01, soliton 0.01, impact 0.02)")
     b.add_argument("--steps", type=int, default=5)
     b.add_argument("--cfl", type=float, help="time step as CFL = δt c0 / ε (default: the scene's)")
+    b.add_argument("--set", action="append", metavar="KEY=VALUE", help="a scene or numerics key for every case")
     b.add_argument(
         "--sim-time",
         type=float,
