@@ -227,11 +227,11 @@ def soliton_accuracy(setup, gauges: list) -> dict:
     t = np.concatenate([tt for tt, _ in gauges])
     eta = np.concatenate([e for _, e in gauges])
     width = cfg.get("soliton_width", "kdv")
-    t_wall = wm.goring_crest_time(length, a, h, width=width)
+    t_wall = wm.solitary_crest_time(length, a, h, width=width)
     crests = {}
     for k, x in enumerate(SOLITON_GAUGES):
         # passed: the crest is due a quarter of its width in time before the run ends
-        if wm.goring_crest_time(x, a, h, width=width) + 0.25 < t[-1]:
+        if wm.solitary_crest_time(x, a, h, width=width) + 0.25 < t[-1]:
             crests[x] = analysis.sech2_fit(t, eta[:, k], h, before=t_wall)
     c16 = float(wm.solitary_celerity(a, h))
     passed = sorted(crests)

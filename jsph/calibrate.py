@@ -145,14 +145,16 @@ def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G, width: str = "
     √(3a/(4h²(h + a))) for ``"rayleigh"``, :func:`jsph.wavemaker.goring_kappa`) and
     c = √(g(h + a)), so the crest's duration τ = 1/(κc) gives h for the fitted a (bisection:
     κc falls monotonically with h). The crest of Goring's wave reaches x at (x + λ)/c,
-    λ = 3.8/κ; t0 is the measured arrival minus that.
+    λ = 3.8/κ; t0 is the measured arrival minus that. For ``width="exact"`` (no sech²) the
+    guess is Rayleigh's, the sech² closest to the exact wave, and t0 the exact wave's arrival.
     """
+    sech2 = "rayleigh" if width == "exact" else width
     a, tc, tau = sech2_fit(trace)
     if a <= 0:
         raise ConfigError("trace: its highest crest is not above the still-water level")
 
     def rate(h):
-        return float(wm.goring_kappa(a, h, width)) * math.sqrt(g * (h + a))
+        return float(wm.goring_kappa(a, h, sech2)) * math.sqrt(g * (h + a))
 
     lo, hi = a / A_OVER_H_MAX, 1e3 * a
     target = 1.0 / tau
@@ -163,7 +165,10 @@ def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G, width: str = "
             mid = math.sqrt(lo * hi)
             lo, hi = (mid, hi) if rate(mid) > target else (lo, mid)
         h = math.sqrt(lo * hi)
-    return {"a": a, "h": h, "t0": tc - wm.goring_crest_time(gauge_x, a, h, g, width)}
+    if width == "exact":
+        lo, hi = wm.EXACT_RANGE
+        h = min(max(h, a / hi), a / lo)  # the exact wave's table holds a/h in EXACT_RANGE
+    return {"a": a, "h": h, "t0": tc - wm.solitary_crest_time(gauge_x, a, h, g, width)}
 
 
 # --------------------------------------------------------------------------------------

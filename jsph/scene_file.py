@@ -168,9 +168,9 @@ WAVE_MAKER_PARAMS: dict[str, dict[str, Param]] = {
             "str",
             "kdv",
             "-",
-            "sech² the stroke is built for: kdv κ = √(3a/4h³) (Goring 1978, the paper's) or rayleigh "
-            "κ = √(3a/(4h²(h+a)))",
-            choices=wm.GORING_WIDTHS,
+            "solitary wave the stroke is built for: kdv κ = √(3a/4h³) (Goring 1978, the paper's), rayleigh "
+            "κ = √(3a/(4h²(h+a))), or exact (the fully nonlinear Euler wave, a/h 0.1–0.7)",
+            choices=wm.SOLITARY_FORMS,
         ),
     ),
     "series": _params(

@@ -177,13 +177,17 @@ def _wave_maker(cfg: dict, kind: str, depth: float):
     if kind == "goring":
         _check_soliton(cfg)
         width = cfg["soliton_width"]
-        _, _, _, amp = wm.goring_constants(cfg["a"], depth, g, width)
+        front = None
+        if width == "exact":
+            try:
+                front = wm.exact_front(cfg["a"], depth)
+            except ValueError as err:
+                raise ConfigError(f"config key 'a' = {cfg['a']}: {err}") from None
 
         def goring(t, params):
-            return wm.goring_stroke(t, params["a"], params["h"], g, width=width)
+            return wm.solitary_stroke(t, params["a"], params["h"], g, width=width, front=front)
 
-        # Goring's total stroke is 2a/(k_s h)
-        return goring, {"a": cfg["a"], "h": depth}, (0.0, 2.0 * float(amp))
+        return goring, {"a": cfg["a"], "h": depth}, (0.0, wm.solitary_stroke_length(cfg["a"], depth, g, width))
     if kind == "regular":
         ramp = cfg["ramp_periods"]
 

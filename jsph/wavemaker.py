@@ -7,6 +7,10 @@
   solved by Newton's method; differentiable in a and h by the implicit function theorem.
   ``width="rayleigh"`` builds the same stroke for Rayleigh's wider sech², κ = sqrt(3a/(4h²(h + a)))
   (:func:`goring_kappa`).
+- :func:`exact_stroke`: the same piston law, u_b = c η/(h + η) at the piston, for the exact
+  (fully nonlinear Euler) solitary wave tabulated in ``jsph/data/solitary_wave_exact``, built
+  by :func:`permanent_form_stroke` from its profile; :func:`solitary_stroke` picks one of the
+  three by name (:data:`SOLITARY_FORMS`).
 - :func:`series_stroke`: a measured paddle signal, linearly interpolated.
 
 All take ``t`` (s, any shape) and return ``(x_b, u_b)``.
@@ -18,6 +22,8 @@ Rayleigh), the form used here (:func:`solitary_celerity`).
 """
 
 from __future__ import annotations
+
+import functools
 
 import jax
 import jax.numpy as jnp
@@ -121,6 +127,141 @@ def goring_stroke(
     e = a / h
     u = c * e * s / (1.0 + e * s)
     return x, u
+
+
+SOLITARY_FORMS = GORING_WIDTHS + ("exact",)
+EXACT_RANGE = (0.1, 0.7)  # a/h of the tabulated exact solitary waves
+_FRONT = 1.0 / np.cosh(3.8) ** 2  # η/a where Goring's stroke starts: sech²(κλ) with κλ = 3.8
+
+
+def permanent_form_stroke(t: Array, xi: Array, eta: Array, c: Array, h: Array) -> tuple[Array, Array]:
+    """The piston stroke that makes a wave of permanent form η(ξ) (m, on the increasing grid
+    ``xi`` (m) from the wave's front to its back, ξ measured toward the back) travel at ``c``
+    (m/s) in water ``h`` (m) deep: Goring's law u_b = c η/(h + η), η taken at the piston.
+
+    With θ the piston's place in the wave (θ = ξ[0] at t = 0), dθ/dt = c − u_b = c h/(h + η),
+    so dx_b/dθ = η/h: the stroke is x_b(θ) = (1/h) ∫ η dθ (trapezoids on the grid) reached
+    at t(θ) = (θ − ξ[0] + x_b(θ))/c, and x_b(t), u_b(t) are read off these by linear
+    interpolation (x_b stays at its last value, u_b = 0, after the grid's end). Differentiable
+    in ``eta``, ``c`` and ``h`` (the interpolation's nodes move with them).
+    """
+    t = jnp.asarray(t)
+    xb = jnp.concatenate([jnp.zeros(1, eta.dtype), jnp.cumsum(0.5 * (eta[1:] + eta[:-1]) * jnp.diff(xi))]) / h
+    tb = (xi - xi[0] + xb) / c
+    ub = c * eta / (h + eta)
+    x = jnp.interp(t, tb, xb)
+    u = jnp.where(t > tb[-1], 0.0, jnp.interp(t, tb, ub))
+    return x, u
+
+
+@functools.lru_cache(maxsize=1)
+def _exact_table():
+    """The exact Euler solitary waves shipped in ``jsph/data/solitary_wave_exact``: (a/h [7] of
+    the profiles, x/h [601] (every 0.05 over ±15), η/a [601, 7] of each profile, half-width at
+    half maximum over h [7] of each, a/h [R] of the table's rows, Froude number c/√(gh) [R],
+    half-width over h [R])."""
+    from jsph import data
+
+    prof = np.genfromtxt(data.path("solitary_wave_exact/exact_solitary_wave_euler_profiles.csv"), delimiter=",")
+    table = np.genfromtxt(
+        data.path("solitary_wave_exact/exact_solitary_wave_euler_table.csv"), delimiter=",", names=True
+    )
+    ratios = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
+    rows, widths = table["a_over_h"], table["halfwidth_at_half_max_exact"]
+    shapes = prof[1:, 1:] / ratios
+    return ratios, prof[1:, 0], shapes, np.interp(ratios, rows, widths), rows, table["Fr_exact_Euler"], widths
+
+
+def _exact_eta_over_h(e: Array) -> tuple[Array, Array]:
+    """(η/h [601] on the tabulated x/h grid, Fr = c/√(gh)) of the exact wave of a/h = ``e``.
+
+    Between two tabulated profiles each one's shape (η/a) is stretched to the half-width of
+    a/h = e (the table's half-widths, every 0.05 in a/h, linear in between) and the two are
+    blended linearly in a/h, times e: the crest is a and the half-width the table's, and on a
+    tabulated a/h the profile is the tabulated one. Differentiable in e, piecewise: the
+    half-width and Fr are linear between the table's rows (derivatives one-sided on a row)."""
+    ratios, xs, shapes, col_widths, rows, frs, widths = _exact_table()
+    k = jnp.clip(jnp.searchsorted(jnp.asarray(ratios), e, side="right") - 1, 0, len(ratios) - 2)
+    w = (e - jnp.asarray(ratios)[k]) / (ratios[1] - ratios[0])
+    width = jnp.interp(e, jnp.asarray(rows), jnp.asarray(widths))
+    x, table, cw = jnp.asarray(xs), jnp.asarray(shapes), jnp.asarray(col_widths)
+
+    def stretched(j):
+        return jnp.interp(x * cw[j] / width, x, table[:, j])
+
+    eta = e * ((1.0 - w) * stretched(k) + w * stretched(k + 1))
+    return eta, jnp.interp(e, jnp.asarray(rows), jnp.asarray(frs))
+
+
+def exact_front(a: float, h: float) -> int:
+    """Index into the tabulated x/h grid of the exact wave's front: the last point ahead of the
+    crest where η < sech²(3.8) a (where Goring's stroke starts), for a/h in :data:`EXACT_RANGE`
+    (static: the stroke's grid starts there whatever a and h are traced to later)."""
+    e = float(a) / float(h)
+    lo, hi = EXACT_RANGE
+    if not lo - 1e-9 <= e <= hi + 1e-9:
+        raise ValueError(
+            f"soliton_width = 'exact' tabulates a/h from {lo} to {hi}; a/h = {e:.4g}: allowed a in "
+            f"[{lo * float(h):.4g}, {hi * float(h):.4g}] m for h = {float(h)} m"
+        )
+    eta, _ = _exact_eta_over_h(jnp.asarray(e))
+    xs = _exact_table()[1]
+    return int(np.max(np.nonzero((xs < 0.0) & (np.asarray(eta) < _FRONT * e))[0]))
+
+
+def exact_profile(a: Array, h: Array, g: float = G, front: int | None = None) -> tuple[Array, Array, Array]:
+    """(ξ [K] (m, from the front, grid point ``front`` of :func:`exact_front` — by default that
+    of these a and h —, to 15 h behind the crest), η(ξ) [K] (m), c (m/s)) of the exact Euler
+    solitary wave of amplitude ``a`` in water ``h`` deep, a/h in :data:`EXACT_RANGE`
+    (:func:`_exact_eta_over_h` between the tabulated a/h)."""
+    if front is None:
+        front = exact_front(a, h)
+    eta, fr = _exact_eta_over_h(a / h)
+    return jnp.asarray(_exact_table()[1][front:]) * h, eta[front:] * h, fr * jnp.sqrt(g * h)
+
+
+def exact_stroke(t: Array, a: Array, h: Array, g: float = G, front: int | None = None) -> tuple[Array, Array]:
+    """The piston stroke (m) and velocity (m/s) of Goring's law for the exact Euler solitary wave
+    of amplitude ``a`` in water ``h`` (m) (:func:`exact_profile`, :func:`permanent_form_stroke`):
+    the piston starts, as Goring's does, where η = sech²(3.8) a in front of the crest."""
+    xi, eta, c = exact_profile(a, h, g, front)
+    return permanent_form_stroke(t, xi, eta, c, h)
+
+
+def exact_constants(a: float, h: float, g: float = G) -> tuple[float, float, float]:
+    """(λ (m): from the piston's start to the crest, c (m/s), total stroke (m)) of :func:`exact_stroke`."""
+    a, h = jnp.asarray(float(a)), jnp.asarray(float(h))
+    xi, eta, c = exact_profile(a, h, g)
+    x_end, _ = permanent_form_stroke(jnp.asarray(1e9, xi.dtype), xi, eta, c, h)
+    return -float(xi[0]), float(c), float(x_end)
+
+
+def solitary_stroke(
+    t: Array, a: Array, h: Array, g: float = G, width: str = "kdv", front: int | None = None
+) -> tuple[Array, Array]:
+    """The solitary-wave piston stroke of :data:`SOLITARY_FORMS` ``width``: Goring's for a sech²
+    (``"kdv"``, ``"rayleigh"``, :func:`goring_stroke`) or for the exact wave (:func:`exact_stroke`,
+    starting at ``front``)."""
+    if width == "exact":
+        return exact_stroke(t, a, h, g, front)
+    return goring_stroke(t, a, h, g, width=width)
+
+
+def solitary_crest_time(x, a, h, g: float = G, width: str = "kdv") -> float:
+    """Time (s) at which the crest of :func:`solitary_stroke`'s wave reaches ``x`` (m from the
+    piston at rest): (x + λ)/c, λ from the piston's start to the crest."""
+    if width == "exact":
+        lam, c, _ = exact_constants(a, h, g)
+        return float((x + lam) / c)
+    return goring_crest_time(x, a, h, g, width)
+
+
+def solitary_stroke_length(a, h, g: float = G, width: str = "kdv") -> float:
+    """Total stroke (m) of :func:`solitary_stroke`: 2a/(κh) for a sech², (1/h)∫η dξ for the exact wave."""
+    if width == "exact":
+        return exact_constants(a, h, g)[2]
+    _, _, _, amp = goring_constants(a, h, g, width)
+    return 2.0 * float(amp)
 
 
 def series_stroke(t_samples, x_samples):

@@ -59,12 +59,73 @@ def test_rayleigh_width_is_wider_by_sqrt_one_plus_a_over_h():
         lag, 3.8 / float(wm.goring_kappa(a, h, "kdv")) * (np.sqrt(1 + a / h) - 1) / np.sqrt(9.81 * (h + a)), rtol=1e-12
     )
     with pytest.raises(ValueError, match="width = 'exact': allowed one of kdv, rayleigh"):
-        wm.goring_kappa(a, h, "exact")
+        wm.goring_kappa(a, h, "exact")  # the exact wave is no sech²: it has no κ
 
 
 def test_the_soliton_scene_names_a_bad_width():
-    with pytest.raises(ConfigError, match="'soliton_width' = 'exact': allowed one of kdv, rayleigh"):
-        scenes.build("soliton", {"dx": 0.0125, "soliton_width": "exact"})
+    with pytest.raises(ConfigError, match="'soliton_width' = 'stokes': allowed one of kdv, rayleigh, exact"):
+        scenes.build("soliton", {"dx": 0.0125, "soliton_width": "stokes"})
+    with pytest.raises(ConfigError, match=r"config key 'a' = 0.005: .*a/h = 0.05: allowed a in \[0.01, 0.07\] m"):
+        scenes.build("soliton", {"dx": 0.0125, "a": 0.005, "soliton_width": "exact"})
+
+
+@pytest.mark.parametrize("a, h", [(0.025, 0.1), (0.06, 0.1)])
+def test_the_permanent_form_stroke_of_a_sech2_is_gorings(a, h):
+    """Two constructions of one stroke: Newton's method on Goring's closed form, and the
+    trapezoid integral x_b(θ) = ∫ η dθ / h of the profile on a grid (what the exact wave uses)."""
+    kappa, lam, c, amp = wm.goring_constants(a, h)
+    xi = jnp.linspace(-float(lam), float(lam) + 2.0, 20001)
+    t = jnp.linspace(0.0, 6.0, 301)
+    x, u = wm.permanent_form_stroke(t, xi, a / jnp.cosh(kappa * xi) ** 2, c, h)
+    x_g, u_g = wm.goring_stroke(t, a, h)
+    assert float(jnp.max(jnp.abs(x - x_g))) < 1e-6 * float(amp)
+    assert float(jnp.max(jnp.abs(u - u_g))) < 1e-6 * float(jnp.max(u_g))
+
+
+@pytest.mark.parametrize("e", [0.1, 0.25, 0.3, 0.45, 0.7])
+def test_the_exact_stroke_carries_the_tabulated_wave(e):
+    """The exact wave's stroke moves the tabulated mass (a column of the table the stroke is not
+    built from: (1/h) ∫ η dx; the front ahead of sech²(3.8) a is left out, < 0.2 %), at the
+    tabulated celerity; between tabulated profiles (a/h = 0.25, 0.45) too; the piston moves
+    with c η/(h + η) of the profile at its place."""
+    h = 0.1
+    table = np.genfromtxt(wm_data("exact_solitary_wave_euler_table.csv"), delimiter=",", names=True)
+    row = int(np.argmin(np.abs(table["a_over_h"] - e)))
+    lam, c, stroke = wm.exact_constants(e * h, h)
+    np.testing.assert_allclose(stroke, table["mass_exact"][row] * h, rtol=2e-3)
+    np.testing.assert_allclose(c, table["Fr_exact_Euler"][row] * np.sqrt(9.81 * h), rtol=1e-12)
+    t = jnp.linspace(0.0, 2.0 * lam / c + 1.0, 2001)
+    x, u = wm.solitary_stroke(t, e * h, h, width="exact")
+    assert float(x[0]) == 0.0 and bool(jnp.all(jnp.diff(x) >= 0))
+    np.testing.assert_allclose(float(x[-1]), stroke, rtol=1e-12)
+    xi, eta, _ = wm.exact_profile(jnp.asarray(e * h), jnp.asarray(h))
+    at = jnp.interp(c * t - x + xi[0], xi, eta)  # η at the piston, θ = ct − x_b + ξ_front
+    np.testing.assert_allclose(u, c * at / (h + at), atol=2e-3 * float(jnp.max(u)))
+    assert wm.solitary_crest_time(1.0, e * h, h, width="exact") == pytest.approx((1.0 + lam) / c)
+
+
+def wm_data(name):
+    from jsph import data
+
+    return data.path(f"solitary_wave_exact/{name}")
+
+
+def test_exact_stroke_derivatives_in_a_and_h():
+    """Forward and reverse mode against central differences, at an a/h between the table's rows
+    (its half-widths and celerities are linear between rows 0.05 apart in a/h: on a row the
+    derivative is one-sided)."""
+    t = jnp.linspace(0.5, 3.0, 11)
+    front = wm.exact_front(0.027, 0.1)
+
+    def stroke(p):
+        return wm.exact_stroke(t, p[0], p[1], front=front)[0]
+
+    p = jnp.asarray([0.027, 0.1])
+    jac_f = jax.jacfwd(stroke)(p)
+    eps = 1e-7
+    fd = jnp.stack([(stroke(p + eps * e) - stroke(p - eps * e)) / (2 * eps) for e in jnp.eye(2)], axis=1)
+    np.testing.assert_allclose(jac_f, fd, rtol=1e-4, atol=1e-6)
+    np.testing.assert_allclose(jax.jacrev(stroke)(p), jac_f, rtol=1e-10, atol=1e-14)
 
 
 def test_goring_derivatives_in_a_and_h():
