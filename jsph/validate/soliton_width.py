@@ -3,20 +3,19 @@ Goring's stroke for the KdV sech² (κ = √(3a/4h³), the paper's), for Rayleig
 (κ = √(3a/(4h²(h + a))), :func:`jsph.wavemaker.goring_kappa`) and for the exact Euler solitary
 wave (:func:`jsph.wavemaker.exact_stroke`, the table in ``jsph/data/solitary_wave_exact``), in
 the convergence case's 2 m flume. A/a and the crest's duration T (of the sech² fit) at 0.5, 1
-and 1.5 m; T κ_KdV c is 1 for the KdV soliton, √(1 + a/h) = 1.118 for Rayleigh's, and about
-1.058 for the exact wave (its tabulated half-width at half maximum, 2.153 h, over the sech²'s
-arccosh(√2)/κ_KdV).
+and 1.5 m; T κ_KdV c is 1 for the KdV soliton, √(1 + a/h) = 1.118 for Rayleigh's, and for the
+exact wave what the same sech² fit gives of its tabulated profile passing a gauge (no sech²,
+its fit's A is below a too: :func:`exact_fit`).
 
 If the KdV wave's loss were numerical dissipation, the wider wave would lose amplitude too; if
 it is the generated wave reshaping toward the one solitary wave of its height, the two move
 toward one another. Judged: the two crests' durations are closer at 1.5 m than at 0.5 m, and
 their amplitudes, one falling and one rising, stay within 4 % of a of each other; the exact
-wave, which has nothing to reshape into, is closer to its amplitude at 1.5 m than the KdV
-wave is (what is left is the scheme's own loss)."""
+wave, which has nothing to reshape into, changes its duration from 0.5 to 1.5 m less than
+either sech² does (its amplitude's change there is the scheme's own loss, reported)."""
 
 from __future__ import annotations
 
-import math
 from functools import partial
 
 import numpy as np
@@ -44,7 +43,8 @@ def soliton_width(tier: str) -> Case:
     c = float(wm.solitary_celerity(a, h))
     k_kdv = float(wm.goring_kappa(a, h, "kdv"))
     width_ref = {w: float(k_kdv / wm.goring_kappa(a, h, w)) for w in wm.GORING_WIDTHS}  # 1, √(1 + a/h)
-    width_ref["exact"] = float(k_kdv) * h * exact_half_width(a / h) / math.acosh(math.sqrt(2.0))
+    exact_a, width_ref["exact"] = exact_fit(a, h)
+    amp_ref = {"kdv": 0.0, "rayleigh": 0.0, "exact": exact_a - 1.0}
     for width in wm.SOLITARY_FORMS:
         t_wall = wm.solitary_crest_time(length, a, h, width=width)
         for dx in dxs:
@@ -56,7 +56,13 @@ def soliton_width(tier: str) -> Case:
             measures = []
             for x, (amp, _, dur) in zip(xs, fits):
                 measures += [
-                    reported(f"A({x} m)/a - 1 (sech² fit)", amp / a - 1.0, 0.0, "-", "a soliton keeps its amplitude"),
+                    reported(
+                        f"A({x} m)/a - 1 (sech² fit)",
+                        amp / a - 1.0,
+                        amp_ref[width],
+                        "-",
+                        f"the {width} wave keeps its amplitude (the fit of its own profile)",
+                    ),
                     reported(
                         f"T κ_KdV c at {x} m",
                         dur * k_kdv * c,
@@ -98,22 +104,30 @@ def soliton_width(tier: str) -> Case:
             }
         )
     for dx in dxs:
-        kdv, exact = curves[f"kdv, δx = {dx}"], curves[f"exact, δx = {dx}"]
-        loss_kdv, loss_exact = abs(kdv[1][-1] - 1.0), abs(exact[1][-1] - 1.0)
+        change = {w: curves[f"{w}, δx = {dx}"] for w in wm.SOLITARY_FORMS}
+        drift = {w: abs(c[2][-1] - c[2][0]) for w, c in change.items()}
+        sech2 = min(drift["kdv"], drift["rayleigh"])
         case.rows.append(
             {
                 "case": case.name,
                 "variant": f"exact wave, δx = {dx}",
                 "measures": [
                     Measure(
-                        f"|A/a - 1| of the exact wave at {xs[-1]} m",
-                        loss_exact,
-                        loss_kdv,
+                        f"|ΔT κ_KdV c| of the exact wave from {xs[0]} to {xs[-1]} m",
+                        drift["exact"],
+                        sech2,
                         "-",
-                        "the exact wave has nothing to reshape into; reference: the KdV stroke's",
+                        "the exact wave has nothing to reshape into; reference: the sech² strokes' smaller change",
                         "< reference",
-                        loss_exact < loss_kdv,
-                    )
+                        drift["exact"] < sech2,
+                    ),
+                    reported(
+                        f"ΔA/a of the exact wave from {xs[0]} to {xs[-1]} m",
+                        change["exact"][1][-1] - change["exact"][1][0],
+                        0.0,
+                        "-",
+                        "the scheme's own loss (no reshaping)",
+                    ),
                 ],
             }
         )
@@ -121,15 +135,17 @@ def soliton_width(tier: str) -> Case:
     return case
 
 
-def exact_half_width(a_over_h: float) -> float:
-    """Half-width at half maximum over h of the exact Euler solitary wave (the shipped table,
-    linear between its rows)."""
-    from jsph import data
-
-    table = np.genfromtxt(
-        data.path("solitary_wave_exact/exact_solitary_wave_euler_table.csv"), delimiter=",", names=True
-    )
-    return float(np.interp(a_over_h, table["a_over_h"], table["halfwidth_at_half_max_exact"]))
+def exact_fit(a: float, h: float) -> tuple[float, float]:
+    """(A/a, T κ_KdV c) of the sech² fit (:func:`jsph.analysis.sech2_fit`) of the exact wave's
+    tabulated profile (:func:`jsph.wavemaker.exact_profile`) passing a gauge at its celerity:
+    what a run that carried the exact wave unchanged would read."""
+    xi, eta, c = (np.asarray(v, float) for v in wm.exact_profile(a, h))
+    c = float(c)
+    t = np.arange(0.0, 4.0, 1e-3)
+    x = np.abs(c * (t - 2.0))  # distance from the crest (the profile is symmetric)
+    back = xi >= 0.0
+    fit = analysis.sech2_fit(t, np.interp(x, xi[back], eta[back]), h)
+    return fit[0] / a, fit[2] * float(wm.goring_kappa(a, h, "kdv")) * c
 
 
 def plot(ax, curves: dict, width_ref: dict) -> None:
