@@ -131,7 +131,7 @@ def soliton_width(tier: str) -> Case:
                 ],
             }
         )
-    case.figure = partial(plot, curves=curves, width_ref=width_ref)
+    case.figure = partial(plot, curves=curves, width_ref=width_ref, exact_a=exact_a)
     return case
 
 
@@ -148,14 +148,16 @@ def exact_fit(a: float, h: float) -> tuple[float, float]:
     return fit[0] / a, fit[2] * float(wm.goring_kappa(a, h, "kdv")) * c
 
 
-def plot(ax, curves: dict, width_ref: dict) -> None:
-    """A/a (left) and the crest's duration T κ_KdV c (right) along the flume, per stroke and δx."""
+def plot(ax, curves: dict, width_ref: dict, exact_a: float = 1.0) -> None:
+    """A/a (left) and the crest's duration T κ_KdV c (right) along the flume, per stroke and δx;
+    dotted: what each wave carried unchanged reads (A/a 1 for a sech², ``exact_a`` for the exact wave)."""
     left, right = two_panels(ax)
     for label, (x, amp, dur) in curves.items():
         style = {"kdv": "o-", "rayleigh": "s--", "exact": "^-."}[label.split(",")[0]]
         left.plot(x, amp, style, label=label)
         right.plot(x, dur, style, label=label)
     left.axhline(1.0, color="k", ls=":", lw=0.8)
+    left.axhline(exact_a, color="C2", ls=":", lw=0.8)
     for ref in width_ref.values():
         right.axhline(ref, color="k", ls=":", lw=0.8)
     left.set_xlabel("gauge x (m)")
