@@ -3,7 +3,7 @@
 They run on one CPU device per process (``JSPH_CPU_DEVICES=1``, before jsph is imported):
 pytest-xdist's workers already fill the cores, and on two devices a worker would compute
 everything outside the split pair pass twice. The split pass itself is tested against the
-one-device pass in ``test_row_split.py`` (five devices, sums and derivatives).
+one-device pass in ``test_row_split.py`` (five devices, sums and tangents; gradients in the slow set).
 
 Compiled programs are shared through a JAX compilation cache in a temporary folder that
 lives as long as the test run (``JAX_COMPILATION_CACHE_DIR``, set before jax is imported,

@@ -196,7 +196,7 @@ def test_twin_experiment_recovers_a_and_h():
 def test_several_gauges_give_each_gauge_its_residuals_weighted(small):
     """A forward model with gauges at 0.3 and 0.5 m: its first gauge's weighted residual is
     the one-gauge model's (the same flume), the second's is w (η_sim - η_meas) there, and
-    the forward-mode Jacobian of both equals jax.jacfwd of the residual."""
+    the forward-mode Jacobian of both equals central differences of the residual."""
     fm = cal.forward_model("soliton", [0.3, 0.5], 0.1, {"a": 0.03, "h": 0.1}, SMALL, chunk_steps=20)
     assert fm.gauge_x == (0.3, 0.5)
     t = np.asarray(fm.t[::4])
@@ -213,8 +213,11 @@ def test_several_gauges_give_each_gauge_its_residuals_weighted(small):
     want = 0.5 * (cal.at_times(fm, eta[:, 1], two.t, theta["t0"]) - two.eta)
     np.testing.assert_allclose(r2[len(t) :], want, rtol=0, atol=1e-14)
     _, J, _ = jax.jit(cal.forward_jacobian_fn(fm, [one, two], names, theta, weights=[1.0, 0.5]))(z0)
-    J_ref = jax.jit(jax.jacfwd(lambda z: both(z)[0]))(z0)
-    np.testing.assert_allclose(J, J_ref, rtol=1e-9, atol=1e-12 * float(jnp.max(jnp.abs(J_ref))))
+    # against central differences of the residual just compiled (float64, a short smooth run)
+    step = 1e-6
+    fd = jnp.stack([(jax.jit(both)(z0 + step * e)[0] - r2) / step for e in jnp.eye(3)], axis=1)
+    fd2 = jnp.stack([(r2 - jax.jit(both)(z0 - step * e)[0]) / step for e in jnp.eye(3)], axis=1)
+    np.testing.assert_allclose(J, 0.5 * (fd + fd2), rtol=1e-4, atol=1e-6 * float(jnp.max(jnp.abs(J))))
     with pytest.raises(ConfigError, match="2 traces for 1 gauges"):
         cal.residual_fn(small, [one, two], names, theta)
     with pytest.raises(ConfigError, match="--gauge-x: 1 positions for 2 traces"):

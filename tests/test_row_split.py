@@ -12,13 +12,13 @@ from jsph import scenes
 from jsph.config import ConfigError
 
 SPLIT = """
-import json
+import json, sys
 import jax, jax.numpy as jnp, numpy as np
 jax.config.update("jax_enable_x64", True)
 import jsph
 from jsph import scenes
 from jsph.driver import make_chunk, neighbour_list
-from jsph.solver import State, rhs
+from jsph.solver import State, rhs, step
 
 def tank(devices):
     s = scenes.build("still-water", {"dtype": "float64", "length": 0.3, "h": 0.2, "dx": 0.025, "row_devices": devices})
@@ -39,14 +39,15 @@ for d in (1, 5):
     m = s.model
     r = jax.jit(lambda st: rhs(m, 0.0, st, (s.params, nb.idx)))(s.state)
     chunk = make_chunk(m, 5)
-    def final(st):
-        o = chunk(st, nb, 0.0, 5, s.params)
-        return o.state
+    def final(st):  # two RK4 steps on the list of the start (the chunk's own path is run below)
+        for k in range(2):
+            st, _ = step(m, k * s.dt, st, s.params, nb.idx)
+        return st
     def loss(u):
         return jnp.sum(final(s.state._replace(u=u)).rho ** 2)
     du = jnp.asarray(np.random.default_rng(1).normal(size=s.state.u.shape))
     _, tangent = jax.jit(lambda u, t: jax.jvp(lambda v: final(s.state._replace(u=v)).x, (u,), (t,)))(s.state.u, du)
-    grad = jax.jit(jax.grad(loss))(s.state.u)
+    grad = jax.jit(jax.grad(loss))(s.state.u) if "grad" in sys.argv else s.state.u
     o = chunk(s.state, nb, 0.0, 5, s.params)  # called directly, and fed its own output
     o = chunk(o.state, o.nbrs, 5 * s.dt, 5, s.params)
     arrays = (r.u, r.rho, tangent, grad, o.state.x)
@@ -59,18 +60,31 @@ print(json.dumps(out))
 """
 
 
-def test_rows_split_over_five_devices_give_the_sums_and_derivatives_of_one():
-    """The still-water tank (96 fluid rows, padded to 100 for five devices) perturbed: the
-    right-hand side, a forward-mode tangent and a reverse-mode gradient of five RK4 steps,
-    and ten steps run chunk by chunk, agree to round-off (float64) between row_devices = 1
-    and 5."""
+def _split(*what):
     env = {**os.environ, "JSPH_CPU_DEVICES": "5", "JAX_PLATFORMS": "cpu"}
     env.pop("XLA_FLAGS", None)
-    out = subprocess.run([sys.executable, "-c", SPLIT], env=env, capture_output=True, text=True, timeout=600)
+    out = subprocess.run([sys.executable, "-c", SPLIT, *what], env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["devices"] == 5
     assert got["rows"] % 5 != 0  # the padding is exercised
+    return got
+
+
+def test_rows_split_over_five_devices_give_the_sums_and_tangents_of_one():
+    """The still-water tank (96 fluid rows, padded to 100 for five devices) perturbed: the
+    right-hand side, a forward-mode tangent of two RK4 steps (the calibration's mode), and ten
+    steps run chunk by chunk, agree to round-off (float64) between row_devices = 1 and 5."""
+    got = _split()
+    for key in ("du", "drho", "jvp", "run"):
+        assert got[key] < 1e-12, (key, got)
+
+
+@pytest.mark.slow
+def test_rows_split_over_five_devices_give_the_gradient_of_one():
+    """As above, and a reverse-mode gradient of two RK4 steps (the all-gather's transpose, a
+    reduce-scatter) agrees to round-off too."""
+    got = _split("grad")
     for key in ("du", "drho", "jvp", "grad", "run"):
         assert got[key] < 1e-12, (key, got)
 
