@@ -4,6 +4,7 @@ import ast
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from jsph import runner, scenes
 from jsph.driver import GROWTH, Driver, neighbour_list
@@ -24,6 +25,7 @@ def test_overflow_is_redone_and_gives_the_same_answer():
     np.testing.assert_allclose(np.asarray(tiny.state.rho), np.asarray(ref.state.rho), rtol=1e-12)
 
 
+@pytest.mark.slow  # the runner's overflow test above goes through a Driver the same way, in the default suite
 def test_a_driver_grows_its_list_until_the_chunk_fits_and_goes_on_from_it():
     s = scenes.build("dam-break", {"dx": 0.1, "dtype": "float64", "capacity_multiplier": 0.5})
     d = Driver.start(s.model, s.params, s.dt, s.state, length=10)
