@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from jsph import bench
 
@@ -15,6 +16,7 @@ def _check(rec):
     assert not rec["overflowed"]
 
 
+@pytest.mark.slow  # the dam break's timed run below checks the same keys in the default suite
 def test_block_and_its_jax_md_reference_report_every_key():
     ours = bench.measure("block", 400, None, 2, "cells")
     ref = bench.reference_block(400, 2)

@@ -71,8 +71,8 @@ def test_unknown_case_and_tier_are_refused(capsys):
 RUN_CHECKS = ("run finished", "fluid volume change")
 
 
-# the four longest at their smoke size (1.5-2.5 min each on 2 cores) run with -m slow
-SLOW_SMOKE = ("soliton-width", "precision", "convergence", "sound-speed")
+# the five longest at their smoke size (0.8-2.5 min each on 2 cores) run with -m slow
+SLOW_SMOKE = ("soliton-width", "precision", "convergence", "sound-speed", "rebound")
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_SMOKE else n for n in val.CASES])
