@@ -218,7 +218,7 @@ def cmd_bench(args) -> int:
         formats=args.format,
         cfl=args.cfl,
         sim_time=args.sim_time,
-        overrides={k: v for k, v in map(parse_assignment, args.set or [])},
+        overrides=dict(map(parse_assignment, args.set or [])),
     )
     if args.json:
         write_records(args.json, records)

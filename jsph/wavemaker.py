@@ -155,17 +155,26 @@ def permanent_form_stroke(t: Array, xi: Array, eta: Array, c: Array, h: Array) -
 
 
 @functools.lru_cache(maxsize=1)
+def exact_table() -> np.ndarray:
+    """The table of the exact Euler solitary waves shipped in ``jsph/data/solitary_wave_exact``
+    (a structured array, a row per a/h: ``a_over_h``, ``Fr_exact_Euler``, ``mass_exact``,
+    ``halfwidth_at_half_max_exact``, ``x_where_eta5pct_of_a_exact``, …; lengths over h)."""
+    from jsph import data
+
+    name = "solitary_wave_exact/exact_solitary_wave_euler_table.csv"
+    return np.genfromtxt(data.path(name), delimiter=",", names=True)
+
+
+@functools.lru_cache(maxsize=1)
 def _exact_table():
-    """The exact Euler solitary waves shipped in ``jsph/data/solitary_wave_exact``: (a/h [7] of
+    """The exact waves' profiles and table as :func:`_exact_eta_over_h` reads them: (a/h [7] of
     the profiles, x/h [601] (every 0.05 over ±15), η/a [601, 7] of each profile, half-width at
     half maximum over h [7] of each, a/h [R] of the table's rows, Froude number c/√(gh) [R],
     half-width over h [R])."""
     from jsph import data
 
     prof = np.genfromtxt(data.path("solitary_wave_exact/exact_solitary_wave_euler_profiles.csv"), delimiter=",")
-    table = np.genfromtxt(
-        data.path("solitary_wave_exact/exact_solitary_wave_euler_table.csv"), delimiter=",", names=True
-    )
+    table = exact_table()
     ratios = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7])
     rows, widths = table["a_over_h"], table["halfwidth_at_half_max_exact"]
     shapes = prof[1:, 1:] / ratios

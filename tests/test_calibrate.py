@@ -206,7 +206,8 @@ def test_several_gauges_give_each_gauge_its_residuals_weighted(small):
     names = ("a", "h", "t0")
     r1, _ = jax.jit(cal.residual_fn(small, one, names, theta))(z0)
     both = cal.residual_fn(fm, [one, two], names, theta, weights=[1.0, 0.5])
-    r2, bad = jax.jit(both)(z0)
+    residual = jax.jit(both)
+    r2, bad = residual(z0)
     assert not bool(bad) and r2.shape == (len(t) + len(t) - 5,)
     np.testing.assert_allclose(r2[: len(t)], r1, rtol=0, atol=1e-14)
     eta, _ = cal.simulate_gauges(fm, theta["a"], theta["h"])
@@ -215,9 +216,8 @@ def test_several_gauges_give_each_gauge_its_residuals_weighted(small):
     _, J, _ = jax.jit(cal.forward_jacobian_fn(fm, [one, two], names, theta, weights=[1.0, 0.5]))(z0)
     # against central differences of the residual just compiled (float64, a short smooth run)
     step = 1e-6
-    fd = jnp.stack([(jax.jit(both)(z0 + step * e)[0] - r2) / step for e in jnp.eye(3)], axis=1)
-    fd2 = jnp.stack([(r2 - jax.jit(both)(z0 - step * e)[0]) / step for e in jnp.eye(3)], axis=1)
-    np.testing.assert_allclose(J, 0.5 * (fd + fd2), rtol=1e-4, atol=1e-6 * float(jnp.max(jnp.abs(J))))
+    fd = jnp.stack([(residual(z0 + step * e)[0] - residual(z0 - step * e)[0]) / (2 * step) for e in jnp.eye(3)], axis=1)
+    np.testing.assert_allclose(J, fd, rtol=1e-4, atol=1e-6 * float(jnp.max(jnp.abs(J))))
     with pytest.raises(ConfigError, match="2 traces for 1 gauges"):
         cal.residual_fn(small, [one, two], names, theta)
     with pytest.raises(ConfigError, match="--gauge-x: 1 positions for 2 traces"):

@@ -47,14 +47,14 @@ for d in (1, 5):
         return jnp.sum(final(s.state._replace(u=u)).rho ** 2)
     du = jnp.asarray(np.random.default_rng(1).normal(size=s.state.u.shape))
     _, tangent = jax.jit(lambda u, t: jax.jvp(lambda v: final(s.state._replace(u=v)).x, (u,), (t,)))(s.state.u, du)
-    grad = jax.jit(jax.grad(loss))(s.state.u) if "grad" in sys.argv else s.state.u
     o = chunk(s.state, nb, 0.0, 5, s.params)  # called directly, and fed its own output
     o = chunk(o.state, o.nbrs, 5 * s.dt, 5, s.params)
-    arrays = (r.u, r.rho, tangent, grad, o.state.x)
-    res[d] = tuple(np.asarray(a) for a in arrays) + (m.n_fluid,)
-one, five = res[1], res[5]
-out["rows"] = one[5]
-for name, a, b in zip(("du", "drho", "jvp", "grad", "run"), one[:5], five[:5]):
+    res[d] = {"du": r.u, "drho": r.rho, "jvp": tangent, "run": o.state.x}
+    if "grad" in sys.argv:
+        res[d]["grad"] = jax.jit(jax.grad(loss))(s.state.u)
+    out["rows"] = m.n_fluid
+for name, a in res[1].items():
+    a, b = np.asarray(a), np.asarray(res[5][name])
     out[name] = float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
 print(json.dumps(out))
 """

@@ -185,10 +185,7 @@ def momentum_lost(snapshots: list, mass, rho0: float, t_a: float, t_b: float) ->
 def _euler_table() -> dict:
     """a/h and the distance from the crest to 5 % of a over h ("x5") of the exact Euler
     solitary wave (jsph/data/solitary_wave_exact)."""
-    from jsph import data
-
-    name = "solitary_wave_exact/exact_solitary_wave_euler_table.csv"
-    table = np.genfromtxt(data.path(name), delimiter=",", names=True)
+    table = wm.exact_table()
     return {"a_over_h": table["a_over_h"], "x5": table["x_where_eta5pct_of_a_exact"]}
 
 
