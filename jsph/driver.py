@@ -32,7 +32,18 @@ from jax import lax
 from jsph.diagnostics import Diagnostics, diagnostics
 from jsph.neighbours import allocate, capacity, neighbour_fns, to_box, update
 from jsph.pairs import replicated
-from jsph.solver import OK, Failure, Model, Params, State, check, observables, point_positions, step
+from jsph.solver import (
+    OK,
+    Failure,
+    Model,
+    Params,
+    State,
+    check,
+    observables,
+    point_positions,
+    reaction_walls,
+    step_and_reaction,
+)
 
 log = logging.getLogger(__name__)
 
@@ -115,15 +126,15 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_l
         dt = jnp.asarray(params.dt, state.x.dtype)
 
         def advance(carry):
-            state, nbrs, steps, _, reflections = carry
+            state, nbrs, steps, _, reflections, _ = carry
             t = t0 + steps * dt
-            new, hits = step(model, t, state, params, nbrs.idx)
+            new, hits, reaction = step_and_reaction(model, t, state, params, nbrs.idx)
             fail = check(model, t + dt, new, params)
             bad = fail.code != OK
             keep = jax.tree_util.tree_map(lambda a, b: jnp.where(bad, a, b), state, new)
             steps = steps + jnp.where(bad, 0, 1).astype(steps.dtype)
             nbrs = updated_list(model, nbrs, t0 + steps * dt, keep.x, params)
-            return keep, nbrs, steps, fail, jnp.where(bad, 0, hits)
+            return keep, nbrs, steps, fail, jnp.where(bad, 0, hits), reaction
 
         def one(carry, k):
             active = (k < n_active) & (carry[3].code == OK)
@@ -131,12 +142,18 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_l
             taken = active & (carry[3].code == OK)
             t = t0 + carry[2] * dt
             d = diagnostics(carry[0], t, params, model.gravity, jnp.where(taken, carry[4], 0))
-            return carry, (d, observables(model, t, carry[0], params), taken)
+            obs = observables(model, t, carry[0], params)
+            if carry[5].shape[0]:
+                obs = {**obs, "reaction": carry[5]}  # over the step that ended at t
+            return carry, (d, obs, taken)
 
         fail0 = Failure(jnp.int32(OK), t0, jnp.int32(0), state.x[0])
-        carry0 = (state, nbrs, jnp.int32(0), fail0, jnp.int32(0))
+        reaction0 = jnp.zeros((len(reaction_walls(model)), 3), state.x.dtype)
+        carry0 = (state, nbrs, jnp.int32(0), fail0, jnp.int32(0), reaction0)
         body = jax.checkpoint(one) if remat_steps else one
-        (state, nbrs, steps, fail, _), (diag, obs, valid) = lax.scan(body, carry0, jnp.arange(length, dtype=jnp.int32))
+        (state, nbrs, steps, fail, _, _), (diag, obs, valid) = lax.scan(
+            body, carry0, jnp.arange(length, dtype=jnp.int32)
+        )
         return ChunkOut(state, nbrs, t0 + steps * dt, steps, fail, diag, obs, valid)
 
     rep = replicated(model.neighbours.row_devices)

@@ -118,7 +118,7 @@ class RunFile:
             if isinstance(obj, h5py.Dataset) and obj.maxshape and obj.maxshape[0] is None and obj.shape[0] > steps:
                 obj.resize((steps,) + obj.shape[1:])
 
-        for group in ("diagnostics", "gauges", "probes", "runup", "wall"):
+        for group in ("diagnostics", "gauges", "probes", "runup", "wall", "reaction"):
             if group in self.h5:
                 self.h5[group].visititems(cut)
         n_keep = int(self.h5["checkpoint"].attrs["n_snapshots"])
@@ -151,6 +151,9 @@ class RunFile:
         if obs.wall_line is not None:
             line = {"y_bottom": obs.wall_line[0], "y_top": obs.wall_line[1], "wall": obs.wall_name(obs.probe_wall)}
             self._series("wall", ("t", "force", "p_max", "moment"), line)
+        for k in obs.reaction_walls:
+            name = obs.wall_name(k)
+            self._series(f"reaction/{name}", ("t", "fx", "fy", "moment"), {"wall": name})
 
     def has(self, path: str) -> bool:
         """Whether the file has the series ``path`` (a file written by an older version may lack

@@ -91,6 +91,10 @@ class Observers:
       probe_average: trailing moving average of the probes over this many steps (1: none;
         a window in s is turned into steps by the scene builder).
       wall_names: the scene's wall names, by index (for the records' attributes).
+      reach: the kernel's support (m), within which of a wall the probes look for particles.
+      reaction_walls: indices of the walls whose reaction — the force and moment the fluid
+        exerts on them through their ghosts and contact force, the step's mean — is recorded
+        (:func:`jsph.solver.rhs_and_reaction`; computed in the step, not here).
     """
 
     h: float
@@ -105,6 +109,7 @@ class Observers:
     probe_average: int = 1
     wall_names: tuple[str, ...] = ()
     reach: float = 0.0
+    reaction_walls: tuple[int, ...] = ()
 
     def near_wall_capacity(self, n_fluid: int) -> int:
         """How many particles the probes' and the wall load's sums take (see

@@ -44,7 +44,9 @@ class RunResult:
       diagnostics: per-step series, keys t and :data:`jsph.diagnostics.NAMES`.
       observables: per-step records of the scene's observables (see :func:`observables_of`):
         ``t`` [K] and, where the scene has them, ``eta`` [K, gauges], ``runup`` [K],
-        ``probes`` [K, probes] (moving-averaged), ``probes_raw``, ``force`` [K], ``p_max`` [K], ``moment`` [K].
+        ``probes`` [K, probes] (moving-averaged), ``probes_raw``, ``force`` [K], ``p_max`` [K], ``moment`` [K],
+        ``reaction`` [K, walls, 3] (fx, fy (N/m), moment (N m/m) of each recorded wall, the mean
+        over the step that ended at t).
       snapshots: list of dicts (t, x, u, rho, p) when kept in memory.
       redone_chunks: chunks redone after a neighbour-list overflow.
       capacity: final neighbour-list capacity (slots per row, or pairs).
@@ -110,6 +112,12 @@ def _write_observables(f, obs, t: np.ndarray, rec: dict) -> None:
         f.append("wall/p_max", rec["p_max"])
         if f.has("wall/moment"):  # a resumed file from before the moment was recorded has none
             f.append("wall/moment", rec["moment"])
+    for k, wall in enumerate(obs.reaction_walls):
+        path = f"reaction/{obs.wall_name(wall)}"
+        if f.has(path):  # a resumed file from before the reaction was recorded has none
+            f.append(f"{path}/t", t)
+            for c, name in enumerate(("fx", "fy", "moment")):
+                f.append(f"{path}/{name}", rec["reaction"][:, k, c])
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,7 @@ wall that refers to ``length``. The shipped scenes are files in ``jsph/scene_fil
     kind = "goring"
     wall = "piston"
 
-    [gauges]                                  # observables: gauges, probes, runup, load
+    [gauges]                                  # observables: gauges, probes, runup, load, reaction
     x = "gauges"
 
 The older form (``geometry = "tank" | "dam-break" | "flume"`` with ``terms``/``walls`` lists)
@@ -100,6 +100,14 @@ NUMERICS: dict[str, Param] = {
         Param("alpha", "float", 0.02, "-", "artificial viscosity coefficient", lo=0.0, hi=1.0),
         Param("shifting", "bool", False, "-", "particle shifting (particles move down their concentration gradient)"),
         Param("shift", "float", 2.0, "-", "particle-shifting coefficient A: du = -A eps U_max grad C", lo=0.0, hi=20.0),
+        Param(
+            "reaction",
+            "str",
+            "",
+            "-",
+            "walls whose reaction (force and moment the fluid exerts through their ghosts) is recorded, "
+            "comma-separated, beside the scene's [reaction] walls",
+        ),
         Param(
             "c0_factor",
             "float",
@@ -224,6 +232,7 @@ OBSERVABLE_PARAMS: dict[str, dict[str, Param]] = {
         ),
     ),
     "load": {},
+    "reaction": {},
 }
 OBSERVABLES = tuple(OBSERVABLE_PARAMS)
 # the keys of a scene file, and of its tables
@@ -239,6 +248,7 @@ TABLE_KEYS = {
     "probes": ("wall", "heights", "average", "size", "window"),
     "runup": ("wall",),
     "load": ("wall",),
+    "reaction": ("walls",),
 }
 PARAMETER_KEYS = ("default", "unit", "doc", "min", "max", "min_open", "max_open", "kind")
 
@@ -262,6 +272,8 @@ class Scene:
       wave_maker: ``{"kind": regular | goring | series, "wall": name, "depth": formula}``.
       damping: ``{"end": x}`` of a damping zone ``damping_length`` long, or None.
       gauges, probes, runup, load: the observables' tables, or None.
+      reaction: ``{"walls": [name, ...]}``, the walls whose reaction (force and moment from
+        their ghosts, :func:`jsph.solver.rhs_and_reaction`) is recorded, or None.
     """
 
     name: str
@@ -279,13 +291,14 @@ class Scene:
     probes: Optional[dict] = None
     runup: Optional[dict] = None
     load: Optional[dict] = None
+    reaction: Optional[dict] = None
 
     def __post_init__(self):
         _check_scene(self)
 
     @property
     def observables(self) -> tuple[str, ...]:
-        """The observables the scene records ("gauges", "probes", "runup", "load")."""
+        """The observables the scene records ("gauges", "probes", "runup", "load", "reaction")."""
         return tuple(o for o in OBSERVABLES if getattr(self, o) is not None)
 
     @property
@@ -445,6 +458,16 @@ def _check_scene(sc: Scene) -> None:
         row = getattr(sc, o)
         if row is not None and row.get("wall") not in names:
             raise ConfigError(f"{where}: [{o}] wall {row.get('wall')!r}; walls: {', '.join(names)}")
+    if sc.reaction is not None:
+        walls = sc.reaction.get("walls")
+        if (
+            not isinstance(walls, list)
+            or not walls
+            or any(w not in names for w in walls)
+            or len(set(walls)) < len(walls)
+        ):
+            allowed = ", ".join(names)
+            raise ConfigError(f"{where}: [reaction] walls {walls!r}: a list of distinct walls of {allowed}")
     if sc.probes is not None and sc.load is not None and sc.probes["wall"] != sc.load["wall"]:
         raise ConfigError(f"{where}: [probes] and [load] must be on the same wall")
     schema = sc.schema()

@@ -524,7 +524,7 @@ def _observers(
     """The :class:`jsph.observables.Observers` of the scene's [gauges], [probes], [runup] and
     [load]; a probe window in s becomes a number of steps of ``dt`` (s); ``reach`` (m) is the
     kernel's support, within which of a wall the probes' sums look for particles."""
-    if not sc.observables:
+    if not sc.observables and not cfg.get("reaction"):
         return None
     names = [w.name for w in walls]
     (xmin, _), (xmax, _) = extent
@@ -576,6 +576,12 @@ def _observers(
     if runup_wall is not None:
         runup_bed = min(p[1] for p in walls[runup_wall].vertices)
     mirrors = tuple(k for k, w in enumerate(walls) if _vertical(list(w.vertices)))
+    asked = [w.strip() for w in (cfg.get("reaction") or "").split(",") if w.strip()]
+    for w in asked:
+        if w not in names:
+            raise ConfigError(f"config key 'reaction': no wall {w!r}; allowed walls {', '.join(names)}")
+    listed = list(sc.reaction["walls"]) if sc.reaction is not None else []
+    reaction = tuple(names.index(w) for w in dict.fromkeys(listed + asked))
     return Observers(
         h=level,
         dx=cfg["dx"],
@@ -589,6 +595,7 @@ def _observers(
         probe_average=average,
         wall_names=tuple(names),
         reach=reach,
+        reaction_walls=reaction,
     )
 
 

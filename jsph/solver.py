@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any, NamedTuple, Optional
 
 import jax.numpy as jnp
+import numpy as np
 
 from jsph import eos as tait
 from jsph import walls as wl
@@ -134,20 +135,86 @@ def fields(model: Model, t: Array, state: State, params: Params, idx: Array) -> 
     return f, x_all
 
 
-def rhs(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> State:
-    """Time derivative of the fluid state. ``args = (params, neighbour idx)``."""
+def reaction_walls(model: Model) -> tuple[int, ...]:
+    """The walls whose reaction the scene records (see :func:`rhs_and_reaction`)."""
+    return () if model.observers is None else tuple(model.observers.reaction_walls)
+
+
+def wall_pivots(model: Model, walls: tuple[int, ...], t: Array, params: Params, dtype) -> Array:
+    """[K, 2] the foot of each wall of ``walls`` at time ``t`` (m): its lowest vertex (the
+    first of those as low), about which its moment is taken."""
+    offset, _ = wl.wall_motion(model.walls.walls, t, params.walls, dtype)
+    feet = [min(model.walls.walls[k].vertices, key=lambda v: v[1]) for k in walls]
+    return jnp.asarray(np.array(feet, float), dtype) + offset[np.asarray(walls, np.int32)]
+
+
+class WallSplit(NamedTuple):
+    """The ghost groups the recorded walls need (see :class:`jsph.walls.GhostGroups`):
+    ``group`` [G] each ghost's group, ``ids`` the Q groups that touch a recorded wall, and
+    ``parts`` [Q, K, 2, 2], the part of group q's force that recorded wall k takes (zero for
+    a wall not in the group)."""
+
+    group: np.ndarray
+    ids: tuple[int, ...]
+    parts: np.ndarray
+
+
+def wall_split(model: Model, walls: tuple[int, ...]) -> WallSplit:
+    """The :class:`WallSplit` of the recorded ``walls`` (static, host side)."""
+    gg = wl.ghost_groups(model.walls)
+    ids = tuple(q for q, ws in enumerate(gg.walls) if set(ws) & set(walls))
+    parts = np.zeros((len(ids), len(walls), 2, 2))
+    for a, q in enumerate(ids):
+        for b, w in enumerate(gg.walls[q]):
+            if w in walls:
+                parts[a, walls.index(w)] = gg.parts[q][b]
+    return WallSplit(gg.group, ids, parts)
+
+
+def rhs_and_reaction(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> tuple[State, Array]:
+    """Time derivative of the fluid state and the reaction of the recorded walls.
+
+    ``args = (params, neighbour idx)``. The reaction of wall k, [K, 3], is the force the
+    fluid exerts on it (N/m, x and y) and that force's moment about the wall's foot
+    (N m/m, anticlockwise positive): minus the force its ghosts and its contact force exert
+    on the fluid, -Σ_i m_i a_i(wall k). It is what changes the fluid's momentum: summed over
+    all the walls, with the fluid's weight, it is dΣ m u/dt exactly (to round-off; outside a
+    damping zone, whose factor scales the accelerations after). [0, 3] when none is recorded.
+    """
     params, idx = args
     n, g = model.n_fluid, model.n_ghosts
+    walls = reaction_walls(model)
+    dtype = state.x.dtype
     f, x_all = fields(model, t, state, params, idx)
     pairs_f = pairs_of(model.neighbours, idx, 0, n, n + g)
-    rates = sum_rates(model.terms, pairs_f, f, params.physics, model.kernel)
-    ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
+    ws_t = wl.wall_state(model.walls, t, params.walls, dtype)
+    groups, split = None, None
+    if walls:
+        split = wall_split(model, walls)
+        groups = (jnp.asarray(np.concatenate([np.full(n, -1), split.group]), dtype), split.ids)
+    rates = sum_rates(model.terms, pairs_f, f, params.physics, model.kernel, groups)
     du = rates.du + wl.contact_acceleration(model.walls, ws_t, state.x, params.physics.c0)
+    reaction = jnp.zeros((0, 3), dtype)
+    if walls:
+        by_wall = jnp.einsum("nqc,qkdc->nkd", rates.groups, jnp.asarray(split.parts, dtype))
+        on_fluid = params.mass[:, None, None] * (
+            by_wall + wl.contact_by_wall(model.walls, ws_t, state.x, params.physics.c0, walls)
+        )
+        # every pair force acts along x_ij, so its moment is the same taken at the receiver
+        # as anywhere on the pair's line; the contact force acts at the particle
+        arm = state.x[:, None, :] - wall_pivots(model, walls, t, params, dtype)[None, :, :]
+        moment = jnp.sum(arm[..., 0] * on_fluid[..., 1] - arm[..., 1] * on_fluid[..., 0], axis=0)
+        reaction = -jnp.concatenate([jnp.sum(on_fluid, axis=0), moment[:, None]], axis=-1)
     if model.damping is not None:
         end, length = model.damping
         du = du * damping_factor(state.x[:, 0], end, length)[:, None]
     velocity = state.u if rates.shift is None else state.u + rates.shift
-    return State(velocity, du, rates.drho)
+    return State(velocity, du, rates.drho), reaction
+
+
+def rhs(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> State:
+    """Time derivative of the fluid state. ``args = (params, neighbour idx)``."""
+    return rhs_and_reaction(model, t, state, args)[0]
 
 
 def observables(model: Model, t: Array, state: State, params: Params) -> dict:
@@ -166,10 +233,30 @@ def step(model: Model, t: Array, state: State, params: Params, idx: Array) -> tu
     Returns the new state and the number of particles that had to be put back into the
     domain (see :func:`jsph.walls.reflect_into_domain`).
     """
-    new = rk4_step(lambda tt, y, a: rhs(model, tt, y, a), t, state, params.dt, (params, idx))
+    return step_and_reaction(model, t, state, params, idx)[:2]
+
+
+def step_and_reaction(model: Model, t: Array, state: State, params: Params, idx: Array) -> tuple[State, Array, Array]:
+    """:func:`step`, and the recorded walls' reaction
+    (:func:`rhs_and_reaction`) averaged over the step with the step's own weights, [K, 3]:
+    times δt it is the impulse that the step's momentum update holds, so the fluid's
+    momentum changes by exactly what the walls and gravity give it.
+    """
+    if not reaction_walls(model):
+        new = rk4_step(lambda tt, y, a: rhs(model, tt, y, a), t, state, params.dt, (params, idx))
+        reaction = jnp.zeros((0, 3), state.x.dtype)
+    else:
+
+        def with_impulse(tt, y, a):
+            return rhs_and_reaction(model, tt, y[0], a)
+
+        k = len(reaction_walls(model))
+        y0 = (state, jnp.zeros((k, 3), state.x.dtype))
+        new, impulse = rk4_step(with_impulse, t, y0, params.dt, (params, idx))
+        reaction = impulse / params.dt
     ws_t = wl.wall_state(model.walls, t + params.dt, params.walls, state.x.dtype)
     x, u, hit = wl.reflect_into_domain(model.walls, ws_t, new.x, new.u)
-    return State(x, u, new.rho), jnp.sum(hit).astype(jnp.int32)
+    return State(x, u, new.rho), jnp.sum(hit).astype(jnp.int32), reaction
 
 
 class Failure(NamedTuple):

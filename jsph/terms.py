@@ -79,11 +79,13 @@ class Fields(NamedTuple):
 class Rates(NamedTuple):
     """Time derivatives of the fluid particles: ``drho`` [N] (kg/m³/s), ``du`` [N, 2] (m/s²),
     and ``shift`` [N, 2] (m/s), a velocity the particles move with on top of their own (the
-    particle shifting of :class:`Shifting`), or None."""
+    particle shifting of :class:`Shifting`), or None; ``groups`` [N, Q, 2] (m/s²), the part
+    of du that each of Q groups of senders exerts, or None (see :func:`sum_rates`)."""
 
     drho: Optional[Array]
     du: Optional[Array]
     shift: Optional[Array] = None
+    groups: Optional[Array] = None
 
 
 class PairRates(NamedTuple):
@@ -349,11 +351,27 @@ def _add(total: dict, part) -> dict:
     return total
 
 
-def sum_rates(terms: tuple, pairs: Pairs, f: Fields, phys: Physics, kernel: Kernel) -> Rates:
+def sum_rates(
+    terms: tuple,
+    pairs: Pairs,
+    f: Fields,
+    phys: Physics,
+    kernel: Kernel,
+    groups: Optional[tuple[Array, tuple[int, ...]]] = None,
+) -> Rates:
     """Adds the contributions of ``terms`` (the scene's tuple) for the receiver rows of
-    ``pairs`` (the first ``pairs.n_rows`` points of ``f``), in one pass over the pairs."""
+    ``pairs`` (the first ``pairs.n_rows`` points of ``f``), in one pass over the pairs.
+
+    With ``groups = (group [M], ids)`` (each sender's group, and the Q groups wanted), the
+    same pass also sums the pair accelerations (every term's) that each group's senders
+    exert into ``Rates.groups``: since every pair force is antisymmetric
+    (m_i a_ij = -m_j a_ji), what the fluid exerts on itself cancels, and Σ_i m_i du_i is the
+    ghosts' force (by group, :class:`jsph.walls.GhostGroups`) plus the rows' terms."""
     n = pairs.n_rows
     points = point_values(f)
+    ids = () if groups is None else tuple(groups[1])
+    if ids:
+        points["sender_group"] = groups[0]
 
     def sum_pairs(fn):  # over the current ``points``, the receivers their first n rows
         return pair_sum(pairs, {k: a[:n] for k, a in points.items()}, points, kernel, phys.eps, fn)
@@ -365,6 +383,10 @@ def sum_rates(terms: tuple, pairs: Pairs, f: Fields, phys: Physics, kernel: Kern
         total: dict = {}
         for term in terms:
             total = _add(total, term.pair(v, phys))
+        ax, ay = total.get("ax"), total.get("ay")
+        for q in ids if ax is not None else ():
+            mine = (v.j["sender_group"] == q).astype(ax.dtype)
+            total[f"group{q}_ax"], total[f"group{q}_ay"] = mine * ax, mine * ay
         return total
 
     total = sum_pairs(all_pairs)
@@ -377,4 +399,8 @@ def sum_rates(terms: tuple, pairs: Pairs, f: Fields, phys: Physics, kernel: Kern
     drho = total.get("drho", zero)
     du = jnp.stack([total.get("ax", zero), total.get("ay", zero)], axis=-1)
     shift = jnp.stack([total["sx"], total["sy"]], axis=-1) if "sx" in total else None
-    return Rates(drho, du, shift)
+    by_group = None
+    if ids:
+        parts = [jnp.stack([total.get(f"group{q}_ax", zero), total.get(f"group{q}_ay", zero)], -1) for q in ids]
+        by_group = jnp.stack(parts, axis=1)
+    return Rates(drho, du, shift, by_group)

@@ -317,6 +317,94 @@ def make_wall_set(walls: tuple[Wall, ...], patches: list[tuple[np.ndarray, np.nd
     return WallSet(tuple(walls), base, owner.astype(np.int32), float(dx), boundary(tuple(walls)))
 
 
+def _segment_distance(x: np.ndarray, a, b) -> np.ndarray:
+    """[n] distance (m) of the points ``x`` [n, 2] from the segment ``a``–``b``."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    t = np.clip((x - a) @ d / max(float(d @ d), 1e-300), 0.0, 1.0)
+    return np.linalg.norm(x - (a + t[:, None] * d), axis=1)
+
+
+class GhostGroups(NamedTuple):
+    """Which wall takes each ghost's force on the fluid (static, host side).
+
+    A wall with free-slip ghosts pushes the fluid along its normal. A ghost that moves with
+    a wall, or whose nearest boundary point is on one wall only, is that wall's: it takes
+    the whole force. A ghost behind a corner, equally near two walls (its nearest point is
+    their junction), stands in for both: its force f = α n_a + β n_b is split along the
+    two walls' normals at the corner, wall a taking α n_a and wall b β n_b. Each ghost's
+    parts sum to its force, so the walls' reactions together are what all the ghosts exert.
+
+    Attributes:
+      group: [G] the group of each ghost.
+      walls: the walls of each group (one, or the two of a corner).
+      parts: for each group, [len(walls), 2, 2] the matrices S that give each wall its part
+        S f of the group's force f (Σ S = I).
+    """
+
+    group: np.ndarray
+    walls: tuple[tuple[int, ...], ...]
+    parts: tuple[np.ndarray, ...]
+
+
+def _segment_distance(x: np.ndarray, a, b) -> np.ndarray:
+    """[n] distance (m) of the points ``x`` [n, 2] from the segment ``a``–``b``."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    t = np.clip((x - a) @ d / max(float(d @ d), 1e-300), 0.0, 1.0)
+    return np.linalg.norm(x - (a + t[:, None] * d), axis=1)
+
+
+def _corner_parts(na: np.ndarray, nb: np.ndarray) -> np.ndarray:
+    """[2, 2, 2] the matrices that split a force f = α n_a + β n_b into α n_a and β n_b
+    (half each where the normals are parallel)."""
+    m = np.stack([na, nb], axis=1)
+    if abs(np.linalg.det(m)) < 1e-9:
+        return np.stack([0.5 * np.eye(2), 0.5 * np.eye(2)])
+    inv = np.linalg.inv(m)
+    return np.stack([np.outer(na, inv[0]), np.outer(nb, inv[1])])
+
+
+def ghost_groups(ws: WallSet) -> GhostGroups:
+    """The :class:`GhostGroups` of the scene's ghosts, found with the walls at rest."""
+    x = np.asarray(ws.ghost_base, float)
+    bd = ws.boundary
+    fixed = [s for s in range(bd.n_segments) if ws.walls[bd.owner[s]].motion is None]
+    dist = np.full((len(x), bd.n_segments), np.inf)
+    for s in fixed:
+        w = ws.walls[bd.owner[s]]
+        k = s - bd.owner.index(bd.owner[s])  # the segment's place along its wall
+        dist[:, s] = _segment_distance(x, w.vertices[k], w.vertices[k + 1])
+    tie = dist <= np.min(dist, axis=1, keepdims=True) + 1e-6 * ws.dx
+    moving = np.array([ws.walls[o].motion is not None for o in ws.ghost_owner], bool) | (not fixed)
+    # a ghost's kind: its owner when it moves with a wall, else the segments it is nearest to
+    kind = np.where(moving[:, None], False, tie)
+    kind = np.concatenate([np.where(moving, ws.ghost_owner, -1)[:, None], kind], axis=1)
+    rows, inverse = np.unique(kind, axis=0, return_inverse=True)
+    keys, walls, parts, of_row = {}, [], [], []
+    for row in rows:
+        if row[0] >= 0:
+            key = (int(row[0]),)
+        else:
+            by_wall = {bd.owner[s]: s for s in np.flatnonzero(row[1:])}  # one segment per wall
+            key = tuple(sorted(by_wall.items())) if len(by_wall) > 1 else (next(iter(by_wall)),)
+        if key not in keys:
+            keys[key] = len(walls)
+            if len(key) == 1:
+                walls.append((int(key[0]),))
+                parts.append(np.eye(2)[None])
+            elif len(key) == 2:
+                (wa, sa), (wb, sb) = key
+                walls.append((int(wa), int(wb)))
+                parts.append(_corner_parts(np.asarray(bd.normal[sa], float), np.asarray(bd.normal[sb], float)))
+            else:  # three walls equally near: an equal split
+                walls.append(tuple(int(w) for w, _ in key))
+                parts.append(np.stack([np.eye(2) / len(key)] * len(key)))
+        of_row.append(keys[key])
+    group = np.asarray(of_row, np.int64)[np.asarray(inverse).ravel()]
+    return GhostGroups(group, tuple(walls), tuple(parts))
+
+
 def rest_geometry(walls: tuple[Wall, ...], only: Optional[tuple[int, ...]] = None) -> tuple[Boundary, Geometry]:
     """The boundary of ``walls`` (or of those of index ``only``) at rest, in float64."""
     bd = boundary(walls, only)
@@ -501,16 +589,29 @@ def contact_acceleration(ws: WallSet, ws_t: WallState, x: Array, c0: Array) -> A
     3A/(δx/4) = 0.96 c0²/δx² gives ω δt = 1.3 CFL, inside RK4's stability interval (2.8 on
     the imaginary axis) for every CFL the run-time check allows (≤ 1.2).
     """
-    dx = ws.dx
-    reach = CONTACT_REACH * dx
+    return CONTACT_STIFFNESS * c0**2 / ws.dx * _contact_push(ws, ws_t, x) @ ws_t.geometry.normals
+
+
+def _contact_push(ws: WallSet, ws_t: WallState, x: Array) -> Array:
+    """[N, S] the contact force's profile (1 - d/(δx/4))³ of each particle at each segment."""
+    reach = CONTACT_REACH * ws.dx
     geo = ws_t.geometry
     sd = signed_distances(geo, x)  # [N, S]
     push = jnp.clip(1.0 - sd / reach, 0.0, 1.0) ** 3
     if not ws.boundary.all_convex:
         # past a reflex corner a line cuts into the fluid: a segment pushes only the particles
         # whose foot is on it, in front of it or less than δx behind
-        push = push * (on_segments(ws.boundary, geo, x, reach) & (sd > -dx))
-    return CONTACT_STIFFNESS * c0**2 / dx * push @ geo.normals
+        push = push * (on_segments(ws.boundary, geo, x, reach) & (sd > -ws.dx))
+    return push
+
+
+def contact_by_wall(ws: WallSet, ws_t: WallState, x: Array, c0: Array, walls: tuple[int, ...]) -> Array:
+    """[N, K, 2] the part of :func:`contact_acceleration` (m/s²) that the segments of wall
+    ``walls[k]`` exert."""
+    owner = np.asarray(ws.boundary.owner)
+    pick = jnp.asarray(np.stack([owner == k for k in walls], axis=1).astype(float), x.dtype)  # [S, K]
+    push = _contact_push(ws, ws_t, x)
+    return CONTACT_STIFFNESS * c0**2 / ws.dx * jnp.einsum("ns,sk,sd->nkd", push, pick, ws_t.geometry.normals)
 
 
 def reflect_into_domain(ws: WallSet, ws_t: WallState, x: Array, u: Array) -> tuple[Array, Array, Array]:

@@ -22,6 +22,11 @@ LENGTH = 2.5  # m: the piston has put the whole wave in before its front (5 % of
 SMOKE_LENGTH = 1.5  # m: the smoke tier's shorter flume (the measures made, not judged for their meaning)
 SENSOR_S = 0.01  # s: the wall's records are read through a 10 ms moving average, as a pressure sensor's
 STILL_S = (0.2, 0.8)  # s: the wall's still-water load is the median over this time, before any wave is there
+REACTION = (
+    "end",
+    "bottom",
+    "piston",
+)  # the walls whose reaction is recorded: the wall, and what else acts on the fluid
 
 
 def moving_average(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
@@ -34,7 +39,8 @@ def moving_average(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
 def rebound(tier: str) -> Case:
     """Run-up within 0.5 δx + 10 % of the third order, the largest wall force and foot
     pressure within 10 % of SGN's (the run-up's tolerance), the foot pressure's dip within
-    0.05 of SGN's, the wall's impulse within 5 % of the momentum the fluid loses."""
+    0.05 of SGN's, the wall's impulse within 5 % of the momentum the fluid loses, and that of
+    its reaction (the force its ghosts exert) within 2 %."""
     six = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
     ratios = {"smoke": [0.3], "quick": [0.1, 0.3, 0.5], "standard": six, "paper": six}
     dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
@@ -62,7 +68,7 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     # a passage: twice the time from the crest to the 5 % level of the exact wave (sech²'s tail beyond it 3·10⁻⁴)
     half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
     t_end = t_wall + (0.6 if short else half + 0.1)
-    s, r, base, gauges = soliton_run(a, dx, length, t_end, extra, keep=True)
+    s, r, base, gauges = soliton_run(a, dx, length, t_end, {"reaction": ",".join(REACTION), **(extra or {})}, keep=True)
     rho0 = float(s.config["rho0"])
     o = r.observables
     t, eta = o["t"], o["eta"]
@@ -91,6 +97,16 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     over = (t >= t_a) & (t <= t_b)
     impulse = float(np.trapezoid(o["force"][over] / rho0 - f_still, t[over]))
     ref_impulse = float(np.trapezoid(ref_excess, ref.t))
+    # the same through the end wall's reaction (the force its ghosts exert, which is what
+    # moves the fluid), each step's mean over the steps from snapshot t_a to t_b, and the
+    # bed's and the piston's beside it: all of them with the weight are the momentum change
+    dt = float(s.dt)
+    rx = r.observables["reaction"][:, :, 0] / rho0  # [K, walls] (m³/s²)
+    steps = (t > t_a + 0.5 * dt) & (t <= t_b + 0.5 * dt)
+    r_still = float(np.median(rx[still, 0]))
+    impulse_r = float(np.sum(rx[steps, 0] - r_still)) * dt
+    impulse_all = float(np.sum(rx[steps])) * dt  # the walls' reactions together
+    r_excess = moving_average(t, rx[:, 0], SENSOR_S) - r_still
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
     n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
@@ -152,6 +168,29 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
             "momentum conservation: the x-momentum Σ m u_x / ρ the fluid loses meanwhile",
             0.05,
             note=f"{h / dx:.0f} particles over the depth",
+        ),
+        within(
+            "wall impulse from its reaction, ∫(R_x - R_still) dt / ρ, over the same window (m³/s)",
+            impulse_r,
+            lost,
+            "m³/s",
+            "momentum conservation, as above; the reaction is the force the wall's ghosts exert on the fluid",
+            0.02,
+            note="the bed's and the piston's share, left out, is the difference",
+        ),
+        reported(
+            "the walls' reactions together, Σ_w ∫R_x dt / ρ, against the momentum lost (m³/s)",
+            impulse_all,
+            lost,
+            "m³/s",
+            "Newton's third law: exact to round-off (the x-weight is zero)",
+        ),
+        reported(
+            "largest wall reaction above still water / ρ g h²",
+            float(np.max(r_excess)) / unit_f,
+            f_ref / unit_f,
+            "-",
+            sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
         ),
         reported("wall impulse against SGN's (m³/s)", impulse, ref_impulse, "m³/s", sgn_src),
         reported("still-water wall force / (ρ g h²/2) - 1", f_still / hydrostatic - 1, 0, "-", "hydrostatics"),

@@ -1,0 +1,127 @@
+"""The walls' reaction: the force and moment the fluid exerts on each wall through its ghosts.
+
+Checked against two independent things: Newton's third law over the whole fluid (the walls'
+reactions and the weight are the fluid's momentum change, step by step), and hydrostatics
+(the force and moment of still water on a vertical wall, ρ g h²/2 and ρ g h³/6)."""
+
+import dataclasses
+
+import h5py
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from helpers import perturbed_tank
+
+from jsph import runner, scenes
+from jsph import walls as wl
+from jsph.config import ConfigError
+from jsph.driver import Driver
+from jsph.solver import State
+
+
+def momentum_balance(s, driver, state, first: int, steps: int) -> float:
+    """The largest |ΔP/δt - (M g - Σ_w R_w)| over ``steps`` single steps of ``driver`` from
+    ``state`` at step ``first``, over M g: the fluid's momentum change P = Σ m u against
+    the walls' reactions and the weight."""
+    m = np.asarray(s.params.mass, float)
+    weight = np.array([0.0, -m.sum() * float(s.params.physics.g)])
+    worst = 0.0
+    for k in range(first, first + steps):
+        out = driver.advance(state, k, 1)
+        assert int(out.steps) == 1
+        dp = (m[:, None] * (np.asarray(out.state.u, float) - np.asarray(state.u, float))).sum(0) / s.dt
+        reaction = np.asarray(out.obs["reaction"])[0]
+        worst = max(worst, float(np.max(np.abs(dp - (weight - reaction[:, :2].sum(0))))) / -weight[1])
+        state = out.state
+    return worst
+
+
+def test_the_walls_reactions_and_the_weight_are_the_fluids_momentum_change():
+    # a float64 tank with jittered particles and random velocities (pressure and viscosity
+    # forces of every direction), every wall recorded: Newton's third law holds pair by pair
+    # (m_i a_ij = -m_j a_ji), so what is left is the ghosts' and the contact force, to round-off
+    s = perturbed_tank(viscosity=True, reaction="bottom,left,right")
+    assert momentum_balance(s, Driver.start(s.model, s.params, s.dt, s.state, length=1), s.state, 0, 3) < 1e-9
+
+
+def test_a_moving_pistons_reaction_keeps_the_balance():
+    # the soliton flume while its piston pushes: the piston's ghosts move with it and are its
+    # (float32, as runs are: the balance then holds to the velocities' rounding, measured
+    # 1e-7 of the weight; 1e-5 leaves two orders for the sum over the particles)
+    cfg = {"dx": 0.0125, "length": 1.2, "cfl": 1.0, "gauges": [0.5], "probes": [], "reaction": "bottom,piston,end"}
+    s = scenes.build("soliton", cfg)
+    piston = s.model.walls.walls[1]
+    t = next(t for t in np.arange(0.05, 1.0, 0.05) if float(np.asarray(piston.motion(t, s.params.walls)[1])[0]) > 0.01)
+    steps = int(round(t / s.dt))  # the piston has 5 % of its top speed (0.22 m/s)
+    driver = Driver.start(s.model, s.params, s.dt, s.state, length=steps)
+    state = driver.advance(s.state, 0, steps).state
+    assert momentum_balance(s, driver, state, steps, 2) < 1e-5  # one step a chunk, the same compilation
+
+
+def hydrostatic_reaction(dx: float) -> tuple[float, float, float]:
+    """(fx / (ρ g h²/2), -moment / (ρ g h³/6), fx_left / fx_right) of the right wall of a still
+    tank 1 m long, h = 0.5 m, after 20 steps at ``dx`` (m)."""
+    s = scenes.build("still-water", {"dx": dx, "h": 0.5, "length": 1.0, "reaction": "left,right"})
+    out = Driver.start(s.model, s.params, s.dt, s.state, length=20).advance(s.state, 0, 20)
+    r = np.asarray(out.obs["reaction"])[-1]
+    rho_g = float(s.params.physics.rho0) * float(s.params.physics.g)
+    return r[1, 0] / (0.5 * rho_g * 0.5**2), -r[1, 2] / (rho_g * 0.5**3 / 6.0), r[0, 0] / r[1, 0]
+
+
+def test_still_water_pushes_a_wall_with_its_hydrostatic_force_and_moment_to_second_order():
+    # ρ g h²/2 and ρ g h³/6 about the foot; measured 1.03 % / 1.8 % high at h/10 and
+    # 0.26 % / 0.35 % at h/20 (the corner's ghosts split along the two walls' normals; half
+    # each gave 2.3 % and 1.4 % low, first order)
+    coarse, fine = hydrostatic_reaction(0.05), hydrostatic_reaction(0.025)
+    for k in (0, 1):
+        assert abs(fine[k] - 1.0) < 0.005
+        assert abs(coarse[k] - 1.0) > 3.0 * abs(fine[k] - 1.0)  # second order: 4× per halving
+    assert fine[2] == pytest.approx(-1.0, abs=1e-4)  # the left wall: the mirror image
+
+
+def test_a_corner_ghost_is_split_along_the_two_walls_normals():
+    # the wall's foot on the impact flume's 1:14.85 beach: a free-slip wall pushes along its
+    # normal only, so of a corner ghost's force the end wall (normal -x) takes no y
+    s = scenes.build("impact", {"dx": 0.04})
+    gg = wl.ghost_groups(s.model.walls)
+    names = [w.name for w in s.model.walls.walls]
+    corners = {tuple(names[w] for w in ws): gg.parts[q] for q, ws in enumerate(gg.walls) if len(ws) == 2}
+    assert ("end", "beach") in corners  # the toe's wedge (3.9°) holds no ghost at this δx
+    for (a, _), parts in corners.items():
+        np.testing.assert_allclose(parts.sum(0), np.eye(2), atol=1e-12)  # the parts make the whole
+        np.testing.assert_allclose(parts[0] @ parts[0], parts[0], atol=1e-12)  # each a projection
+        np.testing.assert_allclose(parts[0] @ parts[1], 0.0, atol=1e-12)  # onto its own wall's normal
+        if a == "end":
+            np.testing.assert_allclose(parts[0][1], 0.0, atol=1e-12)
+        assert np.abs(parts[0]).max() > 0.5
+    assert set(np.unique(gg.group)) == set(range(len(gg.walls)))
+
+
+def test_the_reaction_is_recorded_and_a_bad_wall_is_named(tmp_path):
+    with pytest.raises(ConfigError, match="config key 'reaction': no wall 'roof'; allowed walls bottom, left, right"):
+        scenes.build("dam-break-wall", {"dx": 0.06, "reaction": "right,roof"})
+    s = scenes.build("dam-break-wall", {"dx": 0.06, "t_end": 0.02, "snapshot_every": 0.01, "reaction": "right"})
+    res = runner.run(s, out=str(tmp_path / "r.h5"))
+    assert res.status == "completed"
+    assert res.observables["reaction"].shape == (res.steps, 1, 3)
+    with h5py.File(tmp_path / "r.h5", "r") as f:
+        assert f["reaction/right"].attrs["wall"] == "right"
+        for name in ("t", "fx", "fy", "moment"):
+            assert f[f"reaction/right/{name}"].shape == (res.steps,)
+        np.testing.assert_allclose(f["reaction/right/fx"][:], res.observables["reaction"][:, 0, 0])
+    # a scene file's [reaction] table records the same
+    sc = dataclasses.replace(scenes.load("dam-break-wall"), reaction={"walls": ["right"]})
+    assert scenes.build(sc, {"dx": 0.06}).model.observers.reaction_walls == (2,)
+    with pytest.raises(ConfigError, match=r"\[reaction\] walls"):
+        dataclasses.replace(scenes.load("dam-break-wall"), reaction={"walls": ["right", "right"]})
+
+
+def test_without_a_recorded_wall_the_step_is_unchanged():
+    # the reaction is an extra output of the same pass: the state it leaves is the same
+    s0 = perturbed_tank()
+    s1 = perturbed_tank(reaction="right")
+    a = Driver.start(s0.model, s0.params, s0.dt, s0.state, length=3).advance(s0.state, 0, 3).state
+    b = Driver.start(s1.model, s1.params, s1.dt, s1.state, length=3).advance(s1.state, 0, 3).state
+    for x, y in zip(a, b):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=0, atol=1e-12)
+    assert isinstance(a, State) and jnp.asarray(a.x).dtype == jnp.float64
