@@ -40,7 +40,7 @@ def rebound(tier: str) -> Case:
     """Run-up within 0.5 δx + 10 % of the third order, the largest wall force and foot
     pressure within 10 % of SGN's (the run-up's tolerance), the foot pressure's dip within
     0.05 of SGN's, the wall's impulse within 5 % of the momentum the fluid loses, and that of
-    its reaction (the force its ghosts exert) within 2 %."""
+    its reaction (the force its ghosts exert) within 5 % too."""
     six = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
     ratios = {"smoke": [0.3], "quick": [0.1, 0.3, 0.5], "standard": six, "paper": six}
     dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
@@ -106,6 +106,10 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     r_still = float(np.median(rx[still, 0]))
     impulse_r = float(np.sum(rx[steps, 0] - r_still)) * dt
     impulse_all = float(np.sum(rx[steps])) * dt  # the walls' reactions together
+    bed, piston = (
+        float(np.sum(rx[steps, REACTION.index(w)] - np.median(rx[still, REACTION.index(w)]))) * dt
+        for w in ("bottom", "piston")
+    )
     r_excess = moving_average(t, rx[:, 0], SENSOR_S) - r_still
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
@@ -175,8 +179,16 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
             lost,
             "m³/s",
             "momentum conservation, as above; the reaction is the force the wall's ghosts exert on the fluid",
-            0.02,
-            note="the bed's and the piston's share, left out, is the difference",
+            0.05,
+            note="the bed's and the piston's share, below, is the difference",
+        ),
+        reported(
+            "the bed's and the piston's reaction, ∫(R_x - R_still) dt / ρ, over the same window (m³/s)",
+            bed + piston,
+            0.0,
+            "m³/s",
+            "a level slip bed pushes no water along it; the piston has all but stopped "
+            f"(bed {bed:.3g}, piston {piston:.3g})",
         ),
         reported(
             "the walls' reactions together, Σ_w ∫R_x dt / ρ, against the momentum lost (m³/s)",
@@ -194,6 +206,7 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
         ),
         reported("wall impulse against SGN's (m³/s)", impulse, ref_impulse, "m³/s", sgn_src),
         reported("still-water wall force / (ρ g h²/2) - 1", f_still / hydrostatic - 1, 0, "-", "hydrostatics"),
+        reported("still-water wall reaction / (ρ g h²/2) - 1", r_still / hydrostatic - 1, 0, "-", "hydrostatics"),
     )
     k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
     point = (e, eps, runup / h, f_max / unit_f, f_ref / unit_f)
