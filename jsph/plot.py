@@ -69,7 +69,8 @@ def plot_snapshots(
 
 
 def plot_series(path: str, out_dir: Optional[str] = None) -> list[str]:
-    """Writes PNGs of the recorded time series: gauges (η), probes (p), run-up, wall load.
+    """Writes PNGs of the recorded time series: gauges (η), probes (p), run-up, wall load,
+    the walls' reaction.
 
     Only the groups the run file has are drawn. Returns the PNG paths.
     """
@@ -127,4 +128,19 @@ def plot_series(path: str, out_dir: Optional[str] = None) -> list[str]:
                 ax.set_xlabel("t (s)")
             axes[0, 0].set_title(f"{scene}: end wall")
             save(fig, "wall")
+        if "reaction" in f and len(f["reaction"]):
+            fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), dpi=110, sharex=True)
+            for k, name in enumerate(f["reaction"]):
+                g = f["reaction"][name]
+                t = g["t"][()]
+                top.plot(t, g["fx"][()], color=f"C{k}", lw=1, label=f"{name}: fx")
+                top.plot(t, g["fy"][()], color=f"C{k}", lw=1, ls="--", label=f"{name}: fy")
+                bottom.plot(t, g["moment"][()], color=f"C{k}", lw=1, label=name)
+            top.set_ylabel("force on the wall (N/m)")
+            bottom.set_ylabel("moment about its foot (N m/m)")
+            bottom.set_xlabel("t (s)")
+            top.set_title(f"{scene}: the walls' reaction")
+            top.legend(fontsize=8)
+            bottom.legend(fontsize=8)
+            save(fig, "reaction")
     return written

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from helpers import perturbed_tank
 
-from jsph import runner, scenes
+from jsph import plot, runner, scenes
 from jsph import walls as wl
 from jsph.config import ConfigError
 from jsph.driver import Driver
@@ -109,6 +109,7 @@ def test_the_reaction_is_recorded_and_a_bad_wall_is_named(tmp_path):
         for name in ("t", "fx", "fy", "moment"):
             assert f[f"reaction/right/{name}"].shape == (res.steps,)
         np.testing.assert_allclose(f["reaction/right/fx"][:], res.observables["reaction"][:, 0, 0])
+    assert str(tmp_path / "r_reaction.png") in plot.plot_series(str(tmp_path / "r.h5"))
     # a scene file's [reaction] table records the same
     sc = dataclasses.replace(scenes.load("dam-break-wall"), reaction={"walls": ["right"]})
     assert scenes.build(sc, {"dx": 0.06}).model.observers.reaction_walls == (2,)

@@ -106,10 +106,10 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     r_still = float(np.median(rx[still, 0]))
     impulse_r = float(np.sum(rx[steps, 0] - r_still)) * dt
     impulse_all = float(np.sum(rx[steps])) * dt  # the walls' reactions together
-    bed, piston = (
-        float(np.sum(rx[steps, REACTION.index(w)] - np.median(rx[still, REACTION.index(w)]))) * dt
-        for w in ("bottom", "piston")
-    )
+    # the rest of the momentum: the level bed's push along it (0 at rest), and the piston's
+    # above its still-water value (minus the wall's: the wave is being made before that)
+    bed = float(np.sum(rx[steps, REACTION.index("bottom")])) * dt
+    piston = float(np.sum(rx[steps, REACTION.index("piston")] + r_still)) * dt
     r_excess = moving_average(t, rx[:, 0], SENSOR_S) - r_still
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
