@@ -103,9 +103,11 @@ def digest(series: dict) -> str:
     return h.hexdigest()
 
 
-def summary(k: int, varied: dict, res: Any, path: str) -> dict:
+def summary(k: int, varied: dict, res: Any, path: str, walls: tuple[str, ...] = ()) -> dict:
     """One member's summary: what was varied, the run's outcome, each series' maximum, and the
-    digest of its records (observables, diagnostics, final state)."""
+    digest of its records (observables, diagnostics, final state). The reaction of the walls
+    ``walls`` (their names, in the order recorded) is summarised per wall and component as
+    ``reaction/WALL/fx`` (``fy``, ``moment``), by the value largest in magnitude, with its sign."""
     o = res.observables
     t = np.asarray(o.get("t", np.zeros(0)))
     maxima = {}
@@ -117,6 +119,9 @@ def summary(k: int, varied: dict, res: Any, path: str) -> dict:
         for c in range(cols.shape[1]):
             label = name if cols.shape[1] == 1 else f"{name}[{c}]"
             i = int(np.argmax(cols[:, c]))
+            if name == "reaction" and len(walls) * 3 == cols.shape[1]:
+                label = f"reaction/{walls[c // 3]}/{('fx', 'fy', 'moment')[c % 3]}"
+                i = int(np.argmax(np.abs(cols[:, c])))
             maxima[label] = {"max": float(cols[i, c]), "t": float(t[i])}
     return {
         "member": k,
@@ -172,7 +177,9 @@ def run(scene: str, configs: list, out_dir: str, progress=None) -> dict:
         setup = scenes.build(scene, cfg)
         path = os.path.join(out_dir, f"member_{k:03d}.h5")
         res = runner.run(setup, out=path)
-        mine.append(summary(k, varied, res, path))
+        obs = setup.model.observers
+        walls = tuple(obs.wall_name(w) for w in obs.reaction_walls) if obs is not None else ()
+        mine.append(summary(k, varied, res, path, walls))
         if progress is not None:
             progress(k, res)
     members = sorted(gather(mine), key=lambda m: m["member"])

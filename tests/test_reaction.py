@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from helpers import perturbed_tank
 
-from jsph import plot, runner, scenes
+from jsph import ensemble, plot, runner, scenes
 from jsph import walls as wl
 from jsph.config import ConfigError
 from jsph.driver import Driver
@@ -110,6 +110,11 @@ def test_the_reaction_is_recorded_and_a_bad_wall_is_named(tmp_path):
             assert f[f"reaction/right/{name}"].shape == (res.steps,)
         np.testing.assert_allclose(f["reaction/right/fx"][:], res.observables["reaction"][:, 0, 0])
     assert str(tmp_path / "r_reaction.png") in plot.plot_series(str(tmp_path / "r.h5"))
+    # an ensemble member's summary names the wall and the component, by the largest magnitude
+    maxima = ensemble.summary(0, {}, res, "r.h5", ("right",))["maxima"]
+    moment = res.observables["reaction"][:, 0, 2]
+    assert maxima["reaction/right/moment"]["max"] == float(moment[np.argmax(np.abs(moment))])
+    assert set(maxima) >= {"reaction/right/fx", "reaction/right/fy"}
     # a scene file's [reaction] table records the same
     sc = dataclasses.replace(scenes.load("dam-break-wall"), reaction={"walls": ["right"]})
     assert scenes.build(sc, {"dx": 0.06}).model.observers.reaction_walls == (2,)
