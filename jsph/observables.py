@@ -13,7 +13,7 @@ is needed) and recorded at every time step inside the compiled chunk.
   wall is not cut off.
 - Run-up at a vertical wall: the highest particle within one spacing of the wall, plus
   half a spacing (the top of its cell), minus the still-water level h.
-- Pressure probe at a point of a wall: a linear moving-least-squares fit of the fluid
+- Pressure probe at a point of a straight wall: a linear moving-least-squares fit of the fluid
   pressure around the point (:mod:`jsph.mls`; exact for a linear field, so the wall and
   the bed cutting the kernel do not bias it), faded to zero as the point dries (the kernel
   sum S = Σ V_j W falls from about 1/2 on a wetted wall to 0; the probe is dry below
@@ -58,13 +58,15 @@ class Gauge(NamedTuple):
 
 
 class Probe(NamedTuple):
-    """A pressure probe centred at the point (``x``, ``y``) (m) of a vertical wall, a sensor
-    ``size`` (m) across (0: a point)."""
+    """A pressure probe centred at the point (``x``, ``y``) (m) of a straight wall at rest, a
+    sensor ``size`` (m) across (0: a point) whose face lies along the unit vector ``tangent``
+    (the wall's direction; (0, 1) on a vertical wall)."""
 
     name: str
     x: float
     y: float
     size: float = 0.0
+    tangent: tuple[float, float] = (0.0, 1.0)
 
     def offsets(self, dx: float) -> np.ndarray:
         """Heights (m) of the sensor's sampling points relative to its centre: the midpoints
@@ -87,6 +89,7 @@ class Observers:
       runup_bed: bed height at that wall (m); run-up is bed - h when no fluid touches it.
       probes: pressure probes.
       probe_wall: index of the wall the probes and the wall load refer to (moves with it).
+      probe_origin: that wall's first vertex at rest (m): the probes move with its offset.
       wall_line: (y_bottom, y_top) of the wall-load line (m), or None.
       probe_average: trailing moving average of the probes over this many steps (1: none;
         a window in s is turned into steps by the scene builder).
@@ -105,6 +108,7 @@ class Observers:
     runup_bed: float = 0.0
     probes: tuple[Probe, ...] = ()
     probe_wall: Optional[int] = None
+    probe_origin: tuple[float, float] = (0.0, 0.0)
     wall_line: Optional[tuple[float, float]] = None
     probe_average: int = 1
     wall_names: tuple[str, ...] = ()
@@ -119,19 +123,26 @@ class Observers:
         0 (every particle) where that is more than half the fluid."""
         if self.reach <= 0.0 or self.probe_wall is None:
             return 0
-        _, ys = self.wall_samples()
-        if not len(ys):
+        _, pts = self.wall_samples()
+        if not len(pts):
             return 0
-        area = 2.0 * self.reach * (max(ys) - min(ys)) + math.pi * self.reach**2
+        w, h = np.ptp(pts, axis=0)
+        area = 2.0 * self.reach * (w + h) + w * h + math.pi * self.reach**2  # the points' box, widened by the reach
         capacity = math.ceil(1.5 * area / self.dx**2) + 16
         return 0 if capacity > n_fluid // 2 else capacity
 
     def wall_samples(self) -> tuple[list[int], np.ndarray]:
-        """The points the wall is read at, by height (m, static): each probe's sampling points
-        (their probe's index in ``owners``), then the wall-load line's (no owner)."""
-        rows = [(k, pr.y + dy) for k, pr in enumerate(self.probes) for dy in pr.offsets(self.dx)]
+        """The points the wall is read at, [M, 2] (m, at rest, static): each probe's sampling
+        points along its face (their probe's index in ``owners``), then the wall-load line's
+        (no owner)."""
+        rows = [
+            (k, (pr.x + d * pr.tangent[0], pr.y + d * pr.tangent[1]))
+            for k, pr in enumerate(self.probes)
+            for d in pr.offsets(self.dx)
+        ]
         line = self.wall_line_y() if self.wall_line is not None else np.zeros(0)
-        return [k for k, _ in rows], np.concatenate([np.array([y for _, y in rows]), line])
+        line_pts = np.stack([np.full(len(line), self.probe_origin[0]), line], axis=1)
+        return [k for k, _ in rows], np.concatenate([np.array([p for _, p in rows]).reshape(-1, 2), line_pts])
 
     def wall_name(self, index: Optional[int]) -> str:
         """The name of wall ``index`` ("" when unknown)."""
@@ -194,30 +205,27 @@ def wall_pressure(points: Array, x: Array, p: Array, vol: Array, kernel: Kernel,
     return ramp * ramp * (3.0 - 2.0 * ramp) * value[:, 0]
 
 
-def wall_readings(
-    ys: Array, wall_x: Array, x: Array, p: Array, vol: Array, kernel: Kernel, eps: Array, capacity: int
-) -> Array:
-    """:func:`wall_pressure` (Pa) at the points (``wall_x``, ``ys`` [M]) of a vertical wall,
-    summed over the particles within the kernel's reach of the segment those points span.
+def wall_readings(pts: Array, x: Array, p: Array, vol: Array, kernel: Kernel, eps: Array, capacity: int) -> Array:
+    """:func:`wall_pressure` (Pa) at the points ``pts`` [M, 2] (m) of a wall, summed over the
+    particles within the kernel's reach of the box those points span.
 
-    The particles in reach (distance to the segment below ``kernel.support · eps``) are
-    gathered into a table of ``capacity`` rows, the rest padded with zero volume far away;
-    a particle out of reach has W = 0 at every point, so the reading is the sum over all
-    particles, in another order. When more than ``capacity`` particles are in reach (or
-    ``capacity`` is 0) every particle is summed. A wall load's line of points over a whole
-    flume's particles so costs what its neighbourhood holds.
+    The particles in reach (distance to the box below ``kernel.support · eps``; on a
+    vertical wall the box is the segment the points span) are gathered into a table of
+    ``capacity`` rows, the rest padded with zero volume far away; a particle out of reach
+    has W = 0 at every point, so the reading is the sum over all particles, in another
+    order. When more than ``capacity`` particles are in reach (or ``capacity`` is 0) every
+    particle is summed. A wall load's line of points over a whole flume's particles so costs
+    what its neighbourhood holds.
     """
     n = x.shape[0]
     if capacity <= 0 or capacity >= n:
-        return wall_pressure(jnp.stack([jnp.full_like(ys, wall_x), ys], axis=1), x, p, vol, kernel, eps)
-    lo, hi = jnp.min(ys), jnp.max(ys)
-    along = jnp.maximum(jnp.maximum(lo - x[:, 1], x[:, 1] - hi), 0.0)
-    d2 = (x[:, 0] - wall_x) ** 2 + along**2
-    near = d2 < (kernel.support * eps) ** 2
+        return wall_pressure(pts, x, p, vol, kernel, eps)
+    lo, hi = jnp.min(pts, axis=0), jnp.max(pts, axis=0)
+    off = jnp.maximum(jnp.maximum(lo[None, :] - x, x - hi[None, :]), 0.0)
+    near = jnp.sum(off**2, axis=1) < (kernel.support * eps) ** 2
     slot = jnp.where(near, jnp.cumsum(near) - 1, capacity)
     take = jnp.full((capacity,), n, jnp.int32).at[slot].set(jnp.arange(n, dtype=jnp.int32), mode="drop")
-    pts = jnp.stack([jnp.full_like(ys, wall_x), ys], axis=1)
-    far = jnp.asarray([[1.0, 1.0]], x.dtype) * (jnp.abs(wall_x) + hi - lo + 1e3 * kernel.support * eps)
+    far = jnp.asarray([[1.0, 1.0]], x.dtype) * (jnp.max(jnp.abs(pts)) + jnp.sum(hi - lo) + 1e3 * kernel.support * eps)
 
     def nearby(_):
         xs = jnp.concatenate([x, far])[take]
@@ -279,9 +287,11 @@ def observe(
         out["runup"] = runup(x, wall_points[obs.runup_wall, 0], obs.dx, obs.runup_bed, obs.h)
     if obs.probe_wall is None or not (obs.probes or obs.wall_line is not None):
         return out
-    owners, heights = obs.wall_samples()
-    ys = jnp.asarray(heights, x.dtype)
-    pw = wall_readings(ys, wall_points[obs.probe_wall, 0], x, p, vol, kernel, eps, obs.near_wall_capacity(x.shape[0]))
+    owners, rest = obs.wall_samples()
+    offset = wall_points[obs.probe_wall] - jnp.asarray(obs.probe_origin, x.dtype)  # the wall's motion
+    pts = jnp.asarray(rest, x.dtype) + offset[None, :]
+    pw = wall_readings(pts, x, p, vol, kernel, eps, obs.near_wall_capacity(x.shape[0]))
+    ys = pts[:, 1]
     n = len(owners)
     if obs.probes:
         if n == len(obs.probes):  # point probes

@@ -245,7 +245,7 @@ TABLE_KEYS = {
     "wave_maker": ("kind", "wall", "depth"),
     "damping": ("end",),
     "gauges": ("x",),
-    "probes": ("wall", "heights", "average", "size", "window"),
+    "probes": ("wall", "heights", "along", "average", "size", "window"),
     "runup": ("wall",),
     "load": ("wall",),
     "reaction": ("walls",),

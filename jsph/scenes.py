@@ -548,23 +548,18 @@ def _observers(
     probe_wall = None
     probes, wall_line, average = (), None, 1
     foot = 0.0
-    for table in ("probes", "load"):
-        if getattr(sc, table) is not None:
-            probe_wall = vertical_wall(table)
+    if sc.probes is not None:
+        probe_wall = names.index(sc.probes["wall"])
+        if len(walls[probe_wall].vertices) != 2:
+            raise ConfigError(f"scene {sc.name!r}: [probes] wall {names[probe_wall]!r} is not a straight wall")
+    if sc.load is not None:
+        probe_wall = vertical_wall("load")
     if probe_wall is not None:
-        (wx, y0), (_, y1) = walls[probe_wall].vertices
+        (x0, y0), (x1, y1) = walls[probe_wall].vertices
         foot, top = min(y0, y1), min(max(y0, y1), ghost_top)
         if sc.probes is not None:
-            heights = expressions.evaluate(sc.probes.get("heights", "probes"), cfg, "[probes] heights")
-            heights = [heights] if isinstance(heights, float) else heights
-            for y in heights:
-                if not 0.0 <= y <= top - foot:
-                    raise ConfigError(
-                        f"config key 'probes': probe {y} m above the bed is off the wall; "
-                        f"allowed [0, {top - foot:.4g}] m"
-                    )
             size = _value(sc.probes.get("size", "probe_size"), cfg, "[probes] size")
-            probes = tuple(Probe(f"P{k + 1}", wx, foot + y, size) for k, y in enumerate(heights))
+            probes = _probes_on(sc, cfg, walls[probe_wall], ghost_top, size)
             average = int(expressions.evaluate(sc.probes.get("average", 1), cfg, "[probes] average"))
             window = _optional(sc.probes.get("window", "probe_window"), cfg, "[probes] window")
             if window is not None:
@@ -591,12 +586,47 @@ def _observers(
         runup_bed=float(runup_bed),
         probes=probes,
         probe_wall=probe_wall,
+        probe_origin=tuple(walls[probe_wall].point) if probe_wall is not None else (0.0, 0.0),
         wall_line=wall_line,
         probe_average=average,
         wall_names=tuple(names),
         reach=reach,
         reaction_walls=reaction,
     )
+
+
+def _probes_on(sc: Scene, cfg: dict, w, ghost_top: float, size: float) -> tuple:
+    """The [probes] of a straight wall ``w``: at ``heights`` above its foot (its lower end;
+    default: the key ``probes``) or at distances ``along`` it from its first vertex, each
+    below ``ghost_top`` (m), where the wall's ghosts end; each sensor ``size`` m across, its
+    face along the wall."""
+    (x0, y0), (x1, y1) = w.vertices
+    length = math.hypot(x1 - x0, y1 - y0)
+    if "along" in sc.probes and "heights" in sc.probes:
+        raise ConfigError(f"scene {sc.name!r}: [probes] takes heights or along, not both")
+    if "along" in sc.probes:
+        values = expressions.evaluate(sc.probes["along"], cfg, "[probes] along")
+        start, tangent = (x0, y0), ((x1 - x0) / length, (y1 - y0) / length)
+    else:
+        if y0 == y1:
+            raise ConfigError(f"scene {sc.name!r}: [probes] on the level wall {w.name!r} need along, not heights")
+        values = expressions.evaluate(sc.probes.get("heights", "probes"), cfg, "[probes] heights")
+        (xa, ya), (xb, yb) = sorted(w.vertices, key=lambda v: v[1])  # from the foot up
+        start, tangent = (xa, ya), ((xb - xa) / length, (yb - ya) / length)
+    values = [values] if isinstance(values, float) else values
+    out = []
+    for k, v in enumerate(values):
+        if "along" in sc.probes:
+            d, ok = v, 0.0 <= v <= length and y0 + v * tangent[1] <= ghost_top + 1e-12
+            where = f"along = {v:g} m is off the wall; allowed [0, {length:.4g}] m along it, below y = {ghost_top:g} m"
+        else:
+            top = min(max(y0, y1), ghost_top) - start[1]
+            d, ok = v / tangent[1], 0.0 <= v <= top
+            where = f"probe {v:g} m above the bed is off the wall; allowed [0, {top:.4g}] m"
+        if not ok:
+            raise ConfigError(f"config key '{'along' if 'along' in sc.probes else 'probes'}': {where}")
+        out.append(Probe(f"P{k + 1}", start[0] + d * tangent[0], start[1] + d * tangent[1], size, tangent))
+    return tuple(out)
 
 
 def _clip(pts: list, x_c: float) -> list:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from jsph import observables as ob
-from jsph import scenes, solver
+from jsph import runner, scenes, solver
 from jsph.config import ConfigError
 from jsph.kernels import truncated_gaussian
 
@@ -135,11 +135,16 @@ def test_wall_readings_sum_only_the_particles_in_reach():
     in_reach = int(np.sum(np.asarray(x[:, 0]) > 1.0 - 3 * eps))
     assert 100 < in_reach < 1000
     for capacity in (in_reach, 1000, in_reach - 1, 0):  # exact fit, room, too small, off
-        near = ob.wall_readings(ys, jnp.asarray(1.0), x, p, vol, kern, eps, capacity)
+        near = ob.wall_readings(pts, x, p, vol, kern, eps, capacity)
         np.testing.assert_allclose(near, dense, rtol=1e-12, atol=1e-9)
+    # points along an inclined line (a beach): the box they span holds every particle in reach
+    slope = jnp.stack([0.5 + ys, 0.1 * ys], axis=1)
+    np.testing.assert_allclose(
+        ob.wall_readings(slope, x, p, vol, kern, eps, 2000), ob.wall_pressure(slope, x, p, vol, kern, eps), atol=1e-9
+    )
 
     def force(x, capacity):
-        return jnp.sum(ob.wall_readings(ys, jnp.asarray(1.0), x, p, vol, kern, eps, capacity))
+        return jnp.sum(ob.wall_readings(pts, x, p, vol, kern, eps, capacity))
 
     g_near, g_all = jax.grad(force)(x, 1000), jax.grad(force)(x, 0)
     np.testing.assert_allclose(g_near, g_all, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(g_all))))
@@ -191,3 +196,33 @@ def test_trailing_mean_continues_across_chunks():
     np.testing.assert_allclose(np.concatenate([a, b]), whole)
     np.testing.assert_allclose(whole[10, 0], np.mean(raw[6:11, 0]))
     np.testing.assert_allclose(whole[1, 0], np.mean(raw[:2, 0]))
+
+
+def test_probes_on_a_sloping_and_on_a_level_wall_read_still_waters_pressure():
+    """Probes placed along the impact flume's 1:14.85 beach and along its level bed, by
+    distance from the wall's first vertex, the water at rest: after 0.1 s each reads
+    ρ0 g (h - y) at its point within 0.01 ρ0 g h, the still-water criterion of a vertical
+    wall's probes (`jsph validate still-water-wall`). Measured at δx = 0.04 m: 0.0088 and
+    0.0072 on the beach, 0.0083 on the bed (the start's acoustic transient passes 0.02 at
+    0.02 s). A probe's face lies along its wall; heights above the foot are along the slope."""
+    import dataclasses
+
+    base = scenes.load("impact")
+    rho_g_h = 1000.0 * 9.81 * 0.713
+    for wall, table in (("beach", {"along": [1.0, 4.0]}), ("bottom", {"along": [2.0]})):
+        sc = dataclasses.replace(base, probes={"wall": wall, **table}, load=None)
+        s = scenes.build(sc, {"dx": 0.04, "t_end": 0.1, "snapshot_every": 0.1, "probe_size": 0.02})
+        probes = s.model.observers.probes
+        res = runner.run(s)
+        p = res.observables["probes"][-1]
+        want = 1000.0 * 9.81 * (0.713 - np.array([pr.y for pr in probes]))
+        assert np.max(np.abs(p - want)) < 0.01 * rho_g_h, (wall, table, p, want)
+    # the beach's probes by height: their points on the slope, their faces along it
+    sc = dataclasses.replace(base, probes={"wall": "beach", "heights": [0.1]}, load=None)
+    (probe,) = scenes.build(sc, {"dx": 0.04}).model.observers.probes
+    assert probe.y == pytest.approx(0.1) and probe.x == pytest.approx(14.5 - 10.55 + 0.1 * 14.85)
+    assert probe.tangent[1] / probe.tangent[0] == pytest.approx(1 / 14.85)
+    with pytest.raises(ConfigError, match="config key 'along': along = 11 m is off the wall"):
+        scenes.build(dataclasses.replace(base, probes={"wall": "beach", "along": [11.0]}, load=None), {"dx": 0.04})
+    with pytest.raises(ConfigError, match="level wall 'bottom' need along"):
+        scenes.build(dataclasses.replace(base, probes={"wall": "bottom"}, load=None), {"dx": 0.04})

@@ -174,7 +174,7 @@ def test_a_wall_between_lattice_lines_says_so(tmp_path, caplog):
         (("[1.41, 0.15], [1.41, 0.0]", "[1.41, 0.15], [0.9, 0.16]"), "folds back"),
         (('below = "h"', "box = [[2.0, 0.0], [3.5, 0.2]]"), "outside the walls"),
         (("heights = [0.05]", "heights = [0.7]"), "'probes'"),
-        (('wall = "right"\nheights', 'wall = "bed"\nheights'), "not a straight vertical wall"),
+        (('wall = "right"\nheights', 'wall = "bed"\nheights'), "is not a straight wall"),
         (("top = 0.9", 'top = "hh * 3"'), "unknown name 'hh'"),
         (("x = [0.5, 1.2, 2.0]", "x = [0.5, 3.5]"), "'gauges'"),
         (("[[fluid]]", "[[fluid]]\nlevel = 3"), "unknown keys"),
