@@ -199,30 +199,31 @@ def test_trailing_mean_continues_across_chunks():
 
 
 def test_probes_on_a_sloping_and_on_a_level_wall_read_still_waters_pressure():
-    """Probes placed along the impact flume's 1:14.85 beach and along its level bed, by
-    distance from the wall's first vertex, the water at rest: after 0.1 s each reads
-    ρ0 g (h - y) at its point within 0.01 ρ0 g h, the still-water criterion of a vertical
-    wall's probes (`jsph validate still-water-wall`). Measured at δx = 0.04 m: 0.0088 and
-    0.0072 on the beach, 0.0083 on the bed (the start's acoustic transient passes 0.02 at
-    0.02 s). A probe's face lies along its wall; heights above the foot are along the slope."""
+    """Probes placed along a 1:14.85 beach (the impact flume's, shortened to 3 m of beach)
+    and along a tank's level bed, by distance from the wall's first vertex, the water at
+    rest: after 0.1 s each reads ρ0 g (h - y) at its point within 0.01 ρ0 g h, the
+    still-water criterion of a vertical wall's probes (`jsph validate still-water-wall`).
+    A probe's face lies along its wall; heights above the foot are along the slope."""
     import dataclasses
 
-    base = scenes.load("impact")
-    rho_g_h = 1000.0 * 9.81 * 0.713
-    for wall, table in (("beach", {"along": [1.0, 4.0]}), ("bottom", {"along": [2.0]})):
-        sc = dataclasses.replace(base, probes={"wall": wall, **table}, load=None)
-        s = scenes.build(sc, {"dx": 0.04, "t_end": 0.1, "snapshot_every": 0.1, "probe_size": 0.02})
+    runs = (
+        ("impact", "beach", [1.0, 2.5], {"length": 5.0, "beach_length": 3.0, "dx": 0.04}, 0.713),
+        ("still-water", "bottom", [0.5], {"dx": 0.05}, 0.5),
+    )
+    for scene, wall, along, over, h in runs:
+        sc = dataclasses.replace(scenes.load(scene), probes={"wall": wall, "along": along}, load=None)
+        s = scenes.build(sc, {**over, "t_end": 0.1, "snapshot_every": 0.1, "probe_size": 0.02})
         probes = s.model.observers.probes
-        res = runner.run(s)
-        p = res.observables["probes"][-1]
-        want = 1000.0 * 9.81 * (0.713 - np.array([pr.y for pr in probes]))
-        assert np.max(np.abs(p - want)) < 0.01 * rho_g_h, (wall, table, p, want)
+        p = runner.run(s).observables["probes"][-1]
+        want = 1000.0 * 9.81 * (h - np.array([pr.y for pr in probes]))
+        assert np.max(np.abs(p - want)) < 0.01 * 1000.0 * 9.81 * h, (wall, p, want)
     # the beach's probes by height: their points on the slope, their faces along it
+    base, short = scenes.load("impact"), runs[0][3]
     sc = dataclasses.replace(base, probes={"wall": "beach", "heights": [0.1]}, load=None)
-    (probe,) = scenes.build(sc, {"dx": 0.04}).model.observers.probes
-    assert probe.y == pytest.approx(0.1) and probe.x == pytest.approx(14.5 - 10.55 + 0.1 * 14.85)
+    (probe,) = scenes.build(sc, short).model.observers.probes
+    assert probe.y == pytest.approx(0.1) and probe.x == pytest.approx(5.0 - 3.0 + 0.1 * 14.85)
     assert probe.tangent[1] / probe.tangent[0] == pytest.approx(1 / 14.85)
-    with pytest.raises(ConfigError, match="config key 'along': along = 11 m is off the wall"):
-        scenes.build(dataclasses.replace(base, probes={"wall": "beach", "along": [11.0]}, load=None), {"dx": 0.04})
+    with pytest.raises(ConfigError, match="config key 'along': along = 4 m is off the wall"):
+        scenes.build(dataclasses.replace(base, probes={"wall": "beach", "along": [4.0]}, load=None), short)
     with pytest.raises(ConfigError, match="level wall 'bottom' need along"):
-        scenes.build(dataclasses.replace(base, probes={"wall": "bottom"}, load=None), {"dx": 0.04})
+        scenes.build(dataclasses.replace(base, probes={"wall": "bottom"}, load=None), short)

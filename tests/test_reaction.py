@@ -7,7 +7,6 @@ reactions and the weight are the fluid's momentum change, step by step), and hyd
 import dataclasses
 
 import h5py
-import jax.numpy as jnp
 import numpy as np
 import pytest
 from helpers import perturbed_tank
@@ -16,7 +15,6 @@ from jsph import ensemble, plot, runner, scenes
 from jsph import walls as wl
 from jsph.config import ConfigError
 from jsph.driver import Driver
-from jsph.solver import State
 
 
 def momentum_balance(s, driver, state, first: int, steps: int) -> float:
@@ -41,21 +39,31 @@ def test_the_walls_reactions_and_the_weight_are_the_fluids_momentum_change():
     # forces of every direction), every wall recorded: Newton's third law holds pair by pair
     # (m_i a_ij = -m_j a_ji), so what is left is the ghosts' and the contact force, to round-off
     s = perturbed_tank(viscosity=True, reaction="bottom,left,right")
-    assert momentum_balance(s, Driver.start(s.model, s.params, s.dt, s.state, length=1), s.state, 0, 3) < 1e-9
+    driver = Driver.start(s.model, s.params, s.dt, s.state, length=3)
+    assert momentum_balance(s, driver, s.state, 0, 3) < 1e-9
+    # the reaction is an extra output of the same pass: without it the steps are the same
+    plain = perturbed_tank(viscosity=True)
+    a = Driver.start(plain.model, plain.params, plain.dt, plain.state, length=3).advance(plain.state, 0, 3).state
+    b = driver.advance(s.state, 0, 3).state
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
 
 
 def test_a_moving_pistons_reaction_keeps_the_balance():
-    # the soliton flume while its piston pushes: the piston's ghosts move with it and are its
-    # (float32, as runs are: the balance then holds to the velocities' rounding, measured
-    # 1e-7 of the weight; 1e-5 leaves two orders for the sum over the particles)
+    # the soliton flume while its piston moves: the piston's ghosts move with it and are its.
+    # The fluid starts at rest with the piston at the place and speed of a later time (1 mm
+    # in, at 5 % of its top speed): a state the identity holds for as for any other
+    # (float32, as runs are: the balance holds to the velocities' rounding, measured 1e-7 of
+    # the weight; 1e-5 leaves two orders for the sum over the particles)
     cfg = {"dx": 0.0125, "length": 1.2, "cfl": 1.0, "gauges": [0.5], "probes": [], "reaction": "bottom,piston,end"}
     s = scenes.build("soliton", cfg)
     piston = s.model.walls.walls[1]
     t = next(t for t in np.arange(0.05, 1.0, 0.05) if float(np.asarray(piston.motion(t, s.params.walls)[1])[0]) > 0.01)
-    steps = int(round(t / s.dt))  # the piston has 5 % of its top speed (0.22 m/s)
-    driver = Driver.start(s.model, s.params, s.dt, s.state, length=steps)
-    state = driver.advance(s.state, 0, steps).state
-    assert momentum_balance(s, driver, state, steps, 2) < 1e-5  # one step a chunk, the same compilation
+    offset = float(np.asarray(piston.motion(t, s.params.walls)[0])[0])
+    assert 0.0 < offset < 0.25 * s.dx  # inside the contact force's reach: no particle behind it
+    steps = int(round(t / s.dt))
+    driver = Driver.start(s.model, s.params, s.dt, s.state, steps * s.dt, length=2)
+    assert momentum_balance(s, driver, s.state, steps, 2) < 1e-5
 
 
 def hydrostatic_reaction(dx: float) -> tuple[float, float, float]:
@@ -68,15 +76,20 @@ def hydrostatic_reaction(dx: float) -> tuple[float, float, float]:
     return r[1, 0] / (0.5 * rho_g * 0.5**2), -r[1, 2] / (rho_g * 0.5**3 / 6.0), r[0, 0] / r[1, 0]
 
 
-def test_still_water_pushes_a_wall_with_its_hydrostatic_force_and_moment_to_second_order():
-    # ρ g h²/2 and ρ g h³/6 about the foot; measured 1.03 % / 1.8 % high at h/10 and
-    # 0.26 % / 0.35 % at h/20 (the corner's ghosts split along the two walls' normals; half
-    # each gave 2.3 % and 1.4 % low, first order)
+def test_still_water_pushes_a_wall_with_its_hydrostatic_force_and_moment():
+    # ρ g h²/2 and ρ g h³/6 about the foot; measured 0.26 % / 0.35 % high at h/20
+    fine = hydrostatic_reaction(0.025)
+    assert abs(fine[0] - 1.0) < 0.005 and abs(fine[1] - 1.0) < 0.005
+    assert fine[2] == pytest.approx(-1.0, abs=1e-4)  # the left wall: the mirror image
+
+
+@pytest.mark.slow
+def test_the_hydrostatic_wall_force_converges_at_second_order():
+    # measured 1.03 % / 1.8 % high at h/10 and 0.26 % / 0.35 % at h/20 (the corner's ghosts
+    # split along the two walls' normals; half each gave 2.3 % and 1.4 % low, first order)
     coarse, fine = hydrostatic_reaction(0.05), hydrostatic_reaction(0.025)
     for k in (0, 1):
-        assert abs(fine[k] - 1.0) < 0.005
         assert abs(coarse[k] - 1.0) > 3.0 * abs(fine[k] - 1.0)  # second order: 4× per halving
-    assert fine[2] == pytest.approx(-1.0, abs=1e-4)  # the left wall: the mirror image
 
 
 def test_a_corner_ghost_is_split_along_the_two_walls_normals():
@@ -99,8 +112,8 @@ def test_a_corner_ghost_is_split_along_the_two_walls_normals():
 
 def test_the_reaction_is_recorded_and_a_bad_wall_is_named(tmp_path):
     with pytest.raises(ConfigError, match="config key 'reaction': no wall 'roof'; allowed walls bottom, left, right"):
-        scenes.build("dam-break-wall", {"dx": 0.06, "reaction": "right,roof"})
-    s = scenes.build("dam-break-wall", {"dx": 0.06, "t_end": 0.02, "snapshot_every": 0.01, "reaction": "right"})
+        scenes.build("still-water", {"dx": 0.05, "reaction": "right,roof"})
+    s = scenes.build("still-water", {"dx": 0.05, "t_end": 0.01, "snapshot_every": 0.005, "reaction": "right"})
     res = runner.run(s, out=str(tmp_path / "r.h5"))
     assert res.status == "completed"
     assert res.observables["reaction"].shape == (res.steps, 1, 3)
@@ -116,18 +129,7 @@ def test_the_reaction_is_recorded_and_a_bad_wall_is_named(tmp_path):
     assert maxima["reaction/right/moment"]["max"] == float(moment[np.argmax(np.abs(moment))])
     assert set(maxima) >= {"reaction/right/fx", "reaction/right/fy"}
     # a scene file's [reaction] table records the same
-    sc = dataclasses.replace(scenes.load("dam-break-wall"), reaction={"walls": ["right"]})
-    assert scenes.build(sc, {"dx": 0.06}).model.observers.reaction_walls == (2,)
+    sc = dataclasses.replace(scenes.load("still-water"), reaction={"walls": ["right"]})
+    assert scenes.build(sc, {"dx": 0.05}).model.observers.reaction_walls == (2,)
     with pytest.raises(ConfigError, match=r"\[reaction\] walls"):
-        dataclasses.replace(scenes.load("dam-break-wall"), reaction={"walls": ["right", "right"]})
-
-
-def test_without_a_recorded_wall_the_step_is_unchanged():
-    # the reaction is an extra output of the same pass: the state it leaves is the same
-    s0 = perturbed_tank()
-    s1 = perturbed_tank(reaction="right")
-    a = Driver.start(s0.model, s0.params, s0.dt, s0.state, length=3).advance(s0.state, 0, 3).state
-    b = Driver.start(s1.model, s1.params, s1.dt, s1.state, length=3).advance(s1.state, 0, 3).state
-    for x, y in zip(a, b):
-        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=0, atol=1e-12)
-    assert isinstance(a, State) and jnp.asarray(a.x).dtype == jnp.float64
+        dataclasses.replace(scenes.load("still-water"), reaction={"walls": ["right", "right"]})
