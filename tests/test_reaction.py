@@ -51,10 +51,10 @@ def test_the_walls_reactions_and_the_weight_are_the_fluids_momentum_change():
 
 def test_a_moving_pistons_reaction_keeps_the_balance():
     # the soliton flume while its piston moves: the piston's ghosts move with it and are its.
-    # The fluid starts at rest with the piston at the place and speed of a later time (1 mm
-    # in, at 5 % of its top speed): a state the identity holds for as for any other
-    # (float32, as runs are: the balance holds to the velocities' rounding, measured 1e-7 of
-    # the weight; 1e-5 leaves two orders for the sum over the particles)
+    # The fluid starts at rest with the piston at the place and speed of a later time (1.6 mm
+    # in, at 7 % of its top speed): a state the identity holds for as for any other
+    # (float32, as runs are: the balance holds to the velocities' rounding, measured 5e-8 of
+    # the weight; 1e-5 leaves two orders of margin)
     cfg = {"dx": 0.0125, "length": 1.2, "cfl": 1.0, "gauges": [0.5], "probes": [], "reaction": "bottom,piston,end"}
     s = scenes.build("soliton", cfg)
     piston = s.model.walls.walls[1]
