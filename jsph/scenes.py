@@ -555,7 +555,7 @@ def _observers(
     if sc.load is not None:
         probe_wall = vertical_wall("load")
     if probe_wall is not None:
-        (x0, y0), (x1, y1) = walls[probe_wall].vertices
+        (_, y0), (_, y1) = walls[probe_wall].vertices
         foot, top = min(y0, y1), min(max(y0, y1), ghost_top)
         if sc.probes is not None:
             size = _value(sc.probes.get("size", "probe_size"), cfg, "[probes] size")
@@ -602,9 +602,10 @@ def _probes_on(sc: Scene, cfg: dict, w, ghost_top: float, size: float) -> tuple:
     face along the wall."""
     (x0, y0), (x1, y1) = w.vertices
     length = math.hypot(x1 - x0, y1 - y0)
-    if "along" in sc.probes and "heights" in sc.probes:
+    along = "along" in sc.probes
+    if along and "heights" in sc.probes:
         raise ConfigError(f"scene {sc.name!r}: [probes] takes heights or along, not both")
-    if "along" in sc.probes:
+    if along:
         values = expressions.evaluate(sc.probes["along"], cfg, "[probes] along")
         start, tangent = (x0, y0), ((x1 - x0) / length, (y1 - y0) / length)
     else:
@@ -616,7 +617,7 @@ def _probes_on(sc: Scene, cfg: dict, w, ghost_top: float, size: float) -> tuple:
     values = [values] if isinstance(values, float) else values
     out = []
     for k, v in enumerate(values):
-        if "along" in sc.probes:
+        if along:
             d, ok = v, 0.0 <= v <= length and y0 + v * tangent[1] <= ghost_top + 1e-12
             where = f"along = {v:g} m is off the wall; allowed [0, {length:.4g}] m along it, below y = {ghost_top:g} m"
         else:
@@ -624,7 +625,7 @@ def _probes_on(sc: Scene, cfg: dict, w, ghost_top: float, size: float) -> tuple:
             d, ok = v / tangent[1], 0.0 <= v <= top
             where = f"probe {v:g} m above the bed is off the wall; allowed [0, {top:.4g}] m"
         if not ok:
-            raise ConfigError(f"config key '{'along' if 'along' in sc.probes else 'probes'}': {where}")
+            raise ConfigError(f"config key '{'along' if along else 'probes'}': {where}")
         out.append(Probe(f"P{k + 1}", start[0] + d * tangent[0], start[1] + d * tangent[1], size, tangent))
     return tuple(out)
 

@@ -242,18 +242,13 @@ def step_and_reaction(model: Model, t: Array, state: State, params: Params, idx:
     times δt it is the impulse that the step's momentum update holds, so the fluid's
     momentum changes by exactly what the walls and gravity give it.
     """
-    if not reaction_walls(model):
-        new = rk4_step(lambda tt, y, a: rhs(model, tt, y, a), t, state, params.dt, (params, idx))
-        reaction = jnp.zeros((0, 3), state.x.dtype)
-    else:
 
-        def with_impulse(tt, y, a):
-            return rhs_and_reaction(model, tt, y[0], a)
+    def with_impulse(tt, y, a):  # y = (state, the reaction's impulse so far)
+        return rhs_and_reaction(model, tt, y[0], a)
 
-        k = len(reaction_walls(model))
-        y0 = (state, jnp.zeros((k, 3), state.x.dtype))
-        new, impulse = rk4_step(with_impulse, t, y0, params.dt, (params, idx))
-        reaction = impulse / params.dt
+    y0 = (state, jnp.zeros((len(reaction_walls(model)), 3), state.x.dtype))
+    new, impulse = rk4_step(with_impulse, t, y0, params.dt, (params, idx))
+    reaction = impulse / params.dt
     ws_t = wl.wall_state(model.walls, t + params.dt, params.walls, state.x.dtype)
     x, u, hit = wl.reflect_into_domain(model.walls, ws_t, new.x, new.u)
     return State(x, u, new.rho), jnp.sum(hit).astype(jnp.int32), reaction

@@ -317,14 +317,6 @@ def make_wall_set(walls: tuple[Wall, ...], patches: list[tuple[np.ndarray, np.nd
     return WallSet(tuple(walls), base, owner.astype(np.int32), float(dx), boundary(tuple(walls)))
 
 
-def _segment_distance(x: np.ndarray, a, b) -> np.ndarray:
-    """[n] distance (m) of the points ``x`` [n, 2] from the segment ``a``–``b``."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    d = b - a
-    t = np.clip((x - a) @ d / max(float(d @ d), 1e-300), 0.0, 1.0)
-    return np.linalg.norm(x - (a + t[:, None] * d), axis=1)
-
-
 class GhostGroups(NamedTuple):
     """Which wall takes each ghost's force on the fluid (static, host side).
 
@@ -347,14 +339,6 @@ class GhostGroups(NamedTuple):
     parts: tuple[np.ndarray, ...]
 
 
-def _segment_distance(x: np.ndarray, a, b) -> np.ndarray:
-    """[n] distance (m) of the points ``x`` [n, 2] from the segment ``a``–``b``."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    d = b - a
-    t = np.clip((x - a) @ d / max(float(d @ d), 1e-300), 0.0, 1.0)
-    return np.linalg.norm(x - (a + t[:, None] * d), axis=1)
-
-
 def _corner_parts(na: np.ndarray, nb: np.ndarray) -> np.ndarray:
     """[2, 2, 2] the matrices that split a force f = α n_a + β n_b into α n_a and β n_b
     (half each where the normals are parallel)."""
@@ -366,15 +350,12 @@ def _corner_parts(na: np.ndarray, nb: np.ndarray) -> np.ndarray:
 
 
 def ghost_groups(ws: WallSet) -> GhostGroups:
-    """The :class:`GhostGroups` of the scene's ghosts, found with the walls at rest."""
+    """The :class:`GhostGroups` of the scene's ghosts, found with the walls at rest (a free
+    end continued as a ray, as the ghost lattice is laid out)."""
     x = np.asarray(ws.ghost_base, float)
     bd = ws.boundary
     fixed = [s for s in range(bd.n_segments) if ws.walls[bd.owner[s]].motion is None]
-    dist = np.full((len(x), bd.n_segments), np.inf)
-    for s in fixed:
-        w = ws.walls[bd.owner[s]]
-        k = s - bd.owner.index(bd.owner[s])  # the segment's place along its wall
-        dist[:, s] = _segment_distance(x, w.vertices[k], w.vertices[k + 1])
+    dist = np.where([s in fixed for s in range(bd.n_segments)], _host_distances(bd, x), np.inf)
     tie = dist <= np.min(dist, axis=1, keepdims=True) + 1e-6 * ws.dx
     moving = np.array([ws.walls[o].motion is not None for o in ws.ghost_owner], bool) | (not fixed)
     # a ghost's kind: its owner when it moves with a wall, else the segments it is nearest to
@@ -469,10 +450,10 @@ def ghost_lattice(
     return patches
 
 
-def _within(bd: Boundary, x: np.ndarray, depth: float) -> np.ndarray:
-    """[n] True for points ``x`` [n, 2] within ``depth`` (m) of a segment of ``bd`` or of the
-    ray a free end continues as (host side, a coarse pass before :func:`nearest`)."""
-    near = np.zeros(len(x), bool)
+def _host_distances(bd: Boundary, x: np.ndarray) -> np.ndarray:
+    """[n, S] distance (m) of the points ``x`` [n, 2] from each segment of ``bd`` at rest, a
+    free end continued as a ray (host side, float64)."""
+    dist = np.empty((len(x), bd.n_segments))
     for s in range(bd.n_segments):
         a, n = bd.point[s], bd.normal[s]
         d = np.array([n[1], -n[0]])
@@ -481,8 +462,14 @@ def _within(bd: Boundary, x: np.ndarray, depth: float) -> np.ndarray:
             t = np.maximum(t, 0.0)
         if bd.end[s] >= 0:
             t = np.minimum(t, float((bd.rest[bd.end[s]] - a) @ d))
-        near |= np.linalg.norm(x - (a + t[:, None] * d), axis=1) <= depth * (1.0 + 1e-9) + 1e-12
-    return near
+        dist[:, s] = np.linalg.norm(x - (a + t[:, None] * d), axis=1)
+    return dist
+
+
+def _within(bd: Boundary, x: np.ndarray, depth: float) -> np.ndarray:
+    """[n] True for points ``x`` [n, 2] within ``depth`` (m) of a segment of ``bd`` or of the
+    ray a free end continues as (host side, a coarse pass before :func:`nearest`)."""
+    return np.any(_host_distances(bd, x) <= depth * (1.0 + 1e-9) + 1e-12, axis=1)
 
 
 def wall_motion(walls: tuple[Wall, ...], t: Array, params: Any, dtype) -> tuple[Array, Array]:

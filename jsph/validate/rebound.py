@@ -22,11 +22,8 @@ LENGTH = 2.5  # m: the piston has put the whole wave in before its front (5 % of
 SMOKE_LENGTH = 1.5  # m: the smoke tier's shorter flume (the measures made, not judged for their meaning)
 SENSOR_S = 0.01  # s: the wall's records are read through a 10 ms moving average, as a pressure sensor's
 STILL_S = (0.2, 0.8)  # s: the wall's still-water load is the median over this time, before any wave is there
-REACTION = (
-    "end",
-    "bottom",
-    "piston",
-)  # the walls whose reaction is recorded: the wall, and what else acts on the fluid
+# the walls whose reaction is recorded: the wall, and what else acts on the fluid
+REACTION = ("end", "bottom", "piston")
 
 
 def moving_average(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
@@ -68,7 +65,7 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     # a passage: twice the time from the crest to the 5 % level of the exact wave (sech²'s tail beyond it 3·10⁻⁴)
     half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
     t_end = t_wall + (0.6 if short else half + 0.1)
-    s, r, base, gauges = soliton_run(a, dx, length, t_end, {"reaction": ",".join(REACTION), **(extra or {})}, keep=True)
+    s, r, base, gauges = soliton_run(a, dx, length, t_end, {**(extra or {}), "reaction": ",".join(REACTION)}, keep=True)
     rho0 = float(s.config["rho0"])
     o = r.observables
     t, eta = o["t"], o["eta"]
@@ -103,14 +100,15 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     dt = float(s.dt)
     rx = r.observables["reaction"][:, :, 0] / rho0  # [K, walls] (m³/s²)
     steps = (t > t_a + 0.5 * dt) & (t <= t_b + 0.5 * dt)
-    r_still = float(np.median(rx[still, 0]))
-    impulse_r = float(np.sum(rx[steps, 0] - r_still)) * dt
+    end = REACTION.index("end")
+    r_still = float(np.median(rx[still, end]))
+    impulse_r = float(np.sum(rx[steps, end] - r_still)) * dt
     impulse_all = float(np.sum(rx[steps])) * dt  # the walls' reactions together
     # the rest of the momentum: the level bed's push along it (0 at rest), and the piston's
     # above its still-water value (minus the wall's: the wave is being made before that)
     bed = float(np.sum(rx[steps, REACTION.index("bottom")])) * dt
     piston = float(np.sum(rx[steps, REACTION.index("piston")] + r_still)) * dt
-    r_excess = moving_average(t, rx[:, 0], SENSOR_S) - r_still
+    r_excess = moving_average(t, rx[:, end], SENSOR_S) - r_still
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
     n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
