@@ -17,6 +17,10 @@ Layout (later versions add groups, never rename)::
   /wall/{t, force, p_max, moment}  attrs y_bottom, y_top, wall
                                                      force (N/m), maximum pressure (Pa),
                                                      moment about the foot y_bottom (N m/m)
+  /reaction/WALL/{t, fx, fy, moment}  attrs wall   the force (N/m) and moment about the
+                                                     wall's foot (N m/m) the fluid exerts on it
+
+Each observable's groups are laid out by its kind (:mod:`jsph.observables`, ``series``).
 
 Times in s, lengths in m, pressures in Pa. ``status`` is ``interrupted`` until the run
 ends, then ``completed`` or ``unstable``; a file is flushed after every chunk of steps, so
@@ -36,6 +40,7 @@ import numpy as np
 import jsph
 from jsph import provenance
 from jsph.diagnostics import NAMES
+from jsph.observables import column
 
 STATUSES = ("completed", "unstable", "interrupted")
 
@@ -118,42 +123,31 @@ class RunFile:
             if isinstance(obj, h5py.Dataset) and obj.maxshape and obj.maxshape[0] is None and obj.shape[0] > steps:
                 obj.resize((steps,) + obj.shape[1:])
 
-        for group in ("diagnostics", "gauges", "probes", "runup", "wall", "reaction"):
-            if group in self.h5:
-                self.h5[group].visititems(cut)
+        self.h5.visititems(cut)  # every per-step series; snapshots and checkpoint are fixed-size
         n_keep = int(self.h5["checkpoint"].attrs["n_snapshots"])
         for name in sorted(self.h5["snapshots"]):
             if int(name) >= n_keep:
                 del self.h5["snapshots"][name]
         self.n_snapshots = n_keep
 
-    def add_observers(self, obs, dt: float = 0.0) -> None:
-        """Creates the groups of a :class:`jsph.observables.Observers` (``dt``: the time step, s,
-        for the probes' averaging window)."""
-        for gauge in obs.gauges:
-            self._series(f"gauges/{gauge.name}", ("t", "eta", "q"), {"x": gauge.x, "bed": gauge.bed})
-        extra = ("p_raw",) if obs.probe_average > 1 else ()
-        for probe in obs.probes:
-            self._series(
-                f"probes/{probe.name}",
-                ("t", "p") + extra,
-                {
-                    "x": probe.x,
-                    "y": probe.y,
-                    "size": probe.size,
-                    "average_steps": obs.probe_average,
-                    "average_window_s": obs.probe_average * dt,
-                    "wall": obs.wall_name(obs.probe_wall),
-                },
-            )
-        if obs.runup_wall is not None:
-            self._series("runup", ("t", "eta"), {"wall": obs.wall_name(obs.runup_wall)})
-        if obs.wall_line is not None:
-            line = {"y_bottom": obs.wall_line[0], "y_top": obs.wall_line[1], "wall": obs.wall_name(obs.probe_wall)}
-            self._series("wall", ("t", "force", "p_max", "moment"), line)
-        for k in obs.reaction_walls:
-            name = obs.wall_name(k)
-            self._series(f"reaction/{name}", ("t", "fx", "fy", "moment"), {"wall": name})
+    def add_series(self, series) -> None:
+        """Creates the groups of a run's observables: each
+        :class:`jsph.observables.Series` (path, attributes, columns) with ``t`` and its columns."""
+        for s in series:
+            self._series(s.path, ("t",) + tuple(name for name, _, _ in s.columns), s.attrs)
+
+    def append_series(self, series, t: np.ndarray, rec: dict) -> None:
+        """Appends a chunk's records ``rec`` (by key, [K, ...]) at times ``t`` [K] (s) to the
+        groups ``series`` (:class:`jsph.observables.Series`). A group or dataset that the
+        file lacks — a resumed file written before it was recorded — is left out."""
+        for s in series:
+            if not self.has(s.path):
+                continue
+            self.append(f"{s.path}/t", t)
+            for name, key, index in s.columns:
+                values = column(rec, key, index)
+                if values is not None and self.has(f"{s.path}/{name}"):
+                    self.append(f"{s.path}/{name}", values)
 
     def has(self, path: str) -> bool:
         """Whether the file has the series ``path`` (a file written by an older version may lack

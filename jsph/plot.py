@@ -69,78 +69,34 @@ def plot_snapshots(
 
 
 def plot_series(path: str, out_dir: Optional[str] = None) -> list[str]:
-    """Writes PNGs of the recorded time series: gauges (η), probes (p), run-up, wall load,
-    the walls' reaction.
+    """Writes PNGs of the recorded time series, one per figure that the registered
+    observables (:mod:`jsph.observables`) draw from the file: gauges (η) and η over x and t,
+    run-up and wall load, probes (p), the walls' reaction.
 
     Only the groups the run file has are drawn. Returns the PNG paths.
     """
     import h5py
 
+    from jsph.observables import OBSERVABLES
+
     out_dir = out_dir or os.path.dirname(os.path.abspath(path))
     stem = os.path.splitext(os.path.basename(path))[0]
     written = []
-
-    def save(fig, what):
-        name = os.path.join(out_dir, f"{stem}_{what}.png")
-        fig.savefig(name, bbox_inches="tight")
-        plt.close(fig)
-        written.append(name)
-
     with h5py.File(path, "r") as f:
         scene = f.attrs.get("scene", "")
-        for group, key, label, scale in (("gauges", "eta", "η (m)", 1.0), ("probes", "p", "p (mbar)", 0.01)):
-            if group not in f or not len(f[group]):
-                continue
-            fig, ax = plt.subplots(figsize=(8, 3.5), dpi=110)
-            for name in f[group]:
-                g = f[group][name]
-                where = f"x = {g.attrs['x']:g} m" if group == "gauges" else f"y = {g.attrs['y']:.4g} m"
-                ax.plot(g["t"][()], g[key][()] * scale, lw=1, label=f"{name} ({where})")
-            ax.set_xlabel("t (s)")
-            ax.set_ylabel(label)
-            ax.set_title(f"{scene}: {group}")
-            ax.legend(fontsize=8)
-            save(fig, group)
-        if "gauges" in f and len(f["gauges"]) >= 3:
-            names = sorted(f["gauges"], key=lambda k: f["gauges"][k].attrs["x"])
-            xs = np.array([f["gauges"][k].attrs["x"] for k in names])
-            t = f["gauges"][names[0]]["t"][()]
-            eta = np.stack([f["gauges"][k]["eta"][()] for k in names], axis=1)
-            fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
-            lim = float(np.max(np.abs(eta))) or 1.0
-            mesh = ax.pcolormesh(xs, t, eta, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="nearest")
-            ax.set_xlabel("x (m)")
-            ax.set_ylabel("t (s)")
-            ax.set_title(f"{scene}: η over x and t")
-            fig.colorbar(mesh, ax=ax, label="η (m)")
-            save(fig, "space_time")
-        if "runup" in f or "wall" in f:
-            rows = [k for k in ("runup", "wall") if k in f]
-            fig, axes = plt.subplots(len(rows), 1, figsize=(8, 3 * len(rows)), dpi=110, squeeze=False)
-            for ax, k in zip(axes[:, 0], rows):
-                g = f[k]
-                if k == "runup":
-                    ax.plot(g["t"][()], g["eta"][()], lw=1)
-                    ax.set_ylabel("run-up (m)")
-                else:
-                    ax.plot(g["t"][()], g["force"][()], lw=1)
-                    ax.set_ylabel("force (N/m)")
-                ax.set_xlabel("t (s)")
-            axes[0, 0].set_title(f"{scene}: end wall")
-            save(fig, "wall")
-        if "reaction" in f and len(f["reaction"]):
-            fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), dpi=110, sharex=True)
-            for k, name in enumerate(f["reaction"]):
-                g = f["reaction"][name]
-                t = g["t"][()]
-                top.plot(t, g["fx"][()], color=f"C{k}", lw=1, label=f"{name}: fx")
-                top.plot(t, g["fy"][()], color=f"C{k}", lw=1, ls="--", label=f"{name}: fy")
-                bottom.plot(t, g["moment"][()], color=f"C{k}", lw=1, label=name)
-            top.set_ylabel("force on the wall (N/m)")
-            bottom.set_ylabel("moment about its foot (N m/m)")
-            bottom.set_xlabel("t (s)")
-            top.set_title(f"{scene}: the walls' reaction")
-            top.legend(fontsize=8)
-            bottom.legend(fontsize=8)
-            save(fig, "reaction")
+        figures: dict[str, list] = {}
+        for kind in OBSERVABLES.values():
+            for panel in kind.panels(f):
+                figures.setdefault(panel.figure, []).append(panel)
+        for what, panels in figures.items():
+            height = sum(p.height for p in panels)
+            fig, axes = plt.subplots(len(panels), 1, figsize=(8, height), dpi=110, squeeze=False, sharex=True)
+            for ax, panel in zip(axes[:, 0], panels):
+                panel.draw(fig, ax)
+            axes[0, 0].set_title(f"{scene}: {panels[0].title}")
+            axes[-1, 0].set_xlabel(panels[-1].xlabel)
+            name = os.path.join(out_dir, f"{stem}_{what}.png")
+            fig.savefig(name, bbox_inches="tight")
+            plt.close(fig)
+            written.append(name)
     return written

@@ -21,6 +21,7 @@ import jax
 import numpy as np
 
 from jsph import eos as tait
+from jsph import observables
 from jsph.diagnostics import NAMES
 from jsph.driver import Driver
 from jsph.io import RunFile, read_attrs
@@ -42,7 +43,7 @@ class RunResult:
       wall_time_s: wall-clock time of the run (s).
       failure: a sentence saying when and where the run failed, or None.
       diagnostics: per-step series, keys t and :data:`jsph.diagnostics.NAMES`.
-      observables: per-step records of the scene's observables (see :func:`observables_of`):
+      observables: per-step records of the scene's observables (see :mod:`jsph.observables`):
         ``t`` [K] and, where the scene has them, ``eta`` [K, gauges], ``runup`` [K],
         ``probes`` [K, probes] (moving-averaged), ``probes_raw``, ``force`` [K], ``p_max`` [K], ``moment`` [K],
         ``reaction`` [K, walls, 3] (fx, fy (N/m), moment (N m/m) of each recorded wall, the mean
@@ -67,19 +68,6 @@ class RunResult:
     path: Optional[str]
 
 
-def trailing_mean(raw: np.ndarray, tail: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Moving average over the last ``n`` samples of ``raw`` [K, ...], continuing from the
-    ``tail`` of earlier samples (fewer than n at the start). Returns (mean [K, ...], new tail)."""
-    if n <= 1:
-        return raw, tail[:0]
-    both = np.concatenate([tail, raw], axis=0)
-    c = np.concatenate([np.zeros((1,) + both.shape[1:]), np.cumsum(both, axis=0)], axis=0)
-    idx = np.arange(len(tail), len(both))
-    lo = np.maximum(idx + 1 - n, 0)
-    mean = (c[idx + 1] - c[lo]) / (idx + 1 - lo).reshape((-1,) + (1,) * (both.ndim - 1))
-    return mean, both[-(n - 1) :]
-
-
 def chunk_length(most: int, interval: int) -> int:
     """The steps of a compiled chunk: at most ``most``, and a near divisor of ``interval`` (the
     steps between snapshots or checkpoints), so that each interval is made of whole chunks.
@@ -90,34 +78,6 @@ def chunk_length(most: int, interval: int) -> int:
     """
     pieces = -(-interval // most)  # ceil
     return -(-interval // pieces)
-
-
-def _write_observables(f, obs, t: np.ndarray, rec: dict) -> None:
-    for k, gauge in enumerate(obs.gauges):
-        f.append(f"gauges/{gauge.name}/t", t)
-        f.append(f"gauges/{gauge.name}/eta", rec["eta"][:, k])
-        if "q" in rec and f.has(f"gauges/{gauge.name}/q"):  # a resumed file from before q has none
-            f.append(f"gauges/{gauge.name}/q", rec["q"][:, k])
-    for k, probe in enumerate(obs.probes):
-        f.append(f"probes/{probe.name}/t", t)
-        f.append(f"probes/{probe.name}/p", rec["probes"][:, k])
-        if obs.probe_average > 1:
-            f.append(f"probes/{probe.name}/p_raw", rec["probes_raw"][:, k])
-    if obs.runup_wall is not None:
-        f.append("runup/t", t)
-        f.append("runup/eta", rec["runup"])
-    if obs.wall_line is not None:
-        f.append("wall/t", t)
-        f.append("wall/force", rec["force"])
-        f.append("wall/p_max", rec["p_max"])
-        if f.has("wall/moment"):  # a resumed file from before the moment was recorded has none
-            f.append("wall/moment", rec["moment"])
-    for k, wall in enumerate(obs.reaction_walls):
-        path = f"reaction/{obs.wall_name(wall)}"
-        if f.has(path):  # a resumed file from before the reaction was recorded has none
-            f.append(f"{path}/t", t)
-            for c, name in enumerate(("fx", "fy", "moment")):
-                f.append(f"{path}/{name}", rec["reaction"][:, k, c])
 
 
 @dataclass(frozen=True)
@@ -160,13 +120,17 @@ class Recorder:
     kept, as :class:`RunResult` holds it.
     """
 
-    def __init__(self, setup: Setup, f: Optional[RunFile], keep_snapshots: bool, probe_tail: np.ndarray):
+    def __init__(self, setup: Setup, f: Optional[RunFile], keep_snapshots: bool, probe_tail: Optional[np.ndarray]):
         params = setup.params
         self.file = f
         self.observers = setup.model.observers
         self.eos = tait.Tait(float(params.physics.rho0), setup.c0, float(params.physics.gamma))
         self.keep_snapshots = keep_snapshots
-        self.probe_tail = probe_tail
+        self.kinds = observables.recorded(self.observers)
+        self.series_layout = observables.layout(self.observers, setup.dt)
+        self.carries = {k.name: k.carry0(self.observers) for k in self.kinds}
+        if "probes" in self.carries and probe_tail is not None:
+            self.carries["probes"] = probe_tail
         self.diagnostics: dict[str, list] = {k: [] for k in ("t",) + NAMES}
         self.observed: dict[str, list] = {}
         self.snapshots: list = []
@@ -181,7 +145,7 @@ class Recorder:
         obs = model.observers
         state, step, mult = setup.state, 0, model.neighbours.capacity_multiplier
         next_snap = Schedule.of(setup).per_snapshot
-        tail = np.zeros((0, len(obs.probes) if obs else 0))
+        tail = None
         f = None
         if resume:
             if out is None:
@@ -191,8 +155,8 @@ class Recorder:
             dtype = setup.state.x.dtype
             state = State(*(jax.numpy.asarray(ck[k], dtype) for k in ("x", "u", "rho")))
             step, next_snap, mult = ck["step"], ck["next_snapshot_step"], ck["capacity_multiplier"]
-            if tail.shape[1]:  # a scene without probes keeps its empty tail
-                tail = ck["probe_tail"].reshape((-1, tail.shape[1]))
+            if obs is not None and obs.probes:  # a scene without probes keeps its empty tail
+                tail = ck["probe_tail"].reshape((-1, len(obs.probes)))
             f.truncate(step)
         elif out is not None:
             f = RunFile(
@@ -209,8 +173,7 @@ class Recorder:
                     "n_ghosts": model.n_ghosts,
                 },
             )
-            if obs is not None:
-                f.add_observers(obs, setup.dt)
+            f.add_series(observables.layout(obs, setup.dt))
         return cls(setup, f, keep_snapshots, tail), state, step, next_snap, mult
 
     def record(self, res) -> None:
@@ -221,14 +184,13 @@ class Recorder:
         obs, f = self.observers, self.file
         if obs is not None:
             rec = {k: np.asarray(v)[valid] for k, v in res.obs.items()}
-            if "probes" in rec:
-                rec["probes_raw"] = rec["probes"]
-                rec["probes"], self.probe_tail = trailing_mean(rec["probes_raw"], self.probe_tail, obs.probe_average)
+            for kind in self.kinds:
+                rec, self.carries[kind.name] = kind.finish(obs, rec, self.carries[kind.name])
             rec["t"] = self.diagnostics["t"][-1]
             for k, v in rec.items():
                 self.observed.setdefault(k, []).append(v)
             if f is not None:
-                _write_observables(f, obs, rec["t"], rec)
+                f.append_series(self.series_layout, rec["t"], rec)
         if f is not None:
             f.append_diagnostics({k: v[-1] for k, v in self.diagnostics.items()})
 
@@ -243,7 +205,8 @@ class Recorder:
 
     def checkpoint(self, state: State, step: int, t: float, next_snap: int, multiplier: float) -> None:
         if self.file is not None:
-            self.file.write_checkpoint(state, step, t, next_snap, multiplier, self.probe_tail)
+            tail = self.carries.get("probes", np.zeros((0, 0)))
+            self.file.write_checkpoint(state, step, t, next_snap, multiplier, tail)
             self.file.flush()
 
     def progress(self, wall_s: float) -> None:

@@ -187,7 +187,7 @@ def test_gauges_from_text():
 
 
 def test_trailing_mean_continues_across_chunks():
-    from jsph.runner import trailing_mean
+    from jsph.observables import trailing_mean
 
     raw = np.arange(20.0)[:, None] ** 2
     whole, _ = trailing_mean(raw, np.zeros((0, 1)), 5)
@@ -227,3 +227,47 @@ def test_probes_on_a_sloping_and_on_a_level_wall_read_still_waters_pressure():
         scenes.build(dataclasses.replace(base, probes={"wall": "beach", "along": [4.0]}, load=None), short)
     with pytest.raises(ConfigError, match="level wall 'bottom' need along"):
         scenes.build(dataclasses.replace(base, probes={"wall": "bottom"}, load=None), short)
+
+
+def test_a_new_kind_of_record_is_one_registered_object(tmp_path):
+    """A kind of record registered from outside the package — here the fluid's centroid, a
+    function of the state — is measured in the compiled chunk, kept, written to its own HDF5
+    group and drawn, with nothing else changed; the shipped kinds' groups are as before."""
+    import h5py
+
+    from jsph import plot
+
+    class Centroid(ob.Observable):
+        name = "centroid"
+
+        def present(self, obs):
+            return True
+
+        def measure(self, obs, fields):
+            return {"centroid": jnp.sum(fields.vol[:, None] * fields.x, axis=0) / jnp.sum(fields.vol)}
+
+        def series(self, obs, dt):
+            return [ob.Series("centroid", {"of": "fluid"}, (("x", "centroid", (0,)), ("y", "centroid", (1,))))]
+
+        def panels(self, f):
+            t, y = f["centroid/t"][()], f["centroid/y"][()]
+            return [ob.Panel("centroid", lambda fig, ax: ax.plot(t, y), 3.0, "centroid")]
+
+    ob.register(Centroid)
+    try:
+        s = scenes.build("still-water", {"dx": 0.05, "t_end": 0.01, "snapshot_every": 0.005, "reaction": "right"})
+        res = runner.run(s, out=str(tmp_path / "c.h5"))
+        pngs = plot.plot_series(str(tmp_path / "c.h5"))
+    finally:
+        del ob.OBSERVABLES["centroid"]
+    assert res.status == "completed"
+    vol = np.asarray(s.params.mass) / np.asarray(res.state.rho)
+    expected = (vol[:, None] * np.asarray(res.state.x)).sum(axis=0) / vol.sum()
+    np.testing.assert_allclose(res.observables["centroid"][-1], expected, rtol=1e-6)
+    with h5py.File(tmp_path / "c.h5", "r") as f:
+        assert sorted(f["centroid"]) == ["t", "x", "y"] and f["centroid"].attrs["of"] == "fluid"
+        np.testing.assert_array_equal(f["centroid/y"][()], res.observables["centroid"][:, 1])
+        np.testing.assert_array_equal(f["centroid/t"][()], f["reaction/right/t"][()])
+        assert sorted(f["reaction/right"]) == ["fx", "fy", "moment", "t"]
+    assert str(tmp_path / "c_centroid.png") in pngs and str(tmp_path / "c_reaction.png") in pngs
+    assert list(ob.OBSERVABLES) == ["gauges", "runup", "probes", "wall", "reaction"]
