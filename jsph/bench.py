@@ -201,7 +201,7 @@ def measure(
         "rebuild_every": rebuild_every,
         "mem_per_particle_kb": None,
         "overflowed": bool(out.nbrs.did_buffer_overflow),
-        "cfl": float(setup.config["cfl"]),
+        "cfl": float(setup.config.cfl),
         "sim_time": sim_time,
         "rebuilds": rebuilds,
         "redone_chunks": redone,
@@ -223,10 +223,10 @@ def soliton_accuracy(setup, gauges: list) -> dict:
     from jsph import wavemaker as wm
 
     cfg = setup.config
-    a, h, length = float(cfg["a"]), float(cfg["h"]), float(cfg["length"])
+    a, h, length = float(cfg.a), float(cfg.h), float(cfg.length)
     t = np.concatenate([tt for tt, _ in gauges])
     eta = np.concatenate([e for _, e in gauges])
-    width = cfg.get("soliton_width", "kdv")
+    width = cfg.soliton_width
     t_wall = wm.solitary_crest_time(length, a, h, width=width)
     crests = {}
     for k, x in enumerate(SOLITON_GAUGES):

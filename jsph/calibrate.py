@@ -368,7 +368,7 @@ def _rows_on_one_device(fm: ForwardModel) -> ForwardModel:
     if m.neighbours.row_devices == 1:
         return fm
     m = replace(m, neighbours=m.neighbours._replace(row_devices=1))
-    setup = replace(fm.setup, model=m, config={**fm.setup.config, "row_devices": 1})
+    setup = replace(fm.setup, model=m, config=fm.setup.config.replace(row_devices=1))
     chunk, remat = make_chunk(m, fm.chunk_steps), make_chunk(m, fm.chunk_steps, remat_steps=True)
     return replace(fm, setup=setup, _chunk=chunk, _chunk_remat=remat)
 

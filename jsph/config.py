@@ -1,14 +1,18 @@
 """Configuration schemas: every value a run reads, with its type, unit, default and range.
 
-A configuration is a flat dict. :func:`validate` checks it once, where it is read: an
-unknown key, a wrong type or a value out of range raises :class:`ConfigError` naming the
-key and what it allows. Strings map to classes in the scene builders and nowhere else.
+A user's configuration is a flat dict (or a scene file's table, or ``--set KEY=VALUE``).
+:func:`validate` checks it once, where it is read: an unknown key, a wrong type or a value
+out of range raises :class:`ConfigError` naming the key and what it allows. :func:`freeze`
+makes the checked values a :class:`Config`: typed (each value of its entry's kind), frozen,
+read by attribute (``cfg.dx``). Strings map to classes in the scene builders and nowhere
+else.
 """
 
 from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -107,6 +111,72 @@ def validate(schema: dict[str, Param], values: dict[str, Any]) -> dict[str, Any]
         v = values.get(name, p.default)
         out[name] = None if v is None else p.check(v)
     return out
+
+
+_TYPES = {"float": float, "int": int, "bool": bool, "str": str, "floats": tuple}
+
+
+class Config(Mapping):
+    """A validated configuration: every key of its schema with a value of that key's kind
+    (``float``, ``int``, ``bool``, ``str``, a tuple of floats; None where a key is unset),
+    frozen, read by attribute (``cfg.dx``, ``cfg.t_end``). It is also a read-only mapping of
+    the same values (``cfg["dx"]``, ``dict(cfg)``) for formulas that name keys and for
+    records. Made by :func:`freeze`; :meth:`replace` is a changed copy, checked again."""
+
+    __slots__ = ("_values", "_schema")
+
+    def __init__(self, values: dict[str, Any], schema: dict[str, Param]):
+        frozen = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+        object.__setattr__(self, "_values", frozen)
+        object.__setattr__(self, "_schema", dict(schema))
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self._values[name]
+        except KeyError:
+            raise AttributeError(f"no config key {name!r}; known keys: {', '.join(sorted(self._values))}") from None
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"a Config is frozen: cfg.replace({name}=...) makes a changed copy")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError("a Config is frozen")
+
+    def __getitem__(self, key: str) -> Any:
+        return self._values[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __repr__(self) -> str:
+        return f"Config({self._values!r})"
+
+    def __reduce__(self):
+        return (Config, (self._values, self._schema))
+
+    def replace(self, **changes: Any) -> Config:
+        """A copy with ``changes``, each checked against its key's entry."""
+        return freeze(self._schema, {**self._values, **changes})
+
+    def types(self) -> dict[str, type]:
+        """Each key's Python type (float, int, bool, str or tuple)."""
+        return {k: _TYPES[p.kind] for k, p in self._schema.items()}
+
+    def entry(self, key: str) -> Param:
+        """The schema's entry of ``key`` (its kind, unit, doc and range)."""
+        return self._schema[key]
+
+
+def freeze(schema: dict[str, Param], values: dict[str, Any]) -> Config:
+    """The :class:`Config` of ``values`` (every key of ``schema``, as :func:`validate`
+    returns them; each is checked again against its entry)."""
+    missing = sorted(set(schema) - set(values))
+    if missing:
+        raise ConfigError(f"config keys {missing} have no value; known keys: {', '.join(sorted(schema))}")
+    return Config(validate(schema, values), schema)
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Mapping
 from typing import Any
 
 import h5py
@@ -58,7 +59,7 @@ class RunFile:
         a["status"] = "interrupted"
         a["wall_time_s"] = 0.0
         for k, v in attrs.items():
-            a[k] = json.dumps(v) if isinstance(v, dict) else v
+            a[k] = json.dumps(dict(v)) if isinstance(v, Mapping) else v
         self._series("diagnostics", ("t",) + NAMES)
         self.h5.create_group("snapshots")
         self.n_snapshots = 0
@@ -173,7 +174,7 @@ class RunFile:
         for k, v in attrs.items():
             if k == "status" and v not in STATUSES:
                 raise ValueError(f"status must be one of {STATUSES}, got {v!r}")
-            self.h5.attrs[k] = json.dumps(v) if isinstance(v, dict) else v
+            self.h5.attrs[k] = json.dumps(dict(v)) if isinstance(v, Mapping) else v
 
     def flush(self) -> None:
         self.h5.flush()

@@ -100,9 +100,9 @@ class Schedule:
     def of(cls, setup: Setup) -> Schedule:
         dt = setup.dt
         per_snap = max(1, int(round(setup.snapshot_every / dt)))
-        ckpt_every = setup.config.get("checkpoint_every") or setup.snapshot_every
+        ckpt_every = setup.config.checkpoint_every or setup.snapshot_every
         per_ckpt = max(1, int(round(ckpt_every / dt)))
-        length = chunk_length(setup.config["chunk_steps"], min(per_snap, per_ckpt))
+        length = chunk_length(setup.config.chunk_steps, min(per_snap, per_ckpt))
         return cls(int(round(setup.t_end / dt)), per_snap, per_ckpt, length)
 
     def next_chunk(self, step: int, next_snapshot: int, next_checkpoint: int) -> int:
@@ -165,7 +165,7 @@ class Recorder:
                     "scene": setup.scene,
                     "scene_file": setup.scene_file,
                     "config": setup.config,
-                    "dtype": setup.config["dtype"],
+                    "dtype": setup.config.dtype,
                     "dx": setup.dx,
                     "dt": setup.dt,
                     "c0": setup.c0,

@@ -33,7 +33,7 @@ from jsph import eos as tait
 from jsph import expressions
 from jsph import walls as wl
 from jsph import wavemaker as wm
-from jsph.config import ConfigError, read_csv_columns, validate
+from jsph.config import Config, ConfigError, freeze, read_csv_columns, validate
 from jsph.integrate import time_step
 from jsph.kernels import KERNELS
 from jsph.neighbours import NeighbourSpec
@@ -105,19 +105,19 @@ def _row_devices(wanted: int) -> int:
     return wanted or cpu_row_devices()
 
 
-def _terms(cfg: dict) -> tuple:
+def _terms(cfg: Config) -> tuple:
     """The term objects of a configuration: its ``diffusion`` and ``viscosity`` keys
     (whose defaults are what the scene's ``terms`` name) on top of continuity, pressure
     and gravity."""
     names = ["continuity"]
-    if cfg["diffusion"] != "none":
-        names.append(cfg["diffusion"])
+    if cfg.diffusion != "none":
+        names.append(cfg.diffusion)
     names += ["pressure", "gravity"]
-    if cfg["viscosity"]:
+    if cfg.viscosity:
         names.append("viscosity")
-    if cfg["shifting"]:
+    if cfg.shifting:
         names.append("shifting")
-    made = {"shifting": lambda: TERMS["shifting"](1.0 / cfg["eps_over_dx"], KERNELS[cfg["kernel"]]())}
+    made = {"shifting": lambda: TERMS["shifting"](1.0 / cfg.eps_over_dx, KERNELS[cfg.kernel]())}
     return tuple(made.get(n, TERMS[n])() for n in names)
 
 
@@ -133,13 +133,13 @@ def _block(x0: float, width: float, height: float, dx: float, y0: float = 0.0) -
     return np.stack([gx.ravel(), gy.ravel()], axis=1), hx, hy
 
 
-def _numerics(cfg: dict):
+def _numerics(cfg: Config):
     """(dtype, kernel, ε (m), support radius (m)) of a configuration; checks the CFL."""
-    if cfg["cfl"] > STABLE_CFL and not cfg["allow_unstable_cfl"]:
-        raise ConfigError(f"config key 'cfl' = {cfg['cfl']}: allowed (0, {STABLE_CFL}] (stable limit of RK4)")
-    dtype = jnp.float64 if cfg["dtype"] == "float64" else jnp.float32
-    kernel = KERNELS[cfg["kernel"]]()
-    eps = cfg["eps_over_dx"] * cfg["dx"]
+    if cfg.cfl > STABLE_CFL and not cfg.allow_unstable_cfl:
+        raise ConfigError(f"config key 'cfl' = {cfg.cfl}: allowed (0, {STABLE_CFL}] (stable limit of RK4)")
+    dtype = jnp.float64 if cfg.dtype == "float64" else jnp.float32
+    kernel = KERNELS[cfg.kernel]()
+    eps = cfg.eps_over_dx * cfg.dx
     return dtype, kernel, eps, kernel.support * eps
 
 
@@ -162,43 +162,49 @@ def read_stroke_file(path: str, column: str = "x") -> tuple[np.ndarray, np.ndarr
     return t, x
 
 
-def _check_soliton(cfg: dict) -> None:
-    if cfg["a"] / cfg["h"] > SOLITARY_LIMIT:
+def _check_soliton(cfg: Config) -> None:
+    if cfg.a / cfg.h > SOLITARY_LIMIT:
         raise ConfigError(
-            f"config key 'a' = {cfg['a']}: a/h = {cfg['a'] / cfg['h']:.3g} is above the solitary-wave limit "
-            f"{SOLITARY_LIMIT}; allowed (0, {SOLITARY_LIMIT * cfg['h']:.4g}] m for h = {cfg['h']} m"
+            f"config key 'a' = {cfg.a}: a/h = {cfg.a / cfg.h:.3g} is above the solitary-wave limit "
+            f"{SOLITARY_LIMIT}; allowed (0, {SOLITARY_LIMIT * cfg.h:.4g}] m for h = {cfg.h} m"
         )
 
 
-def _wave_maker(cfg: dict, kind: str, depth: float):
+def _wave_maker(cfg: Config, kind: str, depth: float):
     """(stroke(t, params) -> (x_b, u_b), its traced parameters, stroke range (m)) of the wave
     maker ``kind`` in water ``depth`` (m) deep."""
-    g = cfg["g"]
+    g = cfg.g
     if kind == "goring":
         _check_soliton(cfg)
-        width = cfg["soliton_width"]
+        width = cfg.soliton_width
         front = None
         if width == "exact":
             try:
-                front = wm.exact_front(cfg["a"], depth)
+                front = wm.exact_front(cfg.a, depth)
             except ValueError as err:
-                raise ConfigError(f"config key 'a' = {cfg['a']}: {err}") from None
+                raise ConfigError(f"config key 'a' = {cfg.a}: {err}") from None
 
         def goring(t, params):
             return wm.solitary_stroke(t, params["a"], params["h"], g, width=width, front=front)
 
-        return goring, {"a": cfg["a"], "h": depth}, (0.0, wm.solitary_stroke_length(cfg["a"], depth, g, width))
+        return goring, {"a": cfg.a, "h": depth}, (0.0, wm.solitary_stroke_length(cfg.a, depth, g, width))
     if kind == "regular":
-        ramp = cfg["ramp_periods"]
+        ramp = cfg.ramp_periods
 
         def regular(t, params):
             return wm.regular_stroke(t, params["a"], params["f"], ramp)
 
-        return regular, {"a": cfg["a"], "f": cfg["f"]}, (-cfg["a"], cfg["a"])
-    if cfg["stroke_file"] is None:
+        return regular, {"a": cfg.a, "f": cfg.f}, (-cfg.a, cfg.a)
+    if cfg.stroke_file is None:
         raise ConfigError("config key 'stroke_file': a series wave maker needs a CSV file with columns t, x")
-    t_s, x_s = read_stroke_file(cfg["stroke_file"], cfg["stroke_column"])
-    t0 = t_s[0] if cfg["stroke_t0"] is None else cfg["stroke_t0"]
+    return _series_stroke(cfg.stroke_file, cfg.stroke_column, cfg.stroke_t0)
+
+
+def _series_stroke(path: str, column: str, t0: Optional[float]):
+    """The wave maker of a measured stroke: column ``column`` (m) of the CSV ``path`` against
+    its ``t`` (s), from ``t0`` on (s; None: its first time); as :func:`_wave_maker` returns it."""
+    t_s, x_s = read_stroke_file(path, column)
+    t0 = t_s[0] if t0 is None else t0
     series = wm.series_stroke(t_s - t0, x_s)
     x_rel = x_s - x_s[0]
 
@@ -235,21 +241,21 @@ def _key_of(formula: Any) -> Optional[str]:
     return next(iter(names)) if isinstance(formula, str) and names == {formula.strip()} else None
 
 
-def _value(formula: Any, cfg: dict, where: str) -> float:
+def _value(formula: Any, cfg: Config, where: str) -> float:
     v = expressions.evaluate(formula, cfg, where)
     if not isinstance(v, float):
         raise ConfigError(f"{where} = {formula!r}: allowed a number")
     return v
 
 
-def _optional(formula: Any, cfg: dict, where: str) -> Optional[float]:
+def _optional(formula: Any, cfg: Config, where: str) -> Optional[float]:
     """``formula``'s value, or None where it names a key whose value is None (not given)."""
     if isinstance(formula, str) and formula in cfg and cfg[formula] is None:
         return None
     return _value(formula, cfg, where)
 
 
-def _wall_vertices(sc: Scene, cfg: dict) -> list[tuple[str, list[tuple[float, float]]]]:
+def _wall_vertices(sc: Scene, cfg: Config) -> list[tuple[str, list[tuple[float, float]]]]:
     out = []
     for k, w in enumerate(sc.walls):
         name = w["name"]
@@ -404,10 +410,10 @@ def _inside_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return inside
 
 
-def _fluid(sc: Scene, cfg: dict, walls: tuple, extent: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+def _fluid(sc: Scene, cfg: Config, walls: tuple, extent: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
     """The fluid at rest: (positions [N, 2], each particle's cell area [N] (m²), its region's
     still-water level [N] (m), per region (level, bounding box, key naming its depth))."""
-    dx = cfg["dx"]
+    dx = cfg.dx
     (xmin, ymin), (xmax, _) = extent
     xs, areas, levels, regions = [], [], [], []
     for k, region in enumerate(sc.fluid):
@@ -473,10 +479,10 @@ def _fluid(sc: Scene, cfg: dict, walls: tuple, extent: tuple) -> tuple[np.ndarra
     return np.concatenate(xs), np.concatenate(areas), np.concatenate(levels), regions
 
 
-def _lattice(sc: Scene, cfg: dict, regions: list) -> tuple[tuple[float, float], tuple[float, float]]:
+def _lattice(sc: Scene, cfg: Config, regions: list) -> tuple[tuple[float, float], tuple[float, float]]:
     """(origin (m), spacing (s_x, s_y) (m)) of the ghost lattice: whole cells of about δx
     over the ``lattice`` ranges of [domain], by default the first fluid region's box."""
-    dx = cfg["dx"]
+    dx = cfg.dx
     spec = sc.domain.get("lattice")
     if spec is None:
         (x0, y0), (x1, y1) = regions[0][1]
@@ -519,12 +525,12 @@ def _warn_off_lattice(walls: tuple, origin, spacing) -> None:
 
 
 def _observers(
-    sc: Scene, cfg: dict, walls: tuple, level: float, extent: tuple, ghost_top: float, dt: float, reach: float
+    sc: Scene, cfg: Config, walls: tuple, level: float, extent: tuple, ghost_top: float, dt: float, reach: float
 ):
     """The :class:`jsph.observables.Observers` of the scene's [gauges], [probes], [runup] and
     [load]; a probe window in s becomes a number of steps of ``dt`` (s); ``reach`` (m) is the
     kernel's support, within which of a wall the probes' sums look for particles."""
-    if not sc.observables and not cfg.get("reaction"):
+    if not sc.observables and not cfg.reaction:
         return None
     names = [w.name for w in walls]
     (xmin, _), (xmax, _) = extent
@@ -566,12 +572,24 @@ def _observers(
                 average = max(1, int(round(window / dt)))
         if sc.load is not None:
             wall_line = (foot, top)
-    runup_wall = vertical_wall("runup") if sc.runup is not None else None
-    runup_bed = 0.0
-    if runup_wall is not None:
-        runup_bed = min(p[1] for p in walls[runup_wall].vertices)
+    runup_wall, runup_bed, runup_segment = None, 0.0, None
+    if sc.runup is not None:
+        runup_wall = names.index(sc.runup["wall"])
+        ends = [tuple(map(float, p)) for p in walls[runup_wall].vertices]
+        if len(ends) != 2 or ends[0][1] == ends[1][1]:
+            raise ConfigError(
+                f"scene {sc.name!r}: [runup] wall {names[runup_wall]!r} is not a straight wall that rises "
+                "(allowed a vertical or a sloping segment)"
+            )
+        runup_bed = min(y for _, y in ends)
+        if not _vertical(ends):
+            if walls[runup_wall].motion is not None:
+                raise ConfigError(
+                    f"scene {sc.name!r}: [runup] wall {names[runup_wall]!r}: a sloping wall must be at rest"
+                )
+            runup_segment = (ends[0], ends[1])
     mirrors = tuple(k for k, w in enumerate(walls) if _vertical(list(w.vertices)))
-    asked = [w.strip() for w in (cfg.get("reaction") or "").split(",") if w.strip()]
+    asked = [w.strip() for w in (cfg.reaction or "").split(",") if w.strip()]
     for w in asked:
         if w not in names:
             raise ConfigError(f"config key 'reaction': no wall {w!r}; allowed walls {', '.join(names)}")
@@ -579,11 +597,12 @@ def _observers(
     reaction = tuple(names.index(w) for w in dict.fromkeys(listed + asked))
     return Observers(
         h=level,
-        dx=cfg["dx"],
+        dx=cfg.dx,
         gauges=tuple(gauges),
         mirror_walls=mirrors,
         runup_wall=runup_wall,
         runup_bed=float(runup_bed),
+        runup_segment=runup_segment,
         probes=probes,
         probe_wall=probe_wall,
         probe_origin=tuple(walls[probe_wall].point) if probe_wall is not None else (0.0, 0.0),
@@ -595,7 +614,7 @@ def _observers(
     )
 
 
-def _probes_on(sc: Scene, cfg: dict, w, ghost_top: float, size: float) -> tuple:
+def _probes_on(sc: Scene, cfg: Config, w, ghost_top: float, size: float) -> tuple:
     """The [probes] of a straight wall ``w``: at ``heights`` above its foot (its lower end;
     default: the key ``probes``) or at distances ``along`` it from its first vertex, each
     below ``ghost_top`` (m), where the wall's ghosts end; each sensor ``size`` m across, its
@@ -672,13 +691,13 @@ def _windowed(shapes: list, piston: int, x_c: float, dx: float) -> list:
     return out
 
 
-def _assemble(sc: Scene, cfg: dict) -> Setup:
+def _assemble(sc: Scene, cfg: Config) -> Setup:
     dtype, kernel, eps, support = _numerics(cfg)
-    dx = cfg["dx"]
+    dx = cfg.dx
     shapes = _wall_vertices(sc, cfg)
-    window = cfg.get("window_start")
+    window = cfg.get("window_start")  # only a flume with a wave maker has the key
     if window is not None:
-        if cfg.get("window_stroke") is None:
+        if cfg.window_stroke is None:
             raise ConfigError(
                 "config key 'window_stroke': a window (window_start) needs its piston's CSV t, x "
                 "(jsph run ... --coarse FILE.h5 writes it from a coarser run)"
@@ -701,8 +720,7 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
         if window is None:
             stroke, wall_params, stroke_range = _wave_maker(cfg, sc.wave_maker["kind"], depth)
         else:  # the window's piston replays the coarser run's flux at window_start
-            series = {"stroke_file": cfg["window_stroke"], "stroke_column": "x", "stroke_t0": cfg["window_t0"] or 0.0}
-            stroke, wall_params, stroke_range = _wave_maker({**cfg, **series}, "series", depth)
+            stroke, wall_params, stroke_range = _series_stroke(cfg.window_stroke, "x", cfg.window_t0 or 0.0)
 
         def motion(t, params):
             x_b, u_b = stroke(t, params)
@@ -746,34 +764,34 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
 
     depth_formula = sc.domain.get("depth")
     depth = level0 - extent[0][1] if depth_formula is None else _value(depth_formula, cfg, "[domain] depth")
-    c0 = cfg["c0_factor"] * math.sqrt(cfg["g"] * depth)
+    c0 = cfg.c0_factor * math.sqrt(cfg.g * depth)
     damping = None
     if sc.damping is not None:
-        zone = cfg["damping_length"]
+        zone = cfg.damping_length
         if zone is None:
             if sc.wave_maker is None or sc.wave_maker["kind"] != "regular":
                 raise ConfigError("config key 'damping_length': needs a value (m) without a regular wave maker")
-            zone = wm.linear_wavelength(1.0 / cfg["f"], cfg["h"], cfg["g"])
+            zone = wm.linear_wavelength(1.0 / cfg.f, cfg.h, cfg.g)
         end = _value(sc.damping.get("end", extent[1][0]), cfg, "[damping] end")
         if zone >= end - extent[0][0]:
             raise ConfigError(
                 f"config key 'damping_length' = {zone}: allowed (0, {end - extent[0][0]:g}) m (the flume length)"
             )
         damping = (end, zone)
-    dt = float(time_step(cfg["cfl"], eps, c0))
+    dt = float(time_step(cfg.cfl, eps, c0))
     observers = _observers(sc, cfg, walls, level0, extent, ghost_top, dt, support)
 
-    eos = tait.Tait(cfg["rho0"], c0, 7.0)
-    rho = np.asarray(tait.hydrostatic_density(eos, cfg["g"], jnp.asarray(levels - water[:, 1])), dtype=float)
+    eos = tait.Tait(cfg.rho0, c0, 7.0)
+    rho = np.asarray(tait.hydrostatic_density(eos, cfg.g, jnp.asarray(levels - water[:, 1])), dtype=float)
     mass = rho * areas
     spec = NeighbourSpec(
-        format=cfg["neighbour_format"],
+        format=cfg.neighbour_format,
         cutoff=support,
-        skin=cfg["skin_over_dx"] * dx,
+        skin=cfg.skin_over_dx * dx,
         lower=(lower[0] - dx, lower[1] - dx),
         size=(upper[0] - lower[0] + 2 * dx, upper[1] - lower[1] + 2 * dx),
-        capacity_multiplier=cfg["capacity_multiplier"],
-        row_devices=_row_devices(cfg["row_devices"]),
+        capacity_multiplier=cfg.capacity_multiplier,
+        row_devices=_row_devices(cfg.row_devices),
     )
     model = Model(
         kernel=kernel,
@@ -782,25 +800,25 @@ def _assemble(sc: Scene, cfg: dict) -> Setup:
         n_fluid=len(water),
         neighbours=spec,
         gravity=True,
-        rho_band=(cfg["rho_band_low"], cfg["rho_band_high"]),
+        rho_band=(cfg.rho_band_low, cfg.rho_band_high),
         damping=damping,
         observers=observers,
     )
     physics = Physics(
-        rho0=jnp.asarray(cfg["rho0"], dtype),
+        rho0=jnp.asarray(cfg.rho0, dtype),
         c0=jnp.asarray(c0, dtype),
         gamma=jnp.asarray(7.0, dtype),
-        g=jnp.asarray(cfg["g"], dtype),
+        g=jnp.asarray(cfg.g, dtype),
         eps=jnp.asarray(eps, dtype),
-        alpha=jnp.asarray(cfg["alpha"], dtype),
-        delta=jnp.asarray(cfg["delta"], dtype),
+        alpha=jnp.asarray(cfg.alpha, dtype),
+        delta=jnp.asarray(cfg.delta, dtype),
         level=jnp.asarray(level0, dtype),
-        shift=jnp.asarray(cfg["shift"], dtype),
+        shift=jnp.asarray(cfg.shift, dtype),
     )
     wall_params = jax.tree_util.tree_map(lambda v: jnp.asarray(v, dtype), wall_params)
     params = Params(physics=physics, mass=jnp.asarray(mass, dtype), dt=jnp.asarray(dt, dtype), walls=wall_params)
     state = State(x=jnp.asarray(water, dtype), u=jnp.zeros(water.shape, dtype), rho=jnp.asarray(rho, dtype))
-    return Setup(sc.name, cfg, model, state, params, dx, dt, c0, cfg["t_end"], cfg["snapshot_every"], sc.to_toml())
+    return Setup(sc.name, cfg, model, state, params, dx, dt, c0, cfg.t_end, cfg.snapshot_every, sc.to_toml())
 
 
 # The scene files of jsph/scene_files that read, by name (``jsph scenes`` also lists those
@@ -814,8 +832,8 @@ def build(scene: str | Scene, overrides: dict | None = None) -> Setup:
     ``scene``: a name (see ``jsph scenes``), a path to a scene file, or a :class:`Scene`.
     """
     sc = load(scene)
-    cfg = _derive(sc, validate(sc.schema(), dict(overrides or {})))
-    return _assemble(sc, cfg)
+    schema = sc.schema()
+    return _assemble(sc, freeze(schema, _derive(sc, validate(schema, dict(overrides or {})))))
 
 
 def describe(scene: str | Scene, overrides: dict | None = None) -> list[str]:

@@ -182,7 +182,7 @@ def valid_until(setup, a: float, t_crest: float) -> tuple[float, float]:
     """(window time (s) until which the window is the whole flume: the crest's passage at x_c
     plus the run to the far wall and back; the far wall's x (m))."""
     walls = setup.model.walls.walls
-    x_c = float(setup.config["window_start"])
+    x_c = float(setup.config.window_start)
     x_wall = max(x for w in walls for x, _ in w.vertices)
     back = reflection_return(walls, x_c, x_wall, float(setup.config.get("h", 0.0)), a)
     return t_crest + back, x_wall
@@ -194,7 +194,7 @@ def describe(setup, info: dict) -> str:
     until, x_wall = valid_until(setup, info["a"], info["t_crest"])
     t_end = float(setup.t_end)
     line = (
-        f"window from x = {setup.config['window_start']:g} m (t = 0 is the coarse run's {info['window_t0']:.4g} s; "
+        f"window from x = {setup.config.window_start:g} m (t = 0 is the coarse run's {info['window_t0']:.4g} s; "
         f"crest {info['a']:.4g} m at t = {info['t_crest']:.4g} s): the wall at x = {x_wall:g} m reflects back to "
         f"the window's start by t = {until:.4g} s"
     )

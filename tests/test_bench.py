@@ -53,7 +53,7 @@ def test_the_soliton_run_reports_its_crest_and_celerity():
     from jsph import wavemaker as wm
 
     a, h = 0.025, 0.1
-    setup = SimpleNamespace(config={"a": a, "h": h, "length": 5.0})
+    setup = SimpleNamespace(config=SimpleNamespace(a=a, h=h, length=5.0, soliton_width="kdv"))
     c = float(wm.solitary_celerity(a, h))
     kc = math.sqrt(3 * a / (4 * h**3)) * c
     t = np.arange(0.0, 3.5, 2e-3)

@@ -76,7 +76,7 @@ def test_soliton_amplitude_and_celerity(soliton):
     s, res = soliton
     o = res.observables
     crests = [analysis.crest(o["t"], o["eta"][:, k]) for k in range(3)]  # before the wall
-    a = s.config["a"]
+    a = s.config.a
     assert abs(crests[2][1] - a) / a < 0.10  # the crest 2 m from the piston
     c = analysis.celerity(np.array([1.0, 1.5, 2.0]), np.array([t for t, _ in crests]))
     c16 = float(wm.solitary_celerity(a, 0.1))
@@ -94,9 +94,9 @@ def test_soliton_runup_at_the_wall(soliton):
     # particle resolves the run-up to half a spacing (measured 1.98 a, 1 mm under theory)
     theory = analysis.runup_theory(a_wall, 0.1)
     assert abs(runup - theory) < 0.5 * s.dx
-    assert runup > 1.9 * s.config["a"]
+    assert runup > 1.9 * s.config.a
     # the column at the wall (the gauge next to it, with the wall's image) peaks above 2a
-    assert o["eta"][:, 3].max() > 2 * s.config["a"]
+    assert o["eta"][:, 3].max() > 2 * s.config.a
 
 
 @pytest.mark.slow

@@ -227,6 +227,39 @@ def test_probes_on_a_sloping_and_on_a_level_wall_read_still_waters_pressure():
         scenes.build(dataclasses.replace(base, probes={"wall": "beach", "along": [4.0]}, load=None), short)
     with pytest.raises(ConfigError, match="level wall 'bottom' need along"):
         scenes.build(dataclasses.replace(base, probes={"wall": "bottom"}, load=None), short)
+    with pytest.raises(ConfigError, match=r"\[runup\] wall 'bottom' is not a straight wall that rises"):
+        scenes.build(dataclasses.replace(base, runup={"wall": "bottom"}), short)
+
+
+def test_runup_on_a_slope_is_the_highest_water_touching_it():
+    """Still water h = 0.3 m over a 1:10 slope from (0, 0) (particles on the δx lattice above
+    the slope): the run-up is within δx/2 of 0; a droplet on the slope above the water raises
+    it to the droplet's cell top; one as high but 3 δx off the slope does not count; with no
+    water on the slope it is the wall's foot less h."""
+    dx, h = 0.01, 0.3
+    xs, ys = np.meshgrid((np.arange(500) + 0.5) * dx, (np.arange(30) + 0.5) * dx)
+    x = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    x = x[x[:, 1] > x[:, 0] / 10 + 0.5 * dx / np.cos(np.arctan(0.1))]  # a half cell clear of the slope
+    ends = ((0.0, 0.0), (5.0, 0.5))
+    still = float(ob.runup_on_segment(jnp.asarray(x), ends, dx, 0.0, h))
+    assert abs(still) <= 0.5 * dx
+    normal = np.array([-0.1, 1.0]) / np.hypot(0.1, 1.0)
+    on_slope = np.array([[4.0, 0.4]]) + 0.5 * dx * normal  # a droplet touching the slope at y = 0.4
+    off_slope = np.array([[3.5, 0.35]]) + 3.0 * dx * normal
+    wet = float(ob.runup_on_segment(jnp.asarray(np.concatenate([x, on_slope])), ends, dx, 0.0, h))
+    assert wet == pytest.approx(on_slope[0, 1] + 0.5 * dx - h)
+    dry = float(ob.runup_on_segment(jnp.asarray(np.concatenate([x, off_slope])), ends, dx, 0.0, h))
+    assert dry == still
+    assert float(ob.runup_on_segment(jnp.asarray(x + [0.0, 1.0]), ends, dx, 0.0, h)) == -h
+    # a flume's beach that rises out of the water (the impact flume, 2 m of a 1:2.5 beach):
+    # its still shoreline, as the scene fills it, reads within δx of 0
+    import dataclasses
+
+    sc = dataclasses.replace(scenes.load("impact"), runup={"wall": "beach"})
+    s = scenes.build(sc, {"length": 3.0, "beach_length": 2.0, "beach_slope": 2.5, "dx": 0.06})
+    assert s.model.observers.runup_segment == ((1.0, 0.0), (3.0, pytest.approx(0.8)))
+    at_rest = float(solver.observables(s.model, jnp.asarray(0.0), s.state, s.params)["runup"])
+    assert abs(at_rest) < 0.06, at_rest
 
 
 def test_a_new_kind_of_record_is_one_registered_object(tmp_path):

@@ -80,7 +80,7 @@ def main(argv=None):
     impact_setup = scenes.build("impact", {**scene, **fitted, "t_end": 12.0, "snapshot_every": 12.0})
     impact = runner.run(impact_setup)
     probes = {}
-    for k, y in enumerate(impact_setup.config["probes"]):
+    for k, y in enumerate(impact_setup.config.probes):
         record = np.asarray(impact.observables["probes"][:, k])
         read = analysis.impact_pressure(np.asarray(impact.observables["t"]), record)
         probes[f"P{k + 1} ({1000 * y:.0f} mm)"] = {key: v for key, v in read.items() if np.isscalar(v)}

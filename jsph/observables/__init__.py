@@ -28,7 +28,7 @@ from jsph.observables.gauges import Gauges, column_flux, column_height, column_k
 from jsph.observables.load import WallLoad
 from jsph.observables.probes import Probes, trailing_mean
 from jsph.observables.reaction import Reaction
-from jsph.observables.runup import Runup, runup
+from jsph.observables.runup import Runup, runup, runup_on_segment
 from jsph.observables.wall import DRY_S, WET_S, wall_pressure, wall_readings
 
 # the registry, in the order the records are measured, written and drawn
@@ -60,6 +60,7 @@ __all__ = [
     "recorded",
     "register",
     "runup",
+    "runup_on_segment",
     "trailing_mean",
     "wall_pressure",
     "wall_readings",

@@ -70,8 +70,11 @@ class Observers:
       dx: particle spacing (m).
       gauges: free-surface gauges.
       mirror_walls: indices of the vertical walls across which gauges mirror particles.
-      runup_wall: index of the vertical wall whose run-up is recorded, or None.
-      runup_bed: bed height at that wall (m); run-up is bed - h when no fluid touches it.
+      runup_wall: index of the straight wall whose run-up is recorded, or None.
+      runup_bed: the height of that wall's foot (m); run-up is runup_bed - h when no fluid
+        touches it.
+      runup_segment: the ends ((x, y), (x, y)) (m) of that wall when it slopes (a beach, at
+        rest), or None for a vertical wall (read at its current x: it may move).
       probes: pressure probes.
       probe_wall: index of the wall the probes and the wall load refer to (moves with it).
       probe_origin: that wall's first vertex at rest (m): the probes move with its offset.
@@ -91,6 +94,7 @@ class Observers:
     mirror_walls: tuple[int, ...] = ()
     runup_wall: Optional[int] = None
     runup_bed: float = 0.0
+    runup_segment: Optional[tuple[tuple[float, float], tuple[float, float]]] = None
     probes: tuple[Probe, ...] = ()
     probe_wall: Optional[int] = None
     probe_origin: tuple[float, float] = (0.0, 0.0)

@@ -142,7 +142,7 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
         res = runner.run(setup, keep_snapshots=keep_snapshots)
     v0 = fluid_volume(setup.params.mass, setup.state.rho)
     dv = abs(fluid_volume(setup.params.mass, res.state.rho) / v0 - 1.0)
-    band = 1.0 / setup.config["c0_factor"] ** 2
+    band = 1.0 / setup.config.c0_factor**2
     out = {
         "dx": setup.dx,
         "n_particles": int(setup.model.n_fluid),
@@ -150,7 +150,7 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
         "wall_time_s": float(res.wall_time_s),
         "steps_per_s": float(res.steps / max(res.wall_time_s, 1e-9)),
         "device": provenance.device_name(),
-        "dtype": setup.config["dtype"],
+        "dtype": setup.config.dtype,
         "status": res.status,
         "failure": res.failure,
         "measures": [

@@ -124,10 +124,10 @@ def dam_break_wall(tier: str) -> Case:
             cfg["rho0"] = 1000.0 * (1.0 + k * 1e-6)
         s, r, base_k = run_scene("dam-break-wall", cfg)
         o = r.observables
-        scale = np.sqrt(float(s.config["g"]) / H)
+        scale = np.sqrt(float(s.config.g) / H)
         t = np.asarray(o["t"]) * scale
         # in the laboratory's ρgH (ρ = 1000 kg/m³) for every twin, whose ρ0 differs by 10⁻⁶
-        p = np.asarray(o["probes"]).reshape(len(t), -1) / (1000.0 * float(s.config["g"]) * H)
+        p = np.asarray(o["probes"]).reshape(len(t), -1) / (1000.0 * float(s.config.g) * H)
         records.append((t, dict(zip(SENSORS, p.T))))
         if k == 0:
             base = base_k
@@ -245,7 +245,7 @@ def dam_break_wall(tier: str) -> Case:
             )
             for name in ("plateau mean", "plateau sd", "second peak time")
         ]
-    shifting = f", shifting A = {s.config['shift']:g}" if s.config["shifting"] else ""
+    shifting = f", shifting A = {s.config.shift:g}" if s.config.shifting else ""
     case.rows.append(row(case.name, "Rusanov + Δρ" + shifting, base, *measures))
     label = f"jsph, δx = H/{resolution}"
     twin = peer(resolution) if theirs is not None else None

@@ -44,17 +44,17 @@ def impact(tier: str) -> Case:
         t = np.asarray(o["t"])
         g_crest = analysis.crest(t, np.asarray(o["eta"])[:, 0])[1]
         p = np.asarray(o["probes"]).reshape(len(t), -1)  # Pa
-        heights = s.config["probes"]
+        heights = s.config.probes
         reads = [analysis.impact_pressure(t, p[:, j]) for j in range(p.shape[1])]
-        coarse = f"δx = {dx} m: {s.config['h'] / dx:.0f} particles over the depth"
-        x_gauge = float(np.atleast_1d(s.config["gauges"])[0])
-        passes = wm.goring_crest_time(x_gauge, s.config["a"], s.config["h"]) + 0.2 < t_end
+        coarse = f"δx = {dx} m: {s.config.h / dx:.0f} particles over the depth"
+        x_gauge = float(np.atleast_1d(s.config.gauges)[0])
+        passes = wm.goring_crest_time(x_gauge, s.config.a, s.config.h) + 0.2 < t_end
         lost = "the wave loses height between the piston and the gauge" if passes else "the run ends before the crest"
         measures = [
             within(
                 "crest at the 2.8 m gauge (m)",
                 g_crest,
-                s.config["a"],
+                s.config.a,
                 "m",
                 "a, the amplitude Lu et al. (2021) fitted to their gauge at 2.8 m",
                 0.02,

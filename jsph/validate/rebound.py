@@ -66,7 +66,7 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
     t_end = t_wall + (0.6 if short else half + 0.1)
     s, r, base, gauges = soliton_run(a, dx, length, t_end, {**(extra or {}), "reaction": ",".join(REACTION)}, keep=True)
-    rho0 = float(s.config["rho0"])
+    rho0 = float(s.config.rho0)
     o = r.observables
     t, eta = o["t"], o["eta"]
     last = len(gauges) - 2  # the gauge before the one by the wall: 2 m (1 m in the smoke tier's flume)

@@ -67,7 +67,7 @@ def regular_waves(tier: str) -> Case:
         k = 2 * np.pi / measured
         kr_ls = reflection_least_squares(np.array(gauges), amp, ph, k)
         kr_env = reflection_envelope(amp[np.array(gauges) <= 0.4 + measured / 2 + 1e-9])
-        piston = s.config["a"] * wm.piston_transfer(linear, DEPTH)
+        piston = s.config.a * wm.piston_transfer(linear, DEPTH)
         per_wave = linear / dx
         coarse = f"{per_wave:.0f} particles per wavelength, {amp[0] / dx:.2f} δx of amplitude"
         tol = paper_wavelength_error(f)

@@ -44,7 +44,7 @@ def still_water_wall(tier: str) -> Case:
     s, r, base = run_scene("dam-break-wall", cfg)
     o = r.observables
     t = np.asarray(o["t"])
-    rho_g = float(s.config["rho0"]) * float(s.config["g"])
+    rho_g = float(s.config.rho0) * float(s.config.g)
     late = t > 0.5 * t_end
     p = np.asarray(o["probes"]).reshape(len(t), -1)
     ys = np.array([pr.y for pr in s.model.observers.probes])
@@ -86,7 +86,7 @@ def still_water_wall(tier: str) -> Case:
             "ρ0 g H at the bed, read half a cell above it",
         ),
     ]
-    shifting = f", shifting A = {s.config['shift']:g}" if s.config["shifting"] else ""  # the scene's
+    shifting = f", shifting A = {s.config.shift:g}" if s.config.shifting else ""  # the scene's
     case.rows.append(row(case.name, "Rusanov + Δρ" + shifting, base, *measures))
     case.figure = partial(plot, t=t, p=p / (rho_g * H), ys=ys, force=force / f0)
     return case

@@ -1,0 +1,98 @@
+"""How fast a soliton loses its crest down a flat flume, by numerical candidate, one record per run.
+
+    python benchmarks/crest_decay.py --dx 0.0125 --set diffusion=delta-sph \\
+        --record benchmarks/results/crest_decay.jsonl
+    python benchmarks/crest_decay.py --summary benchmarks/results/crest_decay.jsonl
+
+The soliton flume (h = 0.1 m, a/h = 0.25, 5 m, Goring piston) with gauges every 0.5 m from
+0.5 to 3.5 m, run until the crest has passed the last; at each gauge the crest's height is a
+sech² fit over its passage (:func:`jsph.analysis.sech2_fit`). The decay rate is the slope of
+ln a(x) over 1-3.5 m (past the generated wave's reshaping near the piston), in % per metre and
+per depth h travelled. ``--set`` changes one configuration key of the run (diffusion,
+c0_factor, viscosity, ...) — the candidate measured. ``--record`` appends one JSON line per
+run with its provenance; ``--summary`` prints the table of such a file.
+"""
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from jsph import analysis, provenance, runner, scenes
+from jsph import wavemaker as wm
+from jsph.config import parse_assignment
+
+GAUGES = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
+FIT_FROM = 1.0  # m: the slope of ln a over the gauges from here on
+
+
+def run(dx: float, changes: dict) -> dict:
+    h, a = 0.1, 0.025
+    t_end = wm.goring_crest_time(GAUGES[-1], a, h) + 0.6
+    cfg = {"dx": dx, "a": a, "h": h, "gauges": list(GAUGES), "t_end": t_end, "snapshot_every": t_end, **changes}
+    setup = scenes.build("soliton", cfg)
+    start = time.perf_counter()
+    res = runner.run(setup)
+    wall = time.perf_counter() - start
+    o = res.observables
+    crests = [analysis.sech2_fit(o["t"], o["eta"][:, k], h)[0] for k in range(len(GAUGES))]
+    xs = np.array(GAUGES)
+    far = xs >= FIT_FROM
+    slope = float(np.polyfit(xs[far], np.log(np.array(crests)[far]), 1)[0])  # 1/m
+    return {
+        "dx_m": dx,
+        "particles_over_h": h / dx,
+        "set": changes,
+        "a_m": a,
+        "h_m": h,
+        "gauges_m": list(GAUGES),
+        "crest_over_a": [c / a for c in crests],
+        "decay_per_m": -slope,
+        "decay_per_depth": -slope * h,
+        "status": res.status,
+        "steps": res.steps,
+        "wall_time_s": wall,
+        "provenance": provenance.record(),
+    }
+
+
+def summary(path: str) -> None:
+    rows = [json.loads(line) for line in open(path) if line.strip()]
+    at = ", ".join(f"{x:g}" for x in GAUGES)
+    print(f"| δx (m) | h/δx | changed | a(x)/a at {at} m | decay % per m | % per h | commit |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        changed = ", ".join(f"{k} = {v}" for k, v in r["set"].items()) or "the scene's defaults"
+        crest = ", ".join(f"{c:.3f}" for c in r["crest_over_a"])
+        commit = (r["provenance"].get("commit") or "")[:7]
+        print(
+            f"| {r['dx_m']:g} | {r['particles_over_h']:.0f} | {changed} | {crest} | {100 * r['decay_per_m']:.2f} | "
+            f"{100 * r['decay_per_depth']:.3f} | {commit} |"
+        )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dx", type=float, default=0.0125)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--record", help="append the run's record to this JSONL file")
+    ap.add_argument("--summary", help="print the table of this JSONL file's records and run nothing")
+    args = ap.parse_args()
+    if args.summary:
+        summary(args.summary)
+        return
+    rec = run(args.dx, dict(parse_assignment(s) for s in args.set))
+    print(
+        f"dx = {rec['dx_m']:g} m, {rec['set'] or 'defaults'}: a(x)/a = "
+        + ", ".join(f"{c:.3f}" for c in rec["crest_over_a"])
+        + f"; decay {100 * rec['decay_per_m']:.2f} % per m ({100 * rec['decay_per_depth']:.3f} % per h); "
+        f"{rec['steps']} steps in {rec['wall_time_s']:.0f} s"
+    )
+    if args.record:
+        with open(args.record, "a") as fh:
+            fh.write(json.dumps(rec) + "\n")
+
+
+if __name__ == "__main__":
+    main()
