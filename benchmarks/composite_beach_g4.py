@@ -34,7 +34,11 @@ def main() -> None:
         g = f[f"gauges/{args.gauge}"]
         t_run, eta_run, x_gauge = g["t"][()], g["eta"][()], float(g.attrs["x"])
         made = json.loads(f.attrs["provenance"])
-        run_attrs = {k: f.attrs[k] for k in ("status", "wall_time_s", "steps") if k in f.attrs}
+        run_attrs = {
+            k: f.attrs[k].item() if hasattr(f.attrs[k], "item") else f.attrs[k]
+            for k in ("status", "wall_time_s", "steps")
+            if k in f.attrs
+        }
     column = cfg["stroke_column"]
     lab = np.genfromtxt(data_path(f"composite_beach_incident/{column}_gauge4.csv"), delimiter=",", names=True)
     t_lab, eta_lab = lab["t"] - float(cfg["stroke_t0"]), lab["eta"]
