@@ -395,7 +395,7 @@ def _column_ghosts(walls: tuple, patch, columns: list, depth: float, dx: float):
     proj, outside = wl.host_nearest(walls, extra, tuple(i for i, w in enumerate(walls) if w.motion is None))
     extra = extra[outside & (np.linalg.norm(proj - extra, axis=1) <= depth)]
     keep = pts[~under]
-    return np.concatenate([keep, extra]), np.zeros(len(keep) + len(extra), np.int32)
+    return np.concatenate([keep, extra]), np.full(len(keep) + len(extra), wl.fixed_owner(walls), np.int32)
 
 
 def _inside_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:

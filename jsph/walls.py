@@ -417,7 +417,8 @@ def ghost_lattice(
     the fluid lattice next to it when it lies on a line of the ghost lattice (origin + k s)
     and s is the fluid's spacing: give the fluid's (h_x, h_y), with the walls a whole number
     of cells apart. Returns patches (points [G, 2], owner index [G]): first the fixed
-    walls' ghosts — the points outside the fixed walls' boundary within ``depth`` (m) of it —,
+    walls' ghosts — the points outside the fixed walls' boundary within ``depth`` (m) of it,
+    owned by :func:`fixed_owner` —,
     then each moving wall's — the points behind it and within ``depth`` of it that lie inside
     the fixed walls' boundary (they move with it).
     """
@@ -439,7 +440,7 @@ def ghost_lattice(
     patches = []
     proj, outside = host_nearest(walls, pts, fixed) if fixed else (pts, np.zeros(len(pts), bool))
     near = np.linalg.norm(proj - pts, axis=1) <= depth
-    patches.append((pts[outside & near], np.zeros(int(np.sum(outside & near)), np.int32)))
+    patches.append((pts[outside & near], np.full(int(np.sum(outside & near)), fixed_owner(walls), np.int32)))
     for k, w in enumerate(walls):
         if w.motion is None:
             continue
@@ -448,6 +449,13 @@ def ghost_lattice(
         mine = (sd < 0.0) & (sd >= -depth) & ~outside
         patches.append((pts[mine], np.full(int(np.sum(mine)), k, np.int32)))
     return patches
+
+
+def fixed_owner(walls: tuple[Wall, ...]) -> int:
+    """The owner of the fixed walls' ghosts: the first wall at rest (its offset is always 0),
+    so that they stay where they are whichever wall is listed first (0 when none is at rest:
+    then there are no such ghosts)."""
+    return next((k for k, w in enumerate(walls) if w.motion is None), 0)
 
 
 def _host_distances(bd: Boundary, x: np.ndarray) -> np.ndarray:

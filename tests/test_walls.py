@@ -192,3 +192,24 @@ def test_still_flume_stays_still_when_its_length_is_not_a_whole_number_of_dx():
     assert np.max(speed[near_end & below_surface]) < 0.01 * np.sqrt(9.81 * 0.097)
     # the lattice settles by a fraction of a cell (1.2 mm here); a circulation carries particles cells away
     assert np.max(np.linalg.norm(x1 - x0, axis=1)[near_end & below_surface]) < 0.25 * 0.012
+
+
+def test_the_fixed_walls_ghosts_stay_put_whichever_wall_is_listed_first():
+    """The composite beach lists its piston first. With the piston pushed 0.158 m in (its
+    recorded stroke at t = 3.3 s), only the ghosts that move with it move: every ghost of the
+    bed and the end wall stays where it was, with no wall velocity (they moved with the
+    piston, and had its velocity where their foot was off a line by round-off, when the fixed
+    walls' ghosts were owned by wall 0)."""
+    s = scenes.build("composite-beach", {"dx": 0.0272})
+    ws = s.model.walls
+    assert ws.walls[0].motion is not None and ws.walls[wl.fixed_owner(ws.walls)].motion is None
+    rest = wl.wall_state(ws, jnp.asarray(0.0), s.params.walls, jnp.float32)
+    moved = wl.wall_state(ws, jnp.asarray(3.3), s.params.walls, jnp.float32)
+    offset, _ = wl.wall_motion(ws.walls, jnp.asarray(3.3), s.params.walls, jnp.float32)
+    assert float(offset[0, 0]) > 0.15
+    fixed = np.array([ws.walls[o].motion is None for o in ws.ghost_owner])
+    assert fixed.sum() > 0.9 * len(fixed)
+    np.testing.assert_array_equal(np.asarray(moved.x_ghost)[fixed], np.asarray(rest.x_ghost)[fixed])
+    far = np.asarray(rest.x_ghost)[:, 0] > 1.0  # beyond the piston's stroke and reach
+    np.testing.assert_array_equal(np.asarray(moved.x_mirror)[far], np.asarray(rest.x_mirror)[far])
+    assert float(np.abs(np.asarray(moved.u_wall)[far]).max()) == 0.0
