@@ -200,6 +200,26 @@ class Panel(NamedTuple):
     xlabel: str = "t (s)"
 
 
+def lines_panel(figure: str, lines: list, ylabel: str, title: str, height: float = 3.0) -> Panel:
+    """A :class:`Panel` of time series: ``lines`` of (label or None, t [K] (s), values [K]),
+    the y axis labelled ``ylabel``; a legend when they are labelled."""
+
+    def draw(fig, ax):
+        for label, t, y in lines:
+            ax.plot(t, y, lw=1, label=label)
+        ax.set_ylabel(ylabel)
+        if any(label for label, _, _ in lines):
+            ax.legend(fontsize=8)
+
+    return Panel(figure, draw, height, title)
+
+
+def wall_title(group) -> str:
+    """The title of a figure of the wall an HDF5 ``group`` (with a ``wall`` attribute) is of."""
+    wall = group.attrs.get("wall", "")
+    return f"the {wall} wall" if wall else "the wall"
+
+
 class Observable:
     """A kind of record (see the module's docstring). ``name`` names it in the registry;
     ``reads_wall``: its measure reads ``Fields.wall`` (the wall's pressure, read once for all)."""

@@ -16,7 +16,7 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
-from jsph.observables.core import Fields, Observable, Observers, Panel, Series
+from jsph.observables.core import Fields, Observable, Observers, Panel, Series, lines_panel
 
 Array = jnp.ndarray
 
@@ -85,14 +85,8 @@ class Gauges(Observable):
             return []
         groups = f["gauges"]
         lines = [(name, groups[name]["t"][()], groups[name]["eta"][()], groups[name].attrs["x"]) for name in groups]
-
-        def draw(fig, ax):
-            for name, t, eta, x in lines:
-                ax.plot(t, eta, lw=1, label=f"{name} (x = {x:g} m)")
-            ax.set_ylabel("η (m)")
-            ax.legend(fontsize=8)
-
-        out = [Panel("gauges", draw, 3.5, "gauges")]
+        labelled = [(f"{name} (x = {x:g} m)", t, eta) for name, t, eta, x in lines]
+        out = [lines_panel("gauges", labelled, "η (m)", "gauges", 3.5)]
         if len(lines) >= 3:
             ordered = sorted(lines, key=lambda line: line[3])
             xs = np.array([line[3] for line in ordered])

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from jsph.observables.core import Fields, Observable, Observers, Panel, Series
+from jsph.observables.core import Fields, Observable, Observers, Panel, Series, lines_panel, wall_title
 
 
 class WallLoad(Observable):
@@ -41,10 +41,4 @@ class WallLoad(Observable):
         if "wall" not in f:
             return []
         g = f["wall"]
-        t, force, wall = g["t"][()], g["force"][()], g.attrs.get("wall", "")
-
-        def draw(fig, ax):
-            ax.plot(t, force, lw=1)
-            ax.set_ylabel("force (N/m)")
-
-        return [Panel("wall", draw, 3.0, f"the {wall} wall" if wall else "the wall")]
+        return [lines_panel("wall", [(None, g["t"][()], g["force"][()])], "force (N/m)", wall_title(g))]

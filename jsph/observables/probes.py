@@ -12,7 +12,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
-from jsph.observables.core import Fields, Observable, Observers, Panel, Series
+from jsph.observables.core import Fields, Observable, Observers, Panel, Series, lines_panel
 
 
 def trailing_mean(raw: np.ndarray, tail: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -76,12 +76,8 @@ class Probes(Observable):
         if "probes" not in f or not len(f["probes"]):
             return []
         groups = f["probes"]
-        lines = [(name, groups[name]["t"][()], groups[name]["p"][()], groups[name].attrs["y"]) for name in groups]
-
-        def draw(fig, ax):
-            for name, t, p, y in lines:
-                ax.plot(t, p * 0.01, lw=1, label=f"{name} (y = {y:.4g} m)")
-            ax.set_ylabel("p (mbar)")
-            ax.legend(fontsize=8)
-
-        return [Panel("probes", draw, 3.5, "probes")]
+        lines = [
+            (f"{name} (y = {g.attrs['y']:.4g} m)", g["t"][()], g["p"][()] * 0.01)
+            for name, g in ((name, groups[name]) for name in groups)
+        ]
+        return [lines_panel("probes", lines, "p (mbar)", "probes", 3.5)]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from jsph.observables.core import Fields, Observable, Observers, Panel, Series
+from jsph.observables.core import Fields, Observable, Observers, Panel, Series, lines_panel, wall_title
 
 Array = jnp.ndarray
 
@@ -56,10 +56,4 @@ class Runup(Observable):
         if "runup" not in f:
             return []
         g = f["runup"]
-        t, eta, wall = g["t"][()], g["eta"][()], g.attrs.get("wall", "")
-
-        def draw(fig, ax):
-            ax.plot(t, eta, lw=1)
-            ax.set_ylabel("run-up (m)")
-
-        return [Panel("wall", draw, 3.0, f"the {wall} wall" if wall else "the wall")]
+        return [lines_panel("wall", [(None, g["t"][()], g["eta"][()])], "run-up (m)", wall_title(g))]
