@@ -171,11 +171,8 @@ class Config(Mapping):
 
 
 def freeze(schema: dict[str, Param], values: dict[str, Any]) -> Config:
-    """The :class:`Config` of ``values`` (every key of ``schema``, as :func:`validate`
-    returns them; each is checked again against its entry)."""
-    missing = sorted(set(schema) - set(values))
-    if missing:
-        raise ConfigError(f"config keys {missing} have no value; known keys: {', '.join(sorted(schema))}")
+    """The :class:`Config` of ``values`` checked by :func:`validate` against ``schema`` (a key
+    not given takes its default)."""
     return Config(validate(schema, values), schema)
 
 

@@ -173,8 +173,10 @@ class Recorder:
                     "n_ghosts": model.n_ghosts,
                 },
             )
-            f.add_series(observables.layout(obs, setup.dt))
-        return cls(setup, f, keep_snapshots, tail), state, step, next_snap, mult
+        recorder = cls(setup, f, keep_snapshots, tail)
+        if f is not None and not resume:
+            f.add_series(recorder.series_layout)
+        return recorder, state, step, next_snap, mult
 
     def record(self, res) -> None:
         """Appends the valid steps of a chunk's result (:meth:`jsph.driver.Driver.advance`)."""
