@@ -31,8 +31,8 @@ def continuity(kernel, eps, xi, ui, rhoi, xj, uj, volj):
     return -rhoi * jnp.einsum("nmd,nmd,m->n", uij, grad, volj)
 
 
-def rusanov(kernel, eps, xi, rhoi, ci, xj, rhoj, cj, volj, rho0=None, c0=None, g=None, gamma=7.0, level=0.0):
-    """Σ_j max(c_i, c_j) (ρ_j - ρ_i - Δρ_ij) n_ij·∇_i W_ij V_j -> [n]; Δρ only when g is given.
+def rusanov(kernel, eps, xi, rhoi, ci, xj, rhoj, cj, volj, rho0=None, c0=None, g=None, gamma=7.0, level=0.0, beta=1.0):
+    """Σ_j β max(c_i, c_j) (ρ_j - ρ_i - Δρ_ij) n_ij·∇_i W_ij V_j -> [n]; Δρ only when g is given.
 
     Δρ_ij = ρ_H(y_j) - ρ_H(y_i), ρ_H(y) the Tait density at pressure ρ0 g (level - y).
     """
@@ -46,7 +46,7 @@ def rusanov(kernel, eps, xi, rhoi, ci, xj, rhoj, cj, volj, rho0=None, c0=None, g
         jump = jump - (rho_h(xj[:, 1])[None, :] - rho_h(xi[:, 1])[:, None])
     cij = jnp.maximum(ci[:, None], cj[None, :])
     ndotgrad = jnp.sum(d * grad, axis=-1) / r
-    return jnp.sum(jnp.where(inside, cij * jump * ndotgrad * volj[None, :], 0.0), axis=1)
+    return jnp.sum(jnp.where(inside, beta * cij * jump * ndotgrad * volj[None, :], 0.0), axis=1)
 
 
 def density_gradient(kernel, eps, xi, rhoi, xj, rhoj, volj):

@@ -96,6 +96,15 @@ NUMERICS: dict[str, Param] = {
             choices=("rusanov", "rusanov-plain", "delta-sph", "none"),
         ),
         Param("delta", "float", 0.1, "-", "delta-SPH coefficient", lo=0.0, hi=1.0),
+        Param(
+            "beta",
+            "float",
+            1.0,
+            "-",
+            "Rusanov flux coefficient: psi = beta c_ij (rho_j - rho_i - drho_H), 1 in Ferrari et al. (2009)",
+            lo=0.0,
+            hi=2.0,
+        ),
         Param("viscosity", "bool", False, "-", "Monaghan artificial viscosity"),
         Param("alpha", "float", 0.02, "-", "artificial viscosity coefficient", lo=0.0, hi=1.0),
         Param("shifting", "bool", False, "-", "particle shifting (particles move down their concentration gradient)"),
@@ -148,7 +157,13 @@ NUMERICS: dict[str, Param] = {
 SOLITARY_LIMIT = 0.78
 DIFFUSION_TERMS = ("rusanov", "rusanov-plain", "delta-sph")
 # A term's coefficients in the file ([terms.viscosity] alpha = 0.02) are the defaults of these keys.
-TERM_COEFFICIENTS = {"viscosity": ("alpha",), "delta-sph": ("delta",), "shifting": ("shift",)}
+TERM_COEFFICIENTS = {
+    "viscosity": ("alpha",),
+    "delta-sph": ("delta",),
+    "rusanov": ("beta",),
+    "rusanov-plain": ("beta",),
+    "shifting": ("shift",),
+}
 
 
 def _p(name, default, unit, doc, **kw):

@@ -814,6 +814,7 @@ def _assemble(sc: Scene, cfg: Config) -> Setup:
         delta=jnp.asarray(cfg.delta, dtype),
         level=jnp.asarray(level0, dtype),
         shift=jnp.asarray(cfg.shift, dtype),
+        beta=jnp.asarray(cfg.beta, dtype),
     )
     wall_params = jax.tree_util.tree_map(lambda v: jnp.asarray(v, dtype), wall_params)
     params = Params(physics=physics, mass=jnp.asarray(mass, dtype), dt=jnp.asarray(dt, dtype), walls=wall_params)

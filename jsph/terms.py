@@ -43,6 +43,7 @@ class Physics(NamedTuple):
       delta: δ-SPH diffusion coefficient (dimensionless).
       level: still-water level (m), the reference height of the hydrostatic density.
       shift: particle-shifting coefficient A (dimensionless, see :class:`Shifting`).
+      beta: Rusanov flux coefficient β (dimensionless, see :class:`RusanovDiffusion`).
     """
 
     rho0: float
@@ -54,6 +55,7 @@ class Physics(NamedTuple):
     delta: float = 0.1
     level: float = 0.0
     shift: float = 2.0
+    beta: float = 1.0
 
 
 class Fields(NamedTuple):
@@ -163,7 +165,9 @@ def hydrostatic_density(y: Array, phys: Physics) -> Array:
 class RusanovDiffusion(Term):
     """Rusanov density flux (Ferrari et al. 2009): D_i = Σ_j ψ_ij n_ij·∇_i W_ij V_j.
 
-    ψ_ij = c_ij (ρ_j - ρ_i - Δρ_ij), c_ij = max(c_i, c_j). With ``hydrostatic=True`` the
+    ψ_ij = β c_ij (ρ_j - ρ_i - Δρ_ij), c_ij = max(c_i, c_j), β = ``phys.beta`` (1 in Ferrari
+    et al.; the flux c0 Δρ is Δp/c0, so a smaller β is a weaker diffusion, as δ-SPH's
+    δ c0 ε 2Δρ/r is β ≈ 2δε/r ≈ 0.27 for δ = 0.1 at r = δx, ε = 1.33 δx). With ``hydrostatic=True`` the
     hydrostatic density difference between the two heights, Δρ_ij = ρ_H(y_j) - ρ_H(y_i)
     (:func:`hydrostatic_density`), is removed from the jump, so still water has no flux
     at all; it is computed per point, not per pair: ρ_j - ρ_i - Δρ_ij = ρ̃_j - ρ̃_i with
@@ -181,7 +185,7 @@ class RusanovDiffusion(Term):
     def pair(self, v, phys):
         c_ij = jnp.maximum(v.i["c"], v.j["c"])
         jump = v.j["rho_jump"] - v.i["rho_jump"]
-        return PairRates(drho=c_ij * jump * v.grad * v.r * v.j["vol"])
+        return PairRates(drho=phys.beta * c_ij * jump * v.grad * v.r * v.j["vol"])
 
 
 def renormalised_density_gradient(sum_pairs: Callable, points: dict) -> tuple[Array, Array]:

@@ -37,11 +37,11 @@ def test_terms_match_all_pairs(fmt):
     want = oracle.continuity(k, eps, xi, f.u[:n], f.rho[:n], xj, f.u, f.vol)
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
 
-    for hydro in (True, False):
-        got = _rates(terms.RusanovDiffusion(hydro), s, f, pairs).drho
+    for hydro, beta in ((True, 1.0), (False, 1.0), (True, 0.3)):
+        got = terms.sum_rates((terms.RusanovDiffusion(hydro),), pairs, f, ph._replace(beta=beta), k).drho
         want = oracle.rusanov(
             k, eps, xi, f.rho[:n], f.c[:n], xj, f.rho, f.c, f.vol,
-            rho0=ph.rho0, c0=ph.c0, g=ph.g if hydro else None, level=ph.level,
+            rho0=ph.rho0, c0=ph.c0, g=ph.g if hydro else None, level=ph.level, beta=beta,
         )  # fmt: skip
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
 
