@@ -40,7 +40,7 @@ import numpy as np
 from jsph import eos as tait
 from jsph import scenes
 from jsph import wavemaker as wm
-from jsph.config import ConfigError, read_csv_columns, validate
+from jsph.config import ConfigError, freeze, read_csv_columns
 from jsph.driver import make_chunk, neighbour_list
 from jsph.solver import State
 
@@ -670,7 +670,7 @@ def fit_once(
     wins = [tr.window(*window) for tr in traces]
     weights, sigma = _weights(wins, noise)
     win = wins[0]
-    cfg = validate(scenes.load(scene).schema(), dict(overrides or {}))  # as the forward model's build reads it
+    cfg = freeze(scenes.load(scene).schema(), dict(overrides or {}))  # as the forward model's build reads it
     guess = analytic_guess(win, xs[0], width=cfg.get("soliton_width", "kdv"))
     theta0 = {"a": guess["a"], "h": guess["h"], "t0": 0.0, "offset": 0.0}
     if "t0" in fit_params:
