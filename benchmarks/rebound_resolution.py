@@ -25,15 +25,20 @@ COLUMNS = (
     ("largest pressure at the wall's foot", "largest foot pressure / SGN's - 1", "ratio"),
     ("foot pressure at the run-up's top", "foot pressure at the run-up's top / its largest (SGN's)", "pair"),
     ("wall impulse ∫", "wall impulse / momentum lost - 1", "ratio"),
+    ("largest wall reaction", "largest reaction / SGN's - 1", "ratio"),
+    ("wall impulse from its reaction", "reaction impulse / momentum lost - 1", "ratio"),
     ("still-water wall force", "still-water force / (ρ g h²/2) - 1", "percent"),
 )
 
 
-def measure(rec: dict, start: str) -> dict:
-    return next(m for m in rec["measures"] if m["name"].startswith(start))
+def measure(rec: dict, start: str) -> dict | None:
+    """The record's measure whose name starts with ``start`` (None: an older record without it)."""
+    return next((m for m in rec["measures"] if m["name"].startswith(start)), None)
 
 
-def cell(m: dict, how: str) -> str:
+def cell(m: dict | None, how: str) -> str:
+    if m is None:
+        return "-"
     if how == "ratio":
         return f"{m['value'] / m['reference'] - 1:+.1%}"
     if how == "percent":
