@@ -90,6 +90,10 @@ def test_term_coefficients_in_the_file_are_the_defaults_of_their_keys():
     s = scenes.build(mine, {"dx": 0.1})
     assert float(s.params.physics.delta) == pytest.approx(0.05) and float(s.params.physics.alpha) == pytest.approx(0.01)
     assert scenes.scene_from_toml(mine.to_toml()) == mine
+    weak = dataclasses.replace(sc, name="weak", terms={**sc.terms, "rusanov": {"beta": 0.25}})
+    assert weak.schema()["beta"].default == 0.25 and sc.schema()["beta"].default == 1.0
+    assert float(scenes.build(weak, {"dx": 0.1}).params.physics.beta) == pytest.approx(0.25)
+    assert scenes.scene_from_toml(weak.to_toml()) == weak
 
 
 BAR = """
