@@ -69,7 +69,7 @@ def summary(path: str) -> None:
     for r in rows:
         changed = ", ".join(f"{k} = {v}" for k, v in r["set"].items()) or "the scene's defaults"
         crest = ", ".join(f"{c:.3f}" for c in r["crest_over_a"])
-        commit = (r["provenance"].get("commit") or "")[:7]
+        commit = (r["provenance"].get("commit") or "")[:7] + ("+" if r["provenance"].get("dirty") else "")
         at = ", ".join(f"{x:g}" for x in r["gauges_m"])
         print(
             f"| {r.get('scene', 'soliton')} | {r['dx_m']:g} | {r['particles_over_h']:.0f} | {changed} | {at} | "
