@@ -23,15 +23,15 @@ import numpy as np
 
 from jsph import analysis, provenance, runner, scenes
 from jsph import wavemaker as wm
-from jsph.config import parse_assignment
+from jsph.config import freeze, parse_assignment
 
 GAUGES = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5)
 FIT_FROM = 1.0  # m: the slope of ln a over the gauges from here on
 
 
 def run(dx: float, changes: dict, scene: str = "soliton", gauges=GAUGES, fit_from: float = FIT_FROM) -> dict:
-    defaults = scenes.build(scene, {"dx": dx, **changes}).config
-    h, a = defaults.h, defaults.a
+    given = freeze(scenes.load(scene).schema(), {"dx": dx, **changes})  # the scene's a and h, nothing built
+    h, a = given.h, given.a
     t_end = wm.goring_crest_time(gauges[-1], a, h) + 0.6
     cfg = {"dx": dx, "gauges": list(gauges), "t_end": t_end, "snapshot_every": t_end, **changes}
     setup = scenes.build(scene, cfg)
