@@ -535,12 +535,6 @@ def _observers(
     names = [w.name for w in walls]
     (xmin, _), (xmax, _) = extent
 
-    def vertical_wall(table: str) -> int:
-        k = names.index(getattr(sc, table)["wall"])
-        if not _vertical(list(walls[k].vertices)):
-            raise ConfigError(f"scene {sc.name!r}: [{table}] wall {names[k]!r} is not a straight vertical wall")
-        return k
-
     gauges = []
     if sc.gauges is not None:
         xg = expressions.evaluate(sc.gauges.get("x", "gauges"), cfg, "[gauges] x")
@@ -558,8 +552,10 @@ def _observers(
         probe_wall = names.index(sc.probes["wall"])
         if len(walls[probe_wall].vertices) != 2:
             raise ConfigError(f"scene {sc.name!r}: [probes] wall {names[probe_wall]!r} is not a straight wall")
+    wall_segment = None
     if sc.load is not None:
-        probe_wall = vertical_wall("load")
+        probe_wall = k = names.index(sc.load["wall"])  # the probes' wall too (the scene file's check)
+        wall_segment = _load_segment(sc, walls[k], ghost_top)
     if probe_wall is not None:
         (_, y0), (_, y1) = walls[probe_wall].vertices
         foot, top = min(y0, y1), min(max(y0, y1), ghost_top)
@@ -571,7 +567,7 @@ def _observers(
             if window is not None:
                 average = max(1, int(round(window / dt)))
         if sc.load is not None:
-            wall_line = (foot, top)
+            wall_line = (foot, top) if wall_segment is None else (wall_segment[0][1], wall_segment[1][1])
     runup_wall, runup_bed, runup_segment = None, 0.0, None
     if sc.runup is not None:
         runup_wall = names.index(sc.runup["wall"])
@@ -607,11 +603,47 @@ def _observers(
         probe_wall=probe_wall,
         probe_origin=tuple(walls[probe_wall].point) if probe_wall is not None else (0.0, 0.0),
         wall_line=wall_line,
+        wall_segment=wall_segment,
+        wall_normal=_into(walls[probe_wall]) if probe_wall is not None else (0.0, 0.0),
         probe_average=average,
         wall_names=tuple(names),
         reach=reach,
         reaction_walls=reaction,
     )
+
+
+def _load_segment(sc: Scene, w, ghost_top: float):
+    """The line the [load] of the straight wall ``w`` is read along: None for a vertical wall
+    (read from its foot up at its current x: it may move); for a sloping or level wall at
+    rest, its ends ((x, y), (x, y)) (m) from the lower end (the foot; a level wall's first
+    vertex) up to where the wall's ghosts end, ``ghost_top`` (m)."""
+    ends = [tuple(map(float, p)) for p in w.vertices]
+    if len(ends) != 2:
+        raise ConfigError(
+            f"scene {sc.name!r}: [load] wall {w.name!r} is not a straight wall (allowed a wall of two vertices)"
+        )
+    if _vertical(ends):
+        return None
+    if w.motion is not None:
+        raise ConfigError(f"scene {sc.name!r}: [load] wall {w.name!r}: a sloping or level wall must be at rest")
+    (xa, ya), (xb, yb) = sorted(ends, key=lambda v: v[1]) if ends[0][1] != ends[1][1] else ends
+    if ya >= ghost_top:
+        raise ConfigError(
+            f"scene {sc.name!r}: [load] wall {w.name!r} lies above y = {ghost_top:g} m, where the walls' ghosts end"
+        )
+    if yb > ghost_top:  # cut where the ghosts end
+        f = (ghost_top - ya) / (yb - ya)
+        xb, yb = xa + f * (xb - xa), ghost_top
+    return ((xa, ya), (xb, yb))
+
+
+def _into(w) -> tuple[float, float]:
+    """The unit normal of the straight wall ``w`` from its fluid side into it (the direction
+    of the load the fluid's pressure puts on it; the fluid lies to the left of its vertices'
+    order)."""
+    (x0, y0), (x1, y1) = w.vertices[:2]
+    d = math.hypot(x1 - x0, y1 - y0)
+    return (float((y1 - y0) / d) + 0.0, float(-(x1 - x0) / d) + 0.0)
 
 
 def _probes_on(sc: Scene, cfg: Config, w, ghost_top: float, size: float) -> tuple:

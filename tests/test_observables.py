@@ -231,6 +231,44 @@ def test_probes_on_a_sloping_and_on_a_level_wall_read_still_waters_pressure():
         scenes.build(dataclasses.replace(base, runup={"wall": "bottom"}), short)
 
 
+def test_wall_load_on_a_sloping_and_on_a_level_wall_in_still_water():
+    """[load] on a straight wall that is not vertical, the water at rest (the fitted pressure
+    of the initial, hydrostatic state, float64): along a slope of angle θ from its foot, the
+    normal force ρ g (h L - L² sin θ / 2) and the moment about the foot ρ g (h L² / 2 - L³
+    sin θ / 3) over its submerged length L, within 1 % as on a vertical wall; on a level bed
+    the weight of the water over it, ρ g h ℓ (moment about its first vertex ρ g h ℓ² / 2); the
+    force acts along the normal from the fluid into the wall (the ``normal`` attribute)."""
+    import dataclasses
+
+    rho_g = 1000.0 * 9.81
+    for slope, dx, length in ((2.5, 0.03, 0.713 * np.hypot(1, 2.5)), (14.85, 0.04, np.hypot(2.0, 2.0 / 14.85))):
+        # the impact flume cut to 3 m, its beach from x = 1 m: 1:2.5 rises out of the water, 1:14.85 does not
+        sc = dataclasses.replace(
+            scenes.load("impact"), load={"wall": "beach"}, probes={"wall": "beach", "along": [0.5]}
+        )
+        s = scenes.build(sc, {"length": 3.0, "beach_length": 2.0, "beach_slope": slope, "dx": dx, "dtype": "float64"})
+        obs = s.model.observers
+        assert obs.wall_segment[0] == (1.0, 0.0) and obs.wall_normal == pytest.approx(
+            (1 / np.hypot(1, slope), -slope / np.hypot(1, slope))
+        )
+        o = solver.observables(s.model, jnp.asarray(0.0), s.state, s.params)
+        sin, h = 1 / np.hypot(1, slope), 0.713
+        force = rho_g * (h * length - length**2 * sin / 2)
+        moment = rho_g * (h * length**2 / 2 - sin * length**3 / 3)
+        assert abs(float(o["force"]) / force - 1) < 0.01, (slope, float(o["force"]), force)
+        assert abs(float(o["moment"]) / moment - 1) < 0.01, (slope, float(o["moment"]), moment)
+    sc = dataclasses.replace(
+        scenes.load("still-water"), load={"wall": "bottom"}, probes={"wall": "bottom", "along": [0.5]}
+    )
+    s = scenes.build(sc, {"dx": 0.05, "dtype": "float64"})
+    assert s.model.observers.wall_normal == (0.0, -1.0)
+    o = solver.observables(s.model, jnp.asarray(0.0), s.state, s.params)
+    assert float(o["force"]) == pytest.approx(rho_g * 0.5 * 1.0, rel=1e-6)
+    assert float(o["moment"]) == pytest.approx(rho_g * 0.5 * 1.0**2 / 2, rel=1e-6)
+    with pytest.raises(ConfigError, match=r"\[probes\] and \[load\] must be on the same wall"):
+        scenes.build(dataclasses.replace(scenes.load("impact"), probes={"wall": "beach", "along": [0.5]}), {"dx": 0.08})
+
+
 def test_runup_on_a_slope_is_the_highest_water_touching_it():
     """Still water h = 0.3 m over a 1:10 slope from (0, 0) (particles on the δx lattice above
     the slope): the run-up is within δx/2 of 0; a droplet on the slope above the water raises

@@ -79,6 +79,11 @@ class Observers:
       probe_wall: index of the wall the probes and the wall load refer to (moves with it).
       probe_origin: that wall's first vertex at rest (m): the probes move with its offset.
       wall_line: (y_bottom, y_top) of the wall-load line (m), or None.
+      wall_segment: the wall-load line's ends ((x, y), (x, y)) (m), from the foot up, on a
+        sloping or level wall (at rest), or None: on a vertical wall the line runs up
+        ``wall_line`` at the wall's current x (it may move).
+      wall_normal: the unit normal of the probes' wall from the fluid into it (the direction of
+        the load its pressure makes).
       probe_average: trailing moving average of the probes over this many steps (1: none;
         a window in s is turned into steps by the scene builder).
       wall_names: the scene's wall names, by index (for the records' attributes).
@@ -99,6 +104,8 @@ class Observers:
     probe_wall: Optional[int] = None
     probe_origin: tuple[float, float] = (0.0, 0.0)
     wall_line: Optional[tuple[float, float]] = None
+    wall_segment: Optional[tuple[tuple[float, float], tuple[float, float]]] = None
+    wall_normal: tuple[float, float] = (0.0, 0.0)
     probe_average: int = 1
     wall_names: tuple[str, ...] = ()
     reach: float = 0.0
@@ -129,8 +136,13 @@ class Observers:
             for k, pr in enumerate(self.probes)
             for d in pr.offsets(self.dx)
         ]
-        line = self.wall_line_y() if self.wall_line is not None else np.zeros(0)
-        line_pts = np.stack([np.full(len(line), self.probe_origin[0]), line], axis=1)
+        if self.wall_segment is not None:
+            (xa, ya), (xb, yb) = self.wall_segment
+            f = self.wall_line_s() / self.wall_line_length
+            line_pts = np.stack([xa + f * (xb - xa), ya + f * (yb - ya)], axis=1)
+        else:
+            line = self.wall_line_y() if self.wall_line is not None else np.zeros(0)
+            line_pts = np.stack([np.full(len(line), self.probe_origin[0]), line], axis=1)
         return [k for k, _ in rows], np.concatenate([np.array([p for _, p in rows]).reshape(-1, 2), line_pts])
 
     def wall_name(self, index: Optional[int]) -> str:
@@ -138,10 +150,24 @@ class Observers:
         return self.wall_names[index] if index is not None and index < len(self.wall_names) else ""
 
     @property
+    def wall_line_length(self) -> float:
+        """The wall-load line's length along its wall (m)."""
+        if self.wall_segment is not None:
+            (xa, ya), (xb, yb) = self.wall_segment
+            return math.hypot(xb - xa, yb - ya)
+        return self.wall_line[1] - self.wall_line[0] if self.wall_line is not None else 0.0
+
+    @property
     def wall_line_points(self) -> int:
         if self.wall_line is None:
             return 0
-        return max(1, int(round((self.wall_line[1] - self.wall_line[0]) / self.dx)))
+        return max(1, int(round(self.wall_line_length / self.dx)))
+
+    def wall_line_s(self) -> np.ndarray:
+        """Distances (m) along the wall from its foot of the wall-load sampling points, the
+        midpoints of one cell of about δx each (float64, static)."""
+        n = self.wall_line_points
+        return (np.arange(n) + 0.5) * self.wall_line_length / n
 
     def wall_line_y(self) -> np.ndarray:
         """Heights (m) of the wall-load sampling points, one per δx cell (float64, static)."""
