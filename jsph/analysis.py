@@ -107,6 +107,48 @@ def runup_theory(a: float, h: float) -> float:
     return h * (2.0 * e + 0.5 * e**2)
 
 
+def trailing_mean(raw: np.ndarray, tail: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Moving average over the last ``n`` samples of ``raw`` [K, ...], continuing from the
+    ``tail`` of earlier samples (fewer than n at the start). Returns (mean [K, ...], new tail)."""
+    if n <= 1:
+        return raw, tail[:0]
+    both = np.concatenate([tail, raw], axis=0)
+    c = np.concatenate([np.zeros((1,) + both.shape[1:]), np.cumsum(both, axis=0)], axis=0)
+    idx = np.arange(len(tail), len(both))
+    lo = np.maximum(idx + 1 - n, 0)
+    mean = (c[idx + 1] - c[lo]) / (idx + 1 - lo).reshape((-1,) + (1,) * (both.ndim - 1))
+    return mean, both[-(n - 1) :]
+
+
+def sensor_average(raw: np.ndarray, dt: float, window: float) -> np.ndarray:
+    """What a sensor that averages over ``window`` (s) reads of the raw record ``raw`` [K, ...]
+    sampled every ``dt`` (s): its trailing mean over the nearest whole number of samples, at
+    least one (a window shorter than a step reads the raw record). A probe's averaging is so
+    a time, the same at every δx."""
+    raw = np.asarray(raw, float)
+    return trailing_mean(raw, raw[:0], max(1, int(round(window / dt))))[0]
+
+
+def spread(values) -> dict:
+    """Over an ensemble: ``mean``, ``sd`` (n - 1; 0 for one value), ``min``, ``max`` and ``n`` of
+    the finite ``values`` (all None and n = 0 when there is none)."""
+    v = np.asarray([x for x in values if np.isfinite(x)], float)
+    if not v.size:
+        return {"mean": None, "sd": None, "min": None, "max": None, "n": 0}
+    sd = float(v.std(ddof=1)) if v.size > 1 else 0.0
+    return {"mean": float(v.mean()), "sd": sd, "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}
+
+
+def band(traces: list, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The ensemble band of records ``traces`` [(t, p), ...] on the times ``grid``: (the grid's
+    times some record covers, the least, the mean and the largest of the records covering
+    each, linearly interpolated)."""
+    p = np.array([np.interp(grid, t, v, left=np.nan, right=np.nan) for t, v in traces])
+    seen = ~np.all(np.isnan(p), axis=0)
+    p = p[:, seen]
+    return grid[seen], np.nanmin(p, axis=0), np.nanmean(p, axis=0), np.nanmax(p, axis=0)
+
+
 def impact_pressure(
     t: np.ndarray,
     p: np.ndarray,

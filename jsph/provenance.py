@@ -108,9 +108,10 @@ def device() -> dict:
     }
 
 
-def device_name() -> str:
-    """One line naming the device: ``cpu (2 cores, Intel(R) Xeon(R) ...)`` or ``gpu (NVIDIA H100)``."""
-    d = device()
+def device_name(d: dict | None = None) -> str:
+    """One line naming the device ``d`` (a :func:`device` record; default: this process's):
+    ``cpu (2 cores, Intel(R) Xeon(R) ...)`` or ``gpu (NVIDIA H100)``."""
+    d = device() if d is None else d
     if d["platform"] == "cpu":
         return f"cpu ({d['cpu_cores']} cores, {d['cpu_model']})"
     return f"{d['platform']} ({d['device_kind']})"

@@ -155,3 +155,50 @@ def test_rebound_reads_the_reflection_window_and_the_momentum_lost():
     t0, t1, lost = rebound.momentum_lost(snaps, mass, 1000.0, t_a, t_b)
     assert (t0, t1) == (1.5, 2.5) and lost == pytest.approx(6.0 * 1.0 / 1000.0)
     assert rebound.momentum_lost(snaps, mass, 1000.0, 3.0, 9.0)[1] == 4.0  # the run ended first
+
+
+def test_impact_ensemble_judges_the_twins_mean_within_its_standard_error():
+    """The impact case's row over its twins: at 73 mm the mean first peak must lie in the
+    measured 170 to the paper's highest computed 265 mbar and the mean plateau within 50 % of
+    the measured 50 mbar, each band widened by two standard errors of the mean (2 sd / √n);
+    the other probes are reported. Made-up readings of four twins, in Pa."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jsph.validate import impact
+
+    heights = [0.053, 0.073, 0.093]
+
+    def members(peaks, plateaus):
+        return [
+            {z: {"first_peak": 100.0 * pk, "plateau": 100.0 * pl, "impulse": 300.0} for z in heights}
+            for pk, pl in zip(peaks, plateaus)
+        ]
+
+    base = {"dx": 0.02, "n_particles": 10, "steps": 5, "wall_time_s": 2.0, "steps_per_s": 2.5, "measures": []}
+
+    def judged(readings):
+        r = impact._ensemble_row("impact", [base] * 4, readings, heights, 0.02, 0.713)
+        assert r["steps"] == 20 and r["wall_time_s"] == 8.0
+        return {m.name: m for m in r["measures"] if m.passed is not None}
+
+    # mean 165, sd 12.9: 2 sd/√4 = 12.9 widens 170 down to 157.1; plateau mean 30 within 25 + 12.9 of 50
+    ok = judged(members([150, 160, 170, 180], [20, 30, 30, 40]))
+    assert set(ok) == {
+        "first peak at 73 mm, mean over the twins (mbar)",
+        "plateau at 73 mm, mean over the twins (mbar)",
+    }
+    assert all(m.passed for m in ok.values())
+    assert ok["first peak at 73 mm, mean over the twins (mbar)"].value == pytest.approx(165.0)
+    # the same spread 50 mbar lower, and a plateau of 10 ± 1: both fail
+    bad = judged(members([100, 110, 120, 130], [9, 10, 10, 11]))
+    assert not any(m.passed for m in bad.values())
+    # the figure: each probe's band over the twins, each from its own impact
+    t = np.linspace(-0.01, 0.05, 61)
+    traces = [{z: (t, 1e4 * np.exp(-(((t - 0.002 * k) / 0.01) ** 2))) for z in heights} for k in range(4)]
+    fig, ax = plt.subplots()
+    impact.plot(ax, traces, heights)
+    assert len(ax.collections) == 3 and len(ax.lines) == 5
+    plt.close(fig)

@@ -12,20 +12,8 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
+from jsph.analysis import trailing_mean
 from jsph.observables.core import Fields, Observable, Observers, Panel, Series, lines_panel
-
-
-def trailing_mean(raw: np.ndarray, tail: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Moving average over the last ``n`` samples of ``raw`` [K, ...], continuing from the
-    ``tail`` of earlier samples (fewer than n at the start). Returns (mean [K, ...], new tail)."""
-    if n <= 1:
-        return raw, tail[:0]
-    both = np.concatenate([tail, raw], axis=0)
-    c = np.concatenate([np.zeros((1,) + both.shape[1:]), np.cumsum(both, axis=0)], axis=0)
-    idx = np.arange(len(tail), len(both))
-    lo = np.maximum(idx + 1 - n, 0)
-    mean = (c[idx + 1] - c[lo]) / (idx + 1 - lo).reshape((-1,) + (1,) * (both.ndim - 1))
-    return mean, both[-(n - 1) :]
 
 
 class Probes(Observable):
