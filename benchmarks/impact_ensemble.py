@@ -14,7 +14,7 @@ per-step reading (``p_raw``) moving-averaged over a fixed time, ``--window-ms`` 
 ms: the paper's 5 δt at its δx = 2.5 mm), so that every δx is read through the same sensor
 time; a window shorter than one step reads the raw record. Printed and recorded per probe: the
 members' mean, standard deviation, least and largest value; per member its wall time and the
-crest at the gauge nearest 2.8 m. ``--summary`` writes the page of all records (a table per
+crest at the gauge nearest 2.8 m (a window's: its gauge). ``--summary`` writes the page of all records (a table per
 δx and probe, against the measured 170 / 50 mbar at 73 mm) and the figure of the 73 mm probe:
 each δx's band (least to largest over the members, each from its own impact) and mean.
 """
@@ -36,7 +36,7 @@ TRACE = (-0.005, 0.05)  # s about each member's impact: the stored trace of the 
 
 def read_member(path: Path, window_s: float) -> dict:
     """One member's probe readings (:func:`jsph.analysis.impact_pressure`, pressures in Pa,
-    times in s), its 73 mm probe's trace about its impact, and its crest at 2.8 m."""
+    times in s), its 73 mm probe's trace about its impact, and its crest at the gauge nearest 2.8 m."""
     from jsph import analysis
     from jsph.io import read_attrs, read_series
 
@@ -70,9 +70,10 @@ def read_member(path: Path, window_s: float) -> dict:
     }
 
 
-def record(folder: str, window_s: float, command: str) -> dict:
+def record(folder: str, window_s: float, command: str, driven_by: float | None = None) -> dict:
     """The record of one ensemble folder: its members' readings and, per probe and reading,
-    the statistics over the members."""
+    the statistics over the members; for twins of a nested window, its start and the δx of
+    the run that drives it (``driven_by``, m)."""
     from jsph import provenance
     from jsph.analysis import spread
     from jsph.io import read_attrs
@@ -97,6 +98,8 @@ def record(folder: str, window_s: float, command: str) -> dict:
         "dx": float(first["dx"]),
         "a": float(first["config"]["a"]),
         "n_particles": int(first["n_particles"]),
+        "window_start": first["config"].get("window_start"),
+        "driven_by_dx": driven_by,
         "window_ms": 1000 * window_s,
         "members": members,
         "probes": per_probe,
@@ -105,6 +108,13 @@ def record(folder: str, window_s: float, command: str) -> dict:
         "ensemble_provenance": meta["provenance"],
         "provenance": provenance.record(command=command),
     }
+
+
+def run_label(r: dict) -> str:
+    """'whole flume', or the nested window's start and the δx that drives it."""
+    if r.get("window_start") is None:
+        return "whole flume"
+    return f"window from {r['window_start']:g} m, driven at {r['driven_by_dx']:g} m"
 
 
 def _pm(s: dict, scale: float, digits: int = 0) -> str:
@@ -120,7 +130,7 @@ def summary(path: str, out: str, figure: str | None) -> None:
     from jsph.provenance import device_name
 
     recs = [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
-    recs.sort(key=lambda r: -r["dx"])
+    recs.sort(key=lambda r: (-r["dx"], r.get("window_start") is not None, -(r.get("driven_by_dx") or 0.0)))
     cmd = "python benchmarks/impact_ensemble.py --summary " + path + " --summary-to " + out
     cmd += f" --figure {figure}" if figure else ""
     lines = [
@@ -138,9 +148,9 @@ def summary(path: str, out: str, figure: str | None) -> None:
         f"{MEASURED['plateau']:g} mbar; the paper computed {PAPER_COMPUTED[0]:g}–{PAPER_COMPUTED[1]:g} "
         "mbar at δx = 2.5 mm.",
         "",
-        "| δx (m) | members | probe | first peak (mbar) | plateau (mbar) | impulse over 50 ms (Pa s) "
-        "| impact time, sd (ms) | window (ms) | commit | date |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| δx (m) | run | members | probe | first peak (mbar) | plateau (mbar) | impulse over 50 ms (Pa s) "
+        "| impact time, sd (ms) | sensor average (ms) | commit | date |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in recs:
         prov = r["ensemble_provenance"]
@@ -148,20 +158,21 @@ def summary(path: str, out: str, figure: str | None) -> None:
         for name, p in r["probes"].items():
             sd_ms = "–" if p["t_impact"]["sd"] is None else f"{1000 * p['t_impact']['sd']:.1f}"
             lines.append(
-                f"| {r['dx']:g} | {p['first_peak']['n']} | {name}, {p['height_mm']:g} mm | "
+                f"| {r['dx']:g} | {run_label(r)} | {p['first_peak']['n']} | {name}, {p['height_mm']:g} mm | "
                 f"{_pm(p['first_peak'], 0.01)} | {_pm(p['plateau'], 0.01)} | {_pm(p['impulse'], 1.0)} | "
                 f"{sd_ms} | {r['window_ms']:.2g} | {commit} | {prov.get('date', '')[:10]} |"
             )
     lines += [
         "",
-        "| δx (m) | particles | members | crest at 2.8 m / a | wall s per run | device |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| δx (m) | run | particles | members | crest at the gauge / a | wall s per run | device |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in recs:
         c, w = r["crest"], r["wall_time_s"]
         device = device_name(r["ensemble_provenance"]["device"])
         lines.append(
-            f"| {r['dx']:g} | {r['n_particles']:,} | {c['n']} | {c['mean'] / r['a']:.3f} ± {c['sd'] / r['a']:.3f} "
+            f"| {r['dx']:g} | {run_label(r)} | {r['n_particles']:,} | {c['n']} | "
+            f"{c['mean'] / r['a']:.3f} ± {c['sd'] / r['a']:.3f} at {r['members'][0]['crest_x']:g} m "
             f"| {w['mean']:.0f} ({w['min']:.0f}–{w['max']:.0f}) | {device} |"
         )
     if figure:
@@ -190,7 +201,8 @@ def plot(recs: list, path: str) -> None:
         t, lo, mean, hi = band([(np.asarray(tr["t"]), np.asarray(tr["p"]) / 100.0) for tr in traces], grid)
         t = 1000 * t
         ax.fill_between(t, lo, hi, color=f"C{k}", alpha=0.25, lw=0)
-        ax.plot(t, mean, color=f"C{k}", lw=1.2, label=f"δx = {r['dx']:g} m, {len(traces)} twins")
+        label = f"δx = {r['dx']:g} m, {run_label(r)}, {len(traces)} twins"
+        ax.plot(t, mean, color=f"C{k}", lw=1.2, ls="-" if r.get("window_start") is None else "--", label=label)
     ax.axhline(MEASURED["first_peak"], color="k", ls=":", lw=0.8, label="measured first peak")
     ax.axhline(MEASURED["plateau"], color="k", ls="-.", lw=0.8, label="measured plateau")
     ax.axhspan(*PAPER_COMPUTED, color="0.85", zorder=0, label="the paper's computed first peaks")
@@ -206,6 +218,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("folders", nargs="*", help="ensemble folders of 'jsph ensemble impact'")
     parser.add_argument("--window-ms", dest="window_ms", type=float, default=0.6, help="the sensor's averaging time")
+    parser.add_argument("--driven-by", dest="driven_by", type=float, help="twins of a window: the driving run's δx (m)")
     parser.add_argument("--record", help="append each folder's record, with provenance, to this JSONL file")
     parser.add_argument("--summary", metavar="FILE.jsonl", help="read nothing: write --summary-to from records")
     parser.add_argument("--summary-to", dest="summary_to", default="docs/impact-ensemble.md")
@@ -220,14 +233,19 @@ def main(argv=None) -> int:
         parser.error(f"--window-ms {args.window_ms}: allowed >= 0")
     command = " ".join(["python", "benchmarks/impact_ensemble.py", *(argv if argv is not None else sys.argv[1:])])
     for folder in args.folders:
-        rec = record(folder, 1e-3 * args.window_ms, command)
-        print(f"δx = {rec['dx']:g} m, {len(rec['members'])} members, window {rec['window_ms']:.2g} ms")
+        rec = record(folder, 1e-3 * args.window_ms, command, args.driven_by)
+        print(
+            f"δx = {rec['dx']:g} m, {run_label(rec)}, {len(rec['members'])} members, sensor {rec['window_ms']:.2g} ms"
+        )
         for name, p in rec["probes"].items():
             print(
                 f"  {name} ({p['height_mm']:g} mm): first peak {_pm(p['first_peak'], 0.01)} mbar, "
                 f"plateau {_pm(p['plateau'], 0.01)} mbar, impulse {_pm(p['impulse'], 1.0, 1)} Pa s"
             )
-        print(f"  crest at 2.8 m {_pm(rec['crest'], 1000.0, 1)} mm; wall time per run {_pm(rec['wall_time_s'], 1.0)} s")
+        print(
+            f"  crest at {rec['members'][0]['crest_x']:g} m {_pm(rec['crest'], 1000.0, 1)} mm; "
+            f"wall time per run {_pm(rec['wall_time_s'], 1.0)} s"
+        )
         if args.record:
             with open(args.record, "a") as f:
                 f.write(json.dumps(rec) + "\n")
