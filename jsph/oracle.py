@@ -92,6 +92,12 @@ def viscosity(kernel, eps, xi, ui, rhoi, xj, uj, volj, alpha, c0, rho0):
     return alpha * eps * c0 * rho0 * jnp.einsum("nm,nmd,m->nd", pi, grad, volj) / rhoi[:, None]
 
 
+def gradient(kernel, eps, xi, fi, xj, fj, volj):
+    """∇f_i = Σ_j (f_j - f_i) ∇_i W_ij V_j -> [n, 2] (the plain SPH gradient)."""
+    d, r, grad, inside = _pairs(kernel, eps, xi, xj)
+    return jnp.einsum("nm,nmd,m->nd", fj[None, :] - fi[:, None], grad, volj)
+
+
 def shifting(kernel, eps, xi, ui, xj, volj, shift, spacing):
     """The particle-shifting velocity -A ε U ∇C' with its free-surface treatment -> [n, 2].
 

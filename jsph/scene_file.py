@@ -110,6 +110,13 @@ NUMERICS: dict[str, Param] = {
         Param("shifting", "bool", False, "-", "particle shifting (particles move down their concentration gradient)"),
         Param("shift", "float", 2.0, "-", "particle-shifting coefficient A: du = -A eps U_max grad C", lo=0.0, hi=20.0),
         Param(
+            "shift_ale",
+            "bool",
+            False,
+            "-",
+            "with shifting: move the density and velocity with the shift (drho/dt += du.grad rho, du/dt += du.grad u)",
+        ),
+        Param(
             "reaction",
             "str",
             "",
@@ -162,7 +169,7 @@ TERM_COEFFICIENTS = {
     "delta-sph": ("delta",),
     "rusanov": ("beta",),
     "rusanov-plain": ("beta",),
-    "shifting": ("shift",),
+    "shifting": ("shift", "shift_ale"),
 }
 
 

@@ -117,7 +117,7 @@ def _terms(cfg: Config) -> tuple:
         names.append("viscosity")
     if cfg.shifting:
         names.append("shifting")
-    made = {"shifting": lambda: TERMS["shifting"](1.0 / cfg.eps_over_dx, KERNELS[cfg.kernel]())}
+    made = {"shifting": lambda: TERMS["shifting"](1.0 / cfg.eps_over_dx, KERNELS[cfg.kernel](), cfg.shift_ale)}
     return tuple(made.get(n, TERMS[n])() for n in names)
 
 

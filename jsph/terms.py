@@ -275,12 +275,17 @@ class Shifting(Term):
     where the kernel is cut by the surface: with the weight starting at 1.5 instead, the
     particles there were pushed up, and a still tank's wall force read 4.9 % high against
     1.3 % without shifting at h/8, `benchmarks/rebound_resolution.py`), and fades to zero
-    for ∇·r from 1 to 0.5 (splashes). The density is not corrected for the shift (Sun et
-    al. 2017 leave it out too): in still water δu ∝ U is small.
+    for ∇·r from 1 to 0.5 (splashes). By default the density and the velocity are not
+    corrected for the shift (Sun et al. 2017 leave it out too: in still water δu ∝ U is
+    small); with ``ale`` a particle carries the fields of where it is moved to, the
+    arbitrary-Lagrangian-Eulerian terms of Sun et al. (2019):
+
+    Dρ_i/Dt += δu_i · ∇ρ_i,  Du_i/Dt += (δu_i · ∇) u_i,  ∇f_i = Σ_j (f_j - f_i) ∇_i W_ij V_j.
 
     Args:
       spacing_over_eps: δx/ε, where W(δx) is taken (default: ε = 1.33 δx, the scenes' default).
       kernel: the scene's kernel (default: the truncated Gaussian).
+      ale: move the density and the velocity with the shift (default False).
     """
 
     name = "shifting"
@@ -288,21 +293,27 @@ class Shifting(Term):
     surface = (1.8, 1.98)  # ∇·r from which the outward part is kept in full
     splash = (0.5, 1.0)  # ∇·r over which the shift fades in
 
-    def __init__(self, spacing_over_eps: float = 1.0 / 1.33, kernel: Optional[Kernel] = None):
+    def __init__(self, spacing_over_eps: float = 1.0 / 1.33, kernel: Optional[Kernel] = None, ale: bool = False):
         self.spacing_over_eps = float(spacing_over_eps)
         self.kernel = kernel if kernel is not None else truncated_gaussian()
+        self.ale = bool(ale)
 
     def pair(self, v, phys):
         w0 = self.kernel.w(jnp.asarray(self.spacing_over_eps) * phys.eps, phys.eps)
         gv = v.grad * v.j["vol"]
         boost = 1.0 + self.clump * (v.w / w0) ** 4
-        return {
+        out = {
             "shift_cx": gv * v.dx,
             "shift_cy": gv * v.dy,
             "shift_sx": boost * gv * v.dx,
             "shift_sy": boost * gv * v.dy,
             "shift_div": gv * v.r * v.r,
         }
+        if self.ale:  # the gradients of ρ, u and v, each component (f_j - f_i) ∇_i W_ij V_j
+            for name in ("rho", "u", "v"):
+                jump = (v.j[name] - v.i[name]) * gv
+                out[f"shift_{name}_x"], out[f"shift_{name}_y"] = jump * v.dx, jump * v.dy
+        return out
 
     def finish(self, total, points, phys):
         total = dict(total)
@@ -321,6 +332,13 @@ class Shifting(Term):
         fade = jnp.clip((div - a) / (b - a), 0.0, 1.0)
         total["sx"] = fade * (ux - (1.0 - keep) * out * nx)
         total["sy"] = fade * (uy - (1.0 - keep) * out * ny)
+        if self.ale:
+            along = {name: total.pop(f"shift_{name}_x") * total["sx"] + total.pop(f"shift_{name}_y") * total["sy"]
+                     for name in ("rho", "u", "v")}  # fmt: skip
+            zero = jnp.zeros_like(total["sx"])
+            total["drho"] = total.get("drho", zero) + along["rho"]
+            total["ax"] = total.get("ax", zero) + along["u"]
+            total["ay"] = total.get("ay", zero) + along["v"]
         return total
 
 

@@ -94,6 +94,14 @@ def test_term_coefficients_in_the_file_are_the_defaults_of_their_keys():
     assert weak.schema()["beta"].default == 0.25 and sc.schema()["beta"].default == 1.0
     assert float(scenes.build(weak, {"dx": 0.1}).params.physics.beta) == pytest.approx(0.25)
     assert scenes.scene_from_toml(weak.to_toml()) == weak
+    remap = dataclasses.replace(sc, name="remap", terms={**sc.terms, "shifting": {"shift": 1.5, "shift_ale": True}})
+    assert remap.schema()["shifting"].default is True and remap.schema()["shift_ale"].default is True
+    (shifting,) = [t for t in scenes.build(remap, {"dx": 0.1}).model.terms if t.name == "shifting"]
+    assert (
+        shifting.ale
+        and not [t for t in scenes.build(sc, {"dx": 0.1, "shifting": True}).model.terms if t.name == "shifting"][0].ale
+    )
+    assert scenes.scene_from_toml(remap.to_toml()) == remap
 
 
 BAR = """

@@ -67,6 +67,15 @@ def test_terms_match_all_pairs(fmt):
     got = _rates(terms.Shifting(1.0 / 1.33, k), s, f, pairs).shift
     want = oracle.shifting(k, eps, xi, f.u[:n], xj, f.vol, ph.shift, float(eps) / 1.33)
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
+    # with the ALE terms: the same shift, and the fields' gradients along it as rates
+    ale = _rates(terms.Shifting(1.0 / 1.33, k, ale=True), s, f, pairs)
+    np.testing.assert_allclose(ale.shift, want, rtol=1e-10, atol=1e-9 * float(jnp.max(jnp.abs(want))))
+    drho = jnp.sum(oracle.gradient(k, eps, xi, f.rho[:n], xj, f.rho, f.vol) * want, axis=1)
+    np.testing.assert_allclose(ale.drho, drho, rtol=1e-8, atol=1e-8 * float(jnp.max(jnp.abs(drho))))
+    du = jnp.stack(
+        [jnp.sum(oracle.gradient(k, eps, xi, f.u[:n, c], xj, f.u[:, c], f.vol) * want, 1) for c in (0, 1)], -1
+    )
+    np.testing.assert_allclose(ale.du, du, rtol=1e-8, atol=1e-8 * float(jnp.max(jnp.abs(du))))
 
 
 def test_one_pass_over_all_terms_equals_the_sum_of_each_term_alone():
@@ -135,3 +144,42 @@ def test_shifting_moves_a_displaced_particle_back_and_no_surface_particle_out():
     f, _ = solver.fields(m, 0.0, s.state, s.params, nbrs.idx)
     twice = np.asarray(_rates(terms.Shifting(1.0 / 1.33, m.kernel), s, f, pairs).shift)
     np.testing.assert_allclose(twice, 2.0 * shift, rtol=1e-12, atol=1e-15)
+
+
+def test_the_ale_terms_move_a_linear_field_with_the_shift():
+    """A particle pushed off its site by (0.2, 0.1) δx in water whose density and velocity are
+    linear in x and y (ρ = ρ0 (1 + 10⁻⁴ (x - x_c + 2 (y - y_c))/δx) about the particle's site, so
+    that the volumes m/ρ about it stay within 10⁻³ of δx²; u = (y, -x) 10⁻² s⁻¹): with ``ale`` its
+    density and velocity change at δu·∇ρ and (δu·∇)u, the exact gradients, to within what the
+    lattice about it lets an SPH gradient be exact — |δu| |∇f| ‖M - I‖, M = Σ_j x_ij ⊗ ∇_i W_ij
+    V_j the kernel's first moment, itself within 1 % of I there —; without, not at all. The
+    particle so takes the value of the place it is moved to, as an Eulerian remap does."""
+    s = scenes.build("still-water", {"dtype": "float64", "length": 0.3, "h": 0.2, "dx": 0.02})
+    x = np.asarray(s.state.x).copy()
+    centre = np.argmin(np.sum((x - [0.15, 0.1]) ** 2, axis=1))
+    x[centre] += np.array([0.2, 0.1]) * s.dx
+    rho0 = float(s.params.physics.rho0)
+    site = x[centre] - np.array([0.2, 0.1]) * s.dx
+    rho = rho0 * (1.0 + 1e-4 * (x[:, 0] - site[0] + 2.0 * (x[:, 1] - site[1])) / s.dx)
+    u = 1e-2 * np.stack([x[:, 1], -x[:, 0]], axis=1)
+    u[0] = [0.5, 0.0]  # the shift's speed scale U
+    s.state = solver.State(jnp.asarray(x), jnp.asarray(u), jnp.asarray(rho))
+    nbrs = allocate(s)
+    m, n, g = s.model, s.model.n_fluid, s.model.n_ghosts
+    f, _ = solver.fields(m, 0.0, s.state, s.params, nbrs.idx)
+    pairs = pairs_of(m.neighbours, nbrs.idx, 0, n, n + g)
+    plain = _rates(terms.Shifting(1.0 / 1.33, m.kernel), s, f, pairs)
+    ale = _rates(terms.Shifting(1.0 / 1.33, m.kernel, ale=True), s, f, pairs)
+    du = np.asarray(ale.shift[centre])
+    assert np.linalg.norm(du) > 0.0 and float(plain.drho[centre]) == 0.0
+    np.testing.assert_allclose(np.asarray(plain.du[centre]), 0.0, atol=1e-15)
+    # the kernel's first moment at the particle, from the SPH gradients of x and y
+    xi, k, eps = f.x[centre : centre + 1], m.kernel, s.params.physics.eps
+    moment = np.concatenate([np.asarray(oracle.gradient(k, eps, xi, xi[:, c], f.x, f.x[:, c], f.vol)) for c in (0, 1)])
+    slack = np.linalg.norm(moment - np.eye(2), 2)
+    assert slack < 0.01
+    grad_rho = rho0 * 1e-4 * np.array([1.0, 2.0]) / s.dx
+    bound = 1.001 * slack * np.linalg.norm(du) * np.linalg.norm(grad_rho)
+    assert abs(float(ale.drho[centre]) - du @ grad_rho) <= bound
+    want_u = np.array([du[1], -du[0]]) * 1e-2  # (δu·∇)u for u = (y, -x) 10⁻²: |∇u| = 10⁻² per component
+    assert np.all(np.abs(np.asarray(ale.du[centre]) - want_u) <= 1.001 * slack * np.linalg.norm(du) * 1e-2)
