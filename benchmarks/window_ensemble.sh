@@ -10,8 +10,8 @@
 #   sh benchmarks/window_ensemble.sh DIR FINE COARSE [TWINS]     (run files go to DIR)
 set -e
 dir=${1:?give a folder for the run files}
-fine=${2:?give the window's dx (m)}
-coarse=${3:?give the driving run's dx (m)}
+fine=${2:?give the dx of the window (m)}
+coarse=${3:?give the dx of the driving run (m)}
 twins=${4:-4}
 mkdir -p "$dir"
 gauges="[2.8,11.0,11.08,11.16,11.24,11.32,11.4,11.48,11.56,11.64,11.72,11.8,11.88,11.96,12.04,12.12,12.2,13.5]"
