@@ -121,7 +121,8 @@ def test_a_term_left_out_is_not_in_the_step():
 def test_shifting_moves_a_displaced_particle_back_and_no_surface_particle_out():
     """On the still-water lattice one particle pushed off its site by (0.2, 0.1) δx is moved
     back towards it, the shift scales with the largest speed, and the top row, whose
-    concentration falls off by the surface alone, is not moved out of the water."""
+    concentration falls off by the surface alone, is not moved out of the water; with the ALE
+    terms it carries linear fields to where it is moved (below)."""
     s = scenes.build("still-water", {"dtype": "float64", "length": 0.3, "h": 0.2, "dx": 0.02})
     x = np.asarray(s.state.x).copy()
     centre = np.argmin(np.sum((x - [0.15, 0.1]) ** 2, axis=1))
@@ -145,35 +146,25 @@ def test_shifting_moves_a_displaced_particle_back_and_no_surface_particle_out():
     twice = np.asarray(_rates(terms.Shifting(1.0 / 1.33, m.kernel), s, f, pairs).shift)
     np.testing.assert_allclose(twice, 2.0 * shift, rtol=1e-12, atol=1e-15)
 
-
-def test_the_ale_terms_move_a_linear_field_with_the_shift():
-    """A particle pushed off its site by (0.2, 0.1) δx in water whose density and velocity are
-    linear in x and y (ρ = ρ0 (1 + 10⁻⁴ (x - x_c + 2 (y - y_c))/δx) about the particle's site, so
-    that the volumes m/ρ about it stay within 10⁻³ of δx²; u = (y, -x) 10⁻² s⁻¹): with ``ale`` its
-    density and velocity change at δu·∇ρ and (δu·∇)u, the exact gradients, to within what the
-    lattice about it lets an SPH gradient be exact — |δu| |∇f| ‖M - I‖, M = Σ_j x_ij ⊗ ∇_i W_ij
-    V_j the kernel's first moment, itself within 1 % of I there —; without, not at all. The
-    particle so takes the value of the place it is moved to, as an Eulerian remap does."""
-    s = scenes.build("still-water", {"dtype": "float64", "length": 0.3, "h": 0.2, "dx": 0.02})
-    x = np.asarray(s.state.x).copy()
-    centre = np.argmin(np.sum((x - [0.15, 0.1]) ** 2, axis=1))
-    x[centre] += np.array([0.2, 0.1]) * s.dx
+    # the ALE terms on the same lattice, its density and velocity made linear in x and y about
+    # the pushed particle's site (ρ = ρ0 (1 + 10⁻⁴ (x - x_c + 2 (y - y_c))/δx), so that the
+    # volumes m/ρ about it stay within 10⁻³ of δx²; u = (y, -x) 10⁻² s⁻¹, U = 0.5 m/s): with
+    # ``ale`` its density and velocity change at δu·∇ρ and (δu·∇)u, the exact gradients, to
+    # within what the lattice about it lets an SPH gradient be exact, |δu| |∇f| ‖M - I‖ (M =
+    # Σ_j x_ij ⊗ ∇_i W_ij V_j, the kernel's first moment, itself within 1 % of I there);
+    # without, not at all: the particle takes the value of the place it is moved to.
+    site = x[centre] - push
     rho0 = float(s.params.physics.rho0)
-    site = x[centre] - np.array([0.2, 0.1]) * s.dx
     rho = rho0 * (1.0 + 1e-4 * (x[:, 0] - site[0] + 2.0 * (x[:, 1] - site[1])) / s.dx)
     u = 1e-2 * np.stack([x[:, 1], -x[:, 0]], axis=1)
-    u[0] = [0.5, 0.0]  # the shift's speed scale U
+    u[0] = [0.5, 0.0]
     s.state = solver.State(jnp.asarray(x), jnp.asarray(u), jnp.asarray(rho))
-    nbrs = allocate(s)
-    m, n, g = s.model, s.model.n_fluid, s.model.n_ghosts
     f, _ = solver.fields(m, 0.0, s.state, s.params, nbrs.idx)
-    pairs = pairs_of(m.neighbours, nbrs.idx, 0, n, n + g)
     plain = _rates(terms.Shifting(1.0 / 1.33, m.kernel), s, f, pairs)
     ale = _rates(terms.Shifting(1.0 / 1.33, m.kernel, ale=True), s, f, pairs)
     du = np.asarray(ale.shift[centre])
     assert np.linalg.norm(du) > 0.0 and float(plain.drho[centre]) == 0.0
     np.testing.assert_allclose(np.asarray(plain.du[centre]), 0.0, atol=1e-15)
-    # the kernel's first moment at the particle, from the SPH gradients of x and y
     xi, k, eps = f.x[centre : centre + 1], m.kernel, s.params.physics.eps
     moment = np.concatenate([np.asarray(oracle.gradient(k, eps, xi, xi[:, c], f.x, f.x[:, c], f.vol)) for c in (0, 1)])
     slack = np.linalg.norm(moment - np.eye(2), 2)
