@@ -1,29 +1,32 @@
 #!/bin/sh
 # The nested window judged as a distribution: round-off twins of a window of the impact flume
-# from x_c = 11 m at δx FINE, driven by one whole-flume run at δx COARSE (its row of gauges
-# every 80 mm over the 1.2 m past x_c, to 9.5 s), read by benchmarks/impact_ensemble.py and
+# from x_c = START (default 11 m) at δx FINE, driven by one whole-flume run at δx COARSE (its
+# row of gauges every 80 mm over the 1.2 m past x_c, to 9.5 s), read by benchmarks/impact_ensemble.py and
 # appended to benchmarks/results/impact_ensemble.jsonl beside the whole flume's own twins
 # (jsph ensemble impact --twins N --dx FINE ...): at one δx the window's probes should be
 # drawn from the whole flume's distribution. The windows start with the flume (window_t0 = 0,
 # see benchmarks/window_impact.sh).
 #
-#   sh benchmarks/window_ensemble.sh DIR FINE COARSE [TWINS]     (run files go to DIR)
+#   sh benchmarks/window_ensemble.sh DIR FINE COARSE [TWINS [START]]     (run files go to DIR)
 set -e
 dir=${1:?give a folder for the run files}
 fine=${2:?give the dx of the window (m)}
 coarse=${3:?give the dx of the driving run (m)}
 twins=${4:-4}
+start=${5:-11.0}
 mkdir -p "$dir"
-gauges="[2.8,11.0,11.08,11.16,11.24,11.32,11.4,11.48,11.56,11.64,11.72,11.8,11.88,11.96,12.04,12.12,12.2,13.5]"
-drive="$dir/full_$coarse.h5"
+row=$(python -c "print(','.join(f'{$start + 0.08 * k:.2f}' for k in range(16)))")
+gauges="[2.8,$row,13.5]"
+drive="$dir/full_${coarse}_row_${start}.h5"
 [ -f "$drive" ] || jsph run impact --dx "$coarse" --t-end 9.5 --snapshot-every 9.5 --set cfl=1.0 --set "gauges=$gauges" \
   --out "$drive"
 # the piston's stroke from the driving run (written beside the first window's file), then the twins with it
-first="$dir/window_${fine}_from_${coarse}.h5"
-jsph run impact --dx "$fine" --t-end 0.01 --snapshot-every 0.01 --set cfl=1.0 --set "gauges=[13.5]" --set window_start=11.0 \
+name="${fine}_from_${coarse}_at_${start}"
+first="$dir/window_$name.h5"
+jsph run impact --dx "$fine" --t-end 0.01 --snapshot-every 0.01 --set cfl=1.0 --set "gauges=[13.5]" --set "window_start=$start" \
   --set window_t0=0 --coarse "$drive" --out "$first"
 jsph ensemble impact --twins "$twins" --dx "$fine" --t-end 9.5 --snapshot-every 9.5 --set cfl=1.0 --set "gauges=[13.5]" \
-  --set window_start=11.0 --set window_t0=0 --set "window_stroke=$dir/window_${fine}_from_${coarse}.stroke.csv" \
-  --out-dir "$dir/twins_${fine}_from_${coarse}"
-python benchmarks/impact_ensemble.py "$dir/twins_${fine}_from_${coarse}" --driven-by "$coarse" \
+  --set "window_start=$start" --set window_t0=0 --set "window_stroke=$dir/window_$name.stroke.csv" \
+  --out-dir "$dir/twins_$name"
+python benchmarks/impact_ensemble.py "$dir/twins_$name" --driven-by "$coarse" \
   --record benchmarks/results/impact_ensemble.jsonl
