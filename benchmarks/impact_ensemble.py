@@ -130,7 +130,14 @@ def summary(path: str, out: str, figure: str | None) -> None:
     from jsph.provenance import device_name
 
     recs = [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
-    recs.sort(key=lambda r: (-r["dx"], r.get("window_start") is not None, -(r.get("driven_by_dx") or 0.0)))
+    recs.sort(
+        key=lambda r: (
+            -r["dx"],
+            r.get("window_start") is not None,
+            -(r.get("window_start") or 0.0),
+            -(r.get("driven_by_dx") or 0.0),
+        )
+    )
     cmd = "python benchmarks/impact_ensemble.py --summary " + path + " --summary-to " + out
     cmd += f" --figure {figure}" if figure else ""
     lines = [
@@ -140,7 +147,9 @@ def summary(path: str, out: str, figure: str | None) -> None:
         f"{path}` appends; do not edit by hand. Each folder is one `jsph ensemble impact --twins N "
         "--dx DX --t-end 9.5 --snapshot-every 9.5 --set cfl=1.0 --out-dir DIR`: N runs of the impact "
         "flume (h = 0.713 m, a = 0.0864 m, beach 1:14.85, wall at 14.5 m) that differ by ρ0 × (1 + k "
-        "10⁻⁶), k = 0 … N − 1. Each probe is read from its raw record moving-averaged over the same "
+        "10⁻⁶), k = 0 … N − 1. A window's row (`sh benchmarks/window_ensemble.sh DIR DX COARSE N "
+        "START`) holds N twins of the nested window from x_c = START, all driven by one whole-flume "
+        "run at δx COARSE: at one δx they should be drawn from the whole flume's distribution. Each probe is read from its raw record moving-averaged over the same "
         "time at every δx (the window below), by `jsph.analysis.impact_pressure`: the first peak "
         "within 5 ms of wetting, the plateau (the median 5–25 ms after it), the pressure impulse over "
         "50 ms. Cells: mean ± standard deviation over the members (least–largest). Measured at 73 mm "
