@@ -16,6 +16,7 @@ writes the tables of such a file's records to a page.
 
 import argparse
 import json
+import os
 
 import numpy as np
 
@@ -43,9 +44,11 @@ HEADER = (
 
 def viscosity(cfg: dict) -> str:
     """The terms the run adds to the scene's, as the tables show them: the artificial
-    viscosity ("α = 0.02") and the particle shifting ("shifting A = 2"), or "none"."""
+    viscosity ("α = 0.02") and the particle shifting ("shifting A = 2", "+ ALE" with its
+    ALE terms), or "none"."""
     added = [f"α = {cfg.get('alpha', 0.02):g}"] if cfg.get("viscosity") else []
     added += [f"shifting A = {cfg.get('shift', 2.0):g}"] if cfg.get("shifting") else []
+    added += ["ALE"] if cfg.get("shifting") and cfg.get("shift_ale") else []
     return " + ".join(added) or "none"
 
 
@@ -127,7 +130,7 @@ def read_run(path: str) -> dict:
             windows[f"{y:g}"] = window_means(tk, pk).tolist()
     return {
         "windows": windows,
-        "run": path,
+        "run": os.path.basename(path),  # the file's name: where it lay is no part of the record
         "readings": readings(t, p),
         "rms": rms_difference(t, p, t_lab, p_lab),
         "laboratory": readings(t_lab, p_lab),
