@@ -159,14 +159,15 @@ def summary(path: str, out: str, figure: str | None) -> None:
         "mbar at δx = 2.5 mm.",
         "",
         "| δx (m) | run | members | probe | first peak (mbar) | plateau (mbar) | impulse over 50 ms (Pa s) "
-        "| impact time, sd (ms) | sensor average (ms) | commit | date |",
+        "| impact time: mean (s), sd (ms) | sensor average (ms) | commit | date |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in recs:
         prov = r["ensemble_provenance"]
         commit = (prov.get("commit") or "?")[:7] + ("+" if prov.get("dirty") else "")
         for name, p in r["probes"].items():
-            sd_ms = "–" if p["t_impact"]["sd"] is None else f"{1000 * p['t_impact']['sd']:.1f}"
+            ti = p["t_impact"]
+            sd_ms = "–" if ti["sd"] is None else f"{ti['mean']:.3f}, {1000 * ti['sd']:.1f}"
             lines.append(
                 f"| {r['dx']:g} | {run_label(r)} | {p['first_peak']['n']} | {name}, {p['height_mm']:g} mm | "
                 f"{_pm(p['first_peak'], 0.01)} | {_pm(p['plateau'], 0.01)} | {_pm(p['impulse'], 1.0)} | "

@@ -22,8 +22,12 @@ the wall (shallow-water celerity √(g (d + a))); the run says when it comes.
 
 Usage (one command per level; the coarse run needs a gauge at x_c)::
 
-    jsph run impact --dx 0.02 --set gauges=[2.8,11.0,11.1,11.2,11.3,11.4,11.5,11.6,11.7,11.8] --out coarse.h5
-    jsph run impact --dx 0.005 --set window_start=11.0 --coarse coarse.h5 --out fine.h5
+    jsph run impact --dx 0.02 --set gauges=[2.8,8.0,8.08,8.16,8.24,8.32,8.4,8.48,8.56,8.64,8.72,8.8] --out coarse.h5
+    jsph run impact --dx 0.005 --set window_start=8.0 --coarse coarse.h5 --out fine.h5
+
+(the impact flume's window starts at 8 m, where the soliton is a fifth of the depth high: from
+11 m, where it steepens towards its break, the piston's uniform velocity over-drives the
+impact; docs/wall-loads.md)
 """
 
 from __future__ import annotations
