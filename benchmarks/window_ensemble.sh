@@ -5,7 +5,9 @@
 # appended to benchmarks/results/impact_ensemble.jsonl beside the whole flume's own twins
 # (jsph ensemble impact --twins N --dx FINE ...): at one δx the window's probes should be
 # drawn from the whole flume's distribution. The windows start with the flume (window_t0 = 0,
-# see benchmarks/window_impact.sh).
+# see benchmarks/window_impact.sh), from the line of the whole flume's lattice at FINE
+# nearest START (its columns are 14.5 m / round(14.5 m / FINE) apart: 8.01104972 m for 8 m at
+# FINE = 0.04, where 14.5 m is no whole number of δx).
 #
 #   sh benchmarks/window_ensemble.sh DIR FINE COARSE [TWINS [START]]     (run files go to DIR)
 set -e
@@ -13,9 +15,9 @@ dir=${1:?give a folder for the run files}
 fine=${2:?give the dx of the window (m)}
 coarse=${3:?give the dx of the driving run (m)}
 twins=${4:-4}
-start=${5:-11.0}
+start=$(python -c "s = 14.5 / round(14.5 / $fine); print(f'{round(${5:-11.0} / s) * s:.9g}')")
 mkdir -p "$dir"
-row=$(python -c "print(','.join(f'{$start + 0.08 * k:.2f}' for k in range(16)))")
+row=$(python -c "print(','.join(f'{$start + 0.08 * k:.9g}' for k in range(16)))")
 gauges="[2.8,$row,13.5]"
 drive="$dir/full_${coarse}_row_${start}.h5"
 [ -f "$drive" ] || jsph run impact --dx "$coarse" --t-end 9.5 --snapshot-every 9.5 --set cfl=1.0 --set "gauges=$gauges" \

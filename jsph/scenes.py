@@ -347,7 +347,7 @@ def bed_at(walls: tuple, x: float, below: float) -> Optional[float]:
     return best
 
 
-def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
+def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float, keep_from: float | None = None):
     """Particles filling [x0, x1] below ``level`` (m) column by column, each column from the
     bed under it up: its rows δx apart from half a cell above the bed, the top row's cell
     taking what is left of the depth (between δx/2 and 3δx/2). Over a sloping bed the lowest
@@ -356,6 +356,7 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
     next only the top row is out of line, where the pressure is small: a column of rows
     spaced evenly over its depth shifts every row there, and the pressure force across that
     seam kept 3 % of ρ0 g H and 0.03 √(gH) of motion in still water over the composite bed.
+    A nested window keeps the whole flume's columns from its start ``keep_from`` on (m).
     Returns (x [n, 2], column spacing (m), row spacings [n] (m), columns (x, bed, half
     width, the lowest particle's height above the bed) (m) for their ghosts)."""
     nx = max(1, round((x1 - x0) / dx))
@@ -363,6 +364,8 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float):
     pts, rows, columns = [], [], []
     for i in range(nx):
         x = x0 + (i + 0.5) * hx
+        if keep_from is not None and x < keep_from:
+            continue
         bed = bed_at(walls, x, level)
         if bed is None or bed >= level:
             continue
@@ -410,9 +413,16 @@ def _inside_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return inside
 
 
-def _fluid(sc: Scene, cfg: Config, walls: tuple, extent: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+def _fluid(
+    sc: Scene, cfg: Config, walls: tuple, extent: tuple, flume_xmin: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
     """The fluid at rest: (positions [N, 2], each particle's cell area [N] (m²), its region's
-    still-water level [N] (m), per region (level, bounding box, key naming its depth))."""
+    still-water level [N] (m), per region (level, bounding box, key naming its depth)).
+
+    A nested window (``flume_xmin``: the whole flume's least x, m) fills its water on the
+    whole flume's lattice or columns and keeps what lies past its start, so at one δx it
+    starts from the very particles the whole flume has there; its box is the whole flume's,
+    so its ghost lattice is too."""
     dx = cfg.dx
     (xmin, ymin), (xmax, _) = extent
     xs, areas, levels, regions = [], [], [], []
@@ -421,11 +431,13 @@ def _fluid(sc: Scene, cfg: Config, walls: tuple, extent: tuple) -> tuple[np.ndar
         columns = None
         if "below" in region:
             level = _value(region["below"], cfg, f"{where} below")
-            x0, x1 = (xmin, xmax)
+            x0, x1 = (xmin if flume_xmin is None else flume_xmin, xmax)
             if "x" in region:
                 x0, x1 = (_value(v, cfg, f"{where} x[{i}]") for i, v in enumerate(region["x"]))
-            if cfg.get("window_start") is not None:  # a nested window: the fluid from its start on
-                x0 = max(x0, xmin)
+            start = x0  # where the whole flume's water starts: its lattice's origin
+            keep = None
+            if flume_xmin is not None and x0 < xmin:  # a nested window: the fluid from its start on
+                x0 = keep = xmin
             y0 = ymin
             key = _key_of(region["below"])
             if not (xmin - 1e-9 <= x0 < x1 <= xmax + 1e-9):
@@ -433,10 +445,11 @@ def _fluid(sc: Scene, cfg: Config, walls: tuple, extent: tuple) -> tuple[np.ndar
                     f"scene {sc.name!r}: {where} x = [{x0}, {x1}] m lies outside the walls [{xmin}, {xmax}] m"
                 )
             if region.get("fill", "lattice") == "columns":
-                pts, hx, hy, columns = _columns(walls, x0, x1, level, dx)
+                pts, hx, hy, columns = _columns(walls, start, x1, level, dx, keep_from=keep)
             else:
-                pts, hx, hy = _block(x0, x1 - x0, level - y0, dx, y0)
-            box = ((x0, y0), (x1, level))
+                pts, hx, hy = _block(start, x1 - start, level - y0, dx, y0)
+                pts = pts if keep is None else pts[pts[:, 0] > keep]
+            box = ((start, y0), (x1, level))
             depth = level - y0
         else:
             shape = region.get("box") or region["polygon"]
@@ -703,11 +716,9 @@ def _windowed(shapes: list, piston: int, x_c: float, dx: float) -> list:
     (one wholly before it dropped), the piston moved to x_c, from its top down to the bed there."""
     (px, top), _ = shapes[piston][1]
     hi = max(x for _, pts in shapes for x, _ in pts)
-    cells = (x_c - px) / dx
-    if not (px < x_c < hi) or abs(cells - round(cells)) > 1e-6:
+    if not (px < x_c < hi):
         raise ConfigError(
-            f"config key 'window_start' = {x_c}: allowed a whole number of dx = {dx:g} m from the piston "
-            f"at x = {px:g} m, below the far end {hi:g} m (e.g. {px + round(cells) * dx:g})"
+            f"config key 'window_start' = {x_c}: allowed between the piston at x = {px:g} m and the far end {hi:g} m"
         )
     out = []
     for k, (name, pts) in enumerate(shapes):
@@ -736,6 +747,7 @@ def _assemble(sc: Scene, cfg: Config) -> Setup:
             )
         piston_name = sc.wave_maker["wall"]
         floor = min(p[1] for _, pts in shapes for p in pts)  # the whole flume's: its fluid lattice
+        flume_xmin = min(p[0] for _, pts in shapes for p in pts)
         shapes = _windowed(shapes, [n for n, _ in shapes].index(piston_name), window, dx)
     names = [n for n, _ in shapes]
     top = _value(sc.domain.get("top", max(p[1] for _, pts in shapes for p in pts)), cfg, "[domain] top")
@@ -764,9 +776,10 @@ def _assemble(sc: Scene, cfg: Config) -> Setup:
     ys = [p[1] for _, pts in shapes for p in pts]
     extent = ((min(xs), min(ys)), (max(xs), max(ys)))
     # a window fills its fluid on the whole flume's lattice: the particles the whole flume has there
-    water, areas, levels, regions = _fluid(
-        sc, cfg, walls, extent if window is None else (extent[0][:1] + (floor,), extent[1])
-    )
+    if window is None:
+        water, areas, levels, regions = _fluid(sc, cfg, walls, extent)
+    else:
+        water, areas, levels, regions = _fluid(sc, cfg, walls, (extent[0][:1] + (floor,), extent[1]), flume_xmin)
     level0 = regions[0][0]
     for level, *_ in regions:
         if top <= level:
@@ -787,6 +800,14 @@ def _assemble(sc: Scene, cfg: Config) -> Setup:
     lower = (lo_x - margin, extent[0][1] - margin)
     upper = (extent[1][0] + margin, top)
     origin, spacing = _lattice(sc, cfg, regions)
+    if window is not None:  # the window's piston on a line of the whole flume's lattice
+        cells = (window - origin[0]) / spacing[0]
+        if abs(cells - round(cells)) > 1e-6:
+            raise ConfigError(
+                f"config key 'window_start' = {window}: allowed a whole number of the whole flume's "
+                f"lattice spacing {spacing[0]:.9g} m (about dx) from x = {origin[0]:g} m "
+                f"(e.g. {origin[0] + round(cells) * spacing[0]:.9g})"
+            )
     _warn_off_lattice(walls, origin, spacing)
     patches = wl.ghost_lattice(walls, spacing, support, lower, (upper[0], ghost_top), origin)
     columns = [c for r in regions if r[3] is not None for c in r[3]]

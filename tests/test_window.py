@@ -9,20 +9,30 @@ from jsph import window as win
 from jsph.config import ConfigError
 
 
-def test_a_window_is_the_flume_from_its_start_on(tmp_path):
-    """The impact flume cut at 11 m: the piston stands there down to the beach, the bed
-    before it is gone, and the fluid is the whole flume's from 11 m on, particle for particle
-    (but the corner's few, nearer than the walls allow to the new piston)."""
+@pytest.mark.parametrize(
+    "dx, x_c",
+    [
+        (0.02, 11.0),
+        # 14.5 m is no whole number of 0.04 m: the whole flume's columns are 14.5 / 362 m apart
+        (0.04, 200 * 14.5 / 362),
+    ],
+)
+def test_a_window_is_the_flume_from_its_start_on(tmp_path, dx, x_c):
+    """The impact flume cut at x_c: the piston stands there down to the beach, the bed
+    before it is gone, and the fluid is the whole flume's from x_c on, particle for particle
+    (but the corner's few, nearer than the walls allow to the new piston), also where the
+    whole flume's columns are not δx apart (a window filled over its own length would put
+    its columns off the whole flume's by up to half a column)."""
     stroke = win.write_stroke(str(tmp_path / "s.csv"), np.array([0.0, 1.0, 9.0]), np.array([0.0, 0.01, 0.01]))
-    full = scenes.build("impact", {"dx": 0.02})
-    cut = scenes.build("impact", {"dx": 0.02, "window_start": 11.0, "window_stroke": stroke, "gauges": [12.0]})
+    full = scenes.build("impact", {"dx": dx})
+    cut = scenes.build("impact", {"dx": dx, "window_start": x_c, "window_stroke": stroke, "gauges": [12.0]})
     walls = {w.name: w for w in cut.model.walls.walls}
     assert "bottom" not in walls
     toe = 14.5 - 10.55
-    assert walls["piston"].vertices == ((11.0, 2.139), (11.0, pytest.approx((11.0 - toe) / 14.85)))
+    assert walls["piston"].vertices == ((x_c, 2.139), (x_c, pytest.approx((x_c - toe) / 14.85)))
     assert walls["beach"].vertices[0] == walls["piston"].vertices[1]
     x_full, x_cut = np.asarray(full.state.x), np.asarray(cut.state.x)
-    beyond = x_full[x_full[:, 0] > 11.0]
+    beyond = x_full[x_full[:, 0] > x_c]
     assert 0 <= len(beyond) - len(x_cut) <= 3
     d = np.min(np.linalg.norm(beyond[:, None, :] - x_cut[None, :, :], axis=-1), axis=0)
     assert np.max(d) < 1e-6  # every window particle is one of the full flume's
@@ -35,8 +45,8 @@ def test_a_window_is_the_flume_from_its_start_on(tmp_path):
 @pytest.mark.parametrize(
     "over, match",
     [
-        ({"window_start": 11.01}, "whole number of dx"),
-        ({"window_start": 15.0}, "below the far end"),
+        ({"window_start": 11.01}, "whole number of the whole flume's lattice spacing 0.02 m"),
+        ({"window_start": 15.0}, "the far end 14.5 m"),
         ({"window_start": 11.0, "window_stroke": None}, "window_stroke"),
     ],
 )
