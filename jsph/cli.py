@@ -247,13 +247,17 @@ def cmd_validate(args) -> int:
 
     if args.summary:
         return _summary(args, lambda: val.write_summary(args.summary, args.summary_to))
-    command = "jsph validate " + " ".join(args.cases + ["--tier", args.tier, "--out", args.out])
+    command = "jsph validate " + " ".join(
+        args.cases + ["--tier", args.tier, "--out", args.out] + (["--runs", args.runs] if args.runs else [])
+    )
 
     def progress(name, case, wall):
         print(f"{name}: {'passed' if val.case_passed(case) else 'FAILED'} ({wall:.0f} s)", flush=True)
 
     try:
-        cases = val.validate(args.cases, args.tier, args.out, command=command.strip(), progress=progress)
+        cases = val.validate(
+            args.cases, args.tier, args.out, command=command.strip(), progress=progress, runs=args.runs
+        )
     except ValueError as e:
         raise ConfigError(str(e)) from None
     failed = [c.name for c in cases if not val.case_passed(c)]
@@ -494,6 +498,12 @@ def parser() -> argparse.ArgumentParser:
     v.add_argument("cases", nargs="*", metavar="CASE", help="cases (default: all of the tier's)")
     v.add_argument("--tier", choices=("quick", "standard", "paper"), default="quick")
     v.add_argument("--out", default="validation", metavar="DIR", help="report.md, results.json, PNGs")
+    v.add_argument(
+        "--runs",
+        metavar="DIR",
+        help="keep the impact case's run files here, and read a completed one of the same configuration "
+        "instead of running it again",
+    )
     v.add_argument(
         "--summary",
         nargs="+",

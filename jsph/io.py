@@ -238,6 +238,40 @@ def check_run_file(path: str, what: str) -> None:
         raise ConfigError(f"{what} {path}: an HDF5 file but not a jsph run file (no root attribute {missing[0]!r})")
 
 
+def read_observed(path: str, series) -> dict[str, np.ndarray]:
+    """The per-step records of run file ``path`` in the layout a run returns them
+    (``RunResult.observables``: ``t`` [K] and each key [K, ...]), read from the groups
+    ``series`` (:class:`jsph.observables.Series`, the layout that wrote them): the inverse of
+    :meth:`RunFile.append_series`. A key whose columns the file lacks is left out."""
+    parts, out = {}, {}
+    with h5py.File(path, "r") as f:
+        for s in series:
+            if s.path not in f:
+                continue
+            g = f[s.path]
+            out.setdefault("t", g["t"][()])
+            for name, key, index in s.columns:
+                if name in g:
+                    parts.setdefault(key, {})[tuple(index)] = g[name][()]
+    for key, cols in parts.items():
+        if set(cols) == {()}:
+            out[key] = cols[()]
+            continue
+        shape = tuple(max(i[d] for i in cols) + 1 for d in range(len(next(iter(cols)))))
+        arr = np.full((len(out["t"]),) + shape, np.nan)
+        for i, v in cols.items():
+            arr[(slice(None),) + i] = v
+        out[key] = arr
+    return out
+
+
+def read_final_state(path: str) -> dict[str, np.ndarray]:
+    """The last snapshot of run file ``path``: ``t`` (s), ``x``, ``u`` [N, 2], ``rho`` [N]."""
+    with h5py.File(path, "r") as f:
+        g = f["snapshots"][sorted(f["snapshots"])[-1]]
+        return {"t": float(g.attrs["t"]), **{k: g[k][()] for k in ("x", "u", "rho")}}
+
+
 def read_attrs(path: str) -> dict[str, Any]:
     """Root attributes of a run file, with ``config`` decoded from JSON."""
     with h5py.File(path, "r") as f:

@@ -46,7 +46,7 @@ from jsph.validate import (  # noqa: F401  (each registers its case: the catalog
 )
 
 # isort: on
-from jsph.validate.core import CASES, SMOKE, TIERS, Case, Measure, register, run_scene
+from jsph.validate.core import CASES, RUNS, SMOKE, TIERS, Case, Measure, register, run_scene
 from jsph.validate.report import case_passed, load_cases, write_report, write_summary
 
 QUICK = (
@@ -84,9 +84,13 @@ def validate(
     out: str = "validation",
     command: str = "jsph validate",
     progress: Optional[Callable[[str, Case, float], None]] = None,
+    runs: Optional[str] = None,
 ) -> list:
     """Runs the named cases (default: the tier's catalogue) and writes the report to ``out``;
-    a case that raises is reported as failed, with the error, and the others still run."""
+    a case that raises is reported as failed, with the error, and the others still run.
+    With ``runs`` (a folder) the cases that keep run files (:func:`jsph.validate.core.kept_run`:
+    the impact's twins) write them there, and read a completed one of the same configuration
+    instead of running it again: a catalogue stopped half way loses none of its finished runs."""
     if tier not in TIERS + (SMOKE,):
         raise ValueError(f"--tier {tier!r}: allowed {', '.join(TIERS)}")
     names = list(names or (QUICK if tier == "quick" else CASES))
@@ -98,6 +102,15 @@ def validate(
     jax.config.update("jax_enable_x64", True)  # float64 post-processing; each run sets its own (run_scene)
     done = load_cases(Path(out), tier)
     cases = []
+    kept = RUNS.set(runs)
+    try:
+        _run_cases(names, tier, out, command, progress, done, cases)
+    finally:
+        RUNS.reset(kept)
+    return cases
+
+
+def _run_cases(names, tier, out, command, progress, done, cases) -> None:
     for name in names:
         t0 = time.perf_counter()
         made = provenance.record(command)
@@ -122,4 +135,3 @@ def validate(
             progress(name, case, case.wall_time_s)
         order = [n for n in CASES if n in done]
         write_report([done[n] for n in order], tier, Path(out))  # keep what is done, and the earlier cases
-    return cases

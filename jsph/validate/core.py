@@ -14,13 +14,17 @@ comparison).
 
 from __future__ import annotations
 
+import json
+import os
 from collections.abc import Callable
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 import numpy as np
 
-from jsph import data, provenance, runner, scenes
+from jsph import data, io, observables, provenance, runner, scenes
+from jsph.solver import State
 
 TIERS = ("quick", "standard", "paper")
 SMOKE = "smoke"  # every case at a seconds-long size, for the tests: measured, not meant to pass
@@ -127,9 +131,45 @@ def fluid_volume(mass, rho) -> float:
     return float(np.sum(np.asarray(mass, dtype=float) / np.asarray(rho, dtype=float)))
 
 
-def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
+RUNS: ContextVar[Optional[str]] = ContextVar("runs", default=None)  # jsph validate --runs DIR
+
+
+def kept_run(name: str) -> Optional[str]:
+    """Where a case keeps its run file ``name`` (``DIR/name.h5``) when the catalogue runs
+    with ``jsph validate --runs DIR``; None otherwise (the run stays in memory)."""
+    folder = RUNS.get()
+    return None if folder is None else os.path.join(folder, f"{name}.h5")
+
+
+def completed_run(setup, path: Optional[str]):
+    """The run in file ``path`` as :func:`jsph.runner.run` would return it, when the file
+    holds a completed run of ``setup``'s scene and configuration; None otherwise. Its
+    records come back in float64 (the file's), its state is its last snapshot, and its wall
+    time is the one it took."""
+    if path is None or not os.path.isfile(path):
+        return None
+    attrs = io.read_attrs(path)
+    same = json.loads(json.dumps(dict(setup.config))) == attrs.get("config") and attrs.get("scene") == setup.scene
+    if not same or attrs.get("status") != "completed":
+        return None
+    obs = io.read_observed(path, observables.layout(setup.model.observers, setup.dt))
+    if "probes" in obs and "probes_raw" not in obs:  # not averaged (one step): the file keeps one
+        obs["probes_raw"] = obs["probes"]
+    last = io.read_final_state(path)
+    dtype = setup.state.x.dtype
+    state = State(*(np.asarray(last[k], dtype) for k in ("x", "u", "rho")))
+    steps = int(attrs["steps"])
+    failure = attrs.get("failure") or None
+    return runner.RunResult(
+        "completed", steps * setup.dt, steps, state, float(attrs["wall_time_s"]), failure, {}, obs, [], 0, None, path
+    )
+
+
+def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False, out: Optional[str] = None):
     """Builds and runs ``scene`` with ``cfg``: (setup, result, row) with the run's figures and
-    its stability measures (finished; volume in the weakly compressible band).
+    its stability measures (finished; volume in the weakly compressible band). With ``out``
+    (a path, see :func:`kept_run`) the run is written there, and a file there that holds a
+    completed run of the same scene and configuration is read instead of run again.
 
     A float32 run is built and compiled with x64 off, exactly as ``jsph run`` does it (x64
     on is float32 arithmetic too, but compiles the loops' counters as int64, which changes
@@ -137,9 +177,17 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
     float64."""
     import jax
 
+    device, made = provenance.device_name(), None
     with jax.enable_x64(cfg.get("dtype") == "float64"):
         setup = scenes.build(scene, cfg)
-        res = runner.run(setup, keep_snapshots=keep_snapshots)
+        res = completed_run(setup, out)
+        if res is None:
+            if out is not None:
+                os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
+            res = runner.run(setup, keep_snapshots=keep_snapshots, out=out)
+        else:  # read: the commit, date and device the file was made with
+            made = json.loads(io.read_attrs(out)["provenance"])
+            device = provenance.device_name(made.get("device"))
     v0 = fluid_volume(setup.params.mass, setup.state.rho)
     dv = abs(fluid_volume(setup.params.mass, res.state.rho) / v0 - 1.0)
     band = 1.0 / setup.config.c0_factor**2
@@ -149,7 +197,8 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False):
         "steps": int(res.steps),
         "wall_time_s": float(res.wall_time_s),
         "steps_per_s": float(res.steps / max(res.wall_time_s, 1e-9)),
-        "device": provenance.device_name(),
+        "device": device,
+        **({"run_file": os.path.basename(out), "run_provenance": made} if made else {}),
         "dtype": setup.config.dtype,
         "status": res.status,
         "failure": res.failure,

@@ -23,7 +23,7 @@ import numpy as np
 
 from jsph import analysis, ensemble
 from jsph import wavemaker as wm
-from jsph.validate.core import Case, Measure, register, reported, row, run_scene, within
+from jsph.validate.core import Case, Measure, kept_run, register, reported, row, run_scene, within
 
 PAPER_IMPACT = {"first_peak_mbar": 170.0, "plateau_mbar": 50.0}  # measured (Lu et al. 2021, sec. 5.4)
 PAPER_COMPUTED_MAX = 265.0  # mbar, the paper's highest computed first peak (175-265 mbar)
@@ -43,7 +43,7 @@ def impact(tier: str) -> Case:
     traces = []  # per member: {height: (t - t_impact, p)}
     heights, bases = [], []
     for k, cfg in enumerate(ensemble.twins({"dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0}, n)):
-        s, r, base = run_scene("impact", cfg)
+        s, r, base = run_scene("impact", cfg, out=kept_run(f"impact_{tier}_{k:03d}"))
         bases.append(base)
         o = r.observables
         t = np.asarray(o["t"])
