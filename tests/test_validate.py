@@ -207,10 +207,10 @@ def test_impact_ensemble_judges_the_twins_mean_within_its_standard_error():
 def test_a_kept_run_is_read_back_as_it_ran(tmp_path):
     """``run_scene(out=...)`` writes the run; called again with the same configuration it
     reads the file instead of running (the records, the float32 values exactly in float64,
-    the last state, the wall time and the volume measure the run's); another configuration
-    runs and writes the file again."""
-    from jsph.io import read_attrs
-    from jsph.validate.core import run_scene
+    the last state, the wall time and the volume measure the run's); the file is no run of
+    another configuration."""
+    from jsph import scenes
+    from jsph.validate.core import completed_run, run_scene
 
     cfg = {"dx": 0.06, "t_end": 0.05, "snapshot_every": 0.05}
     path = str(tmp_path / "kept" / "run.h5")
@@ -222,5 +222,4 @@ def test_a_kept_run_is_read_back_as_it_ran(tmp_path):
         np.testing.assert_array_equal(read.observables[key], np.asarray(v, np.float64), err_msg=key)
     np.testing.assert_array_equal(np.asarray(read.state.rho), np.asarray(ran.state.rho))
     assert row_read["measures"][1].value == row["measures"][1].value
-    run_scene("dam-break-wall", {**cfg, "rho0": 1000.001}, out=path)
-    assert read_attrs(path)["config"]["rho0"] == 1000.001
+    assert completed_run(scenes.build("dam-break-wall", {**cfg, "rho0": 1000.001}), path) is None
