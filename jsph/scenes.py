@@ -711,7 +711,7 @@ def _clip(pts: list, x_c: float) -> list:
     return out
 
 
-def _windowed(shapes: list, piston: int, x_c: float, dx: float) -> list:
+def _windowed(shapes: list, piston: int, x_c: float) -> list:
     """The walls of a nested window from ``x_c`` (m) on: every wall but the piston cut at x_c
     (one wholly before it dropped), the piston moved to x_c, from its top down to the bed there."""
     (px, top), _ = shapes[piston][1]
@@ -748,7 +748,7 @@ def _assemble(sc: Scene, cfg: Config) -> Setup:
         piston_name = sc.wave_maker["wall"]
         floor = min(p[1] for _, pts in shapes for p in pts)  # the whole flume's: its fluid lattice
         flume_xmin = min(p[0] for _, pts in shapes for p in pts)
-        shapes = _windowed(shapes, [n for n, _ in shapes].index(piston_name), window, dx)
+        shapes = _windowed(shapes, [n for n, _ in shapes].index(piston_name), window)
     names = [n for n, _ in shapes]
     top = _value(sc.domain.get("top", max(p[1] for _, pts in shapes for p in pts)), cfg, "[domain] top")
     ghost_top = min(top, _value(sc.domain.get("ghost_top", top), cfg, "[domain] ghost_top"))

@@ -104,34 +104,30 @@ def validate(
     cases = []
     kept = RUNS.set(runs)
     try:
-        _run_cases(names, tier, out, command, progress, done, cases)
+        for name in names:
+            t0 = time.perf_counter()
+            made = provenance.record(command)
+            try:
+                case = CASES[name](tier)
+            except Exception as e:  # a case that breaks is reported as failed, and the others still run
+                case = Case(name, f"{name}: the case raised {type(e).__name__}")
+                case.rows.append(
+                    {
+                        "case": name,
+                        "variant": "error",
+                        "failure": f"{type(e).__name__}: {e}",
+                        "measures": [Measure("case ran", 0.0, 1.0, "-", "-", "no exception", False, str(e))],
+                    }
+                )
+            case.command, case.wall_time_s = command, time.perf_counter() - t0
+            case.date = provenance.utc_now()
+            case.provenance = made
+            cases.append(case)
+            done[name] = case
+            if progress:
+                progress(name, case, case.wall_time_s)
+            order = [n for n in CASES if n in done]
+            write_report([done[n] for n in order], tier, Path(out))  # keep what is done, and the earlier cases
     finally:
         RUNS.reset(kept)
     return cases
-
-
-def _run_cases(names, tier, out, command, progress, done, cases) -> None:
-    for name in names:
-        t0 = time.perf_counter()
-        made = provenance.record(command)
-        try:
-            case = CASES[name](tier)
-        except Exception as e:  # a case that breaks is reported as failed, and the others still run
-            case = Case(name, f"{name}: the case raised {type(e).__name__}")
-            case.rows.append(
-                {
-                    "case": name,
-                    "variant": "error",
-                    "failure": f"{type(e).__name__}: {e}",
-                    "measures": [Measure("case ran", 0.0, 1.0, "-", "-", "no exception", False, str(e))],
-                }
-            )
-        case.command, case.wall_time_s = command, time.perf_counter() - t0
-        case.date = provenance.utc_now()
-        case.provenance = made
-        cases.append(case)
-        done[name] = case
-        if progress:
-            progress(name, case, case.wall_time_s)
-        order = [n for n in CASES if n in done]
-        write_report([done[n] for n in order], tier, Path(out))  # keep what is done, and the earlier cases

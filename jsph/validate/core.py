@@ -159,9 +159,19 @@ def completed_run(setup, path: Optional[str]):
     dtype = setup.state.x.dtype
     state = State(*(np.asarray(last[k], dtype) for k in ("x", "u", "rho")))
     steps = int(attrs["steps"])
-    failure = attrs.get("failure") or None
     return runner.RunResult(
-        "completed", steps * setup.dt, steps, state, float(attrs["wall_time_s"]), failure, {}, obs, [], 0, None, path
+        status="completed",
+        t=steps * setup.dt,
+        steps=steps,
+        state=state,
+        wall_time_s=float(attrs["wall_time_s"]),
+        failure=attrs.get("failure") or None,
+        diagnostics={},
+        observables=obs,
+        snapshots=[],
+        redone_chunks=0,
+        capacity=None,
+        path=path,
     )
 
 
@@ -186,7 +196,7 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False, out: Optio
                 os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
             res = runner.run(setup, keep_snapshots=keep_snapshots, out=out)
         else:  # read: the commit, date and device the file was made with
-            made = json.loads(io.read_attrs(out)["provenance"])
+            made = json.loads(io.read_attrs(res.path)["provenance"])
             device = provenance.device_name(made.get("device"))
     v0 = fluid_volume(setup.params.mass, setup.state.rho)
     dv = abs(fluid_volume(setup.params.mass, res.state.rho) / v0 - 1.0)
