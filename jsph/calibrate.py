@@ -1,7 +1,9 @@
 """Differentiable calibration: fit a solitary wave's (a, h) to a measured gauge trace.
 
 The forward model is the whole simulation, (a, h, t0, offset) → Goring stroke → SPH flume
-→ η at one gauge, as a pure JAX function of traced values:
+→ η at one gauge, as a pure JAX function of traced values — or, for a paddle driven by its
+recorded motion (a ``series`` wave maker), (gain, h, t0, offset) → the recorded stroke
+times the gain → SPH flume → η:
 
 - the flume is built once, at the initial guess (a₀, h₀); its sound speed, time step, step
   count, particle count and neighbour-list capacity are fixed for the whole fit, so every
@@ -11,8 +13,12 @@ The forward model is the whole simulation, (a, h, t0, offset) → Goring stroke 
   densities hydrostatic below h: over a flat bed y h/h₀), and the piston law and the
   hydrostatic reference of the density diffusion; the walls stay where they are, so a
   beach, a composite bed or a step is calibrated in the flume it is;
-- a enters the piston law (Goring's stroke is differentiable in a and h);
-- t0 shifts the simulated trace in time and ``offset`` adds a constant to it.
+- a enters the piston law (Goring's stroke is differentiable in a and h); with a recorded
+  paddle, ``gain`` multiplies its displacement and velocity (the stroke the water felt:
+  leakage past the paddle, a calibration error of its transducer);
+- t0 shifts the simulated trace in time and ``offset`` adds a constant to it. With a recorded
+  paddle the run's t = 0 is the paddle file's ``stroke_t0``, so a trace on the laboratory's
+  clock starts at t0 = ``stroke_t0``; a fitted t0 is the gauge's clock against the paddle's.
 
 Derivatives: forward mode (``jax.jacfwd``: a few tangents, no stored tape) by default;
 reverse mode (``jax.jacrev``) through chunks of steps each wrapped in ``jax.checkpoint``,
@@ -20,7 +26,7 @@ so only the chunk boundaries are stored.
 
 The fit minimises ½ Σ (η_sim(t_k) − η_meas(t_k))² over a time window, by Gauss–Newton /
 Levenberg–Marquardt on the Jacobian (default), or with optax's Adam or L-BFGS. Bounds are
-kept by a transform: h = exp(z_h), a = 0.78 h σ(z_a) (0 < a/h < 0.78).
+kept by a transform: h = exp(z_h), a = 0.78 h σ(z_a) (0 < a/h < 0.78), gain = exp(z_gain).
 """
 
 from __future__ import annotations
@@ -44,7 +50,9 @@ from jsph.config import ConfigError, freeze, read_csv_columns
 from jsph.driver import make_chunk, neighbour_list
 from jsph.solver import State
 
-FITTABLE = ("a", "h", "t0", "offset")
+FITTABLE = ("a", "h", "t0", "offset", "gain")
+# what each wave maker's run depends on (the rest act after the run on its record)
+IN_RUN = {"goring": ("a", "h"), "series": ("gain", "h")}
 A_OVER_H_MAX = scenes.SOLITARY_LIMIT
 
 
@@ -177,11 +185,12 @@ def analytic_guess(trace: Trace, gauge_x: float, g: float = wm.G, width: str = "
 
 @dataclass
 class ForwardModel:
-    """A flume compiled once, at the initial guess, for every candidate (a, h).
+    """A flume compiled once, at the initial guess, for every candidate (a, h) — or (gain,
+    h) with a recorded paddle.
 
     Attributes:
       setup: the scene's :class:`jsph.scenes.Setup` at (a₀, h₀) with the one gauge.
-      a0, h0: the guess it was built at (m).
+      a0, h0: the guess it was built at (m; a0 NaN with a recorded paddle).
       bed: [N] the bed's height under each particle at rest (m).
       n_steps: steps per evaluation (fixed).
       chunk_steps: steps per checkpointed chunk (reverse mode).
@@ -198,6 +207,7 @@ class ForwardModel:
     nbrs: Any
     bed: Any = None
     gauge_x: tuple = ()
+    maker: str = "goring"
     _chunk: Callable = field(repr=False, default=None)
     _chunk_remat: Callable = field(repr=False, default=None)
 
@@ -218,23 +228,26 @@ def forward_model(
     capacity_multiplier: float = 1.6,
 ) -> ForwardModel:
     """Builds the :class:`ForwardModel` of ``scene`` (any bed, its water still below one level
-    ``h``, a Goring piston) with a gauge at ``gauge_x`` (m; or one at each of a list), run
-    to ``t_end`` (s), at ``init`` = {a, h} (m)."""
+    ``h``, a Goring piston or a recorded paddle) with a gauge at ``gauge_x`` (m; or one at
+    each of a list), run to ``t_end`` (s), at ``init`` = {a, h} (m) — {gain, h} with a
+    recorded paddle."""
     xs = tuple(float(x) for x in np.atleast_1d(np.asarray(gauge_x, dtype=float)))
     sc = scenes.load(scene)
-    kind = sc.wave_maker["kind"] if sc.wave_maker else None
-    if kind != "goring":
+    kind = wave_maker_of(sc)
+    if (overrides or {}).get("window_start") is not None:
         raise ConfigError(
-            f"calibrate: scene {sc.name!r} needs a Goring wave maker (a and h are its wave's); it has {kind}"
+            "calibrate: window_start: a nested window is driven by its coarse run, not by a wave to fit; "
+            "calibrate the whole flume"
         )
     if len(sc.fluid) != 1 or sc.fluid[0].get("below") != "h":
         raise ConfigError(f'calibrate: scene {sc.name!r} needs one [[fluid]] region, still water below = "h"')
     defaults = {k: v for k, v in sc.defaults.items() if k not in ("probes", "probe_average")}
     no_walls = {"probes": None, "runup": None, "load": None}
     only_gauge = dataclasses.replace(sc, gauges={"x": "gauges"}, defaults=defaults, **no_walls)
+    wave = {"a": init["a"]} if kind == "goring" else {"stroke_gain": init.get("gain", 1.0)}
     cfg = {
         **(overrides or {}),
-        "a": init["a"],
+        **wave,
         "h": init["h"],
         "gauges": list(xs),
         "t_end": t_end,
@@ -253,10 +266,23 @@ def forward_model(
     n_steps = int(round(t_end / setup.dt))
     chunk_steps = max(1, min(chunk_steps, n_steps))
     bed = jnp.asarray(bed, setup.state.x.dtype)
-    fm = ForwardModel(setup, float(init["a"]), float(init["h"]), n_steps, chunk_steps, nbrs, bed, xs)
+    a0 = float(init["a"]) if kind == "goring" else float("nan")
+    fm = ForwardModel(setup, a0, float(init["h"]), n_steps, chunk_steps, nbrs, bed, xs, kind)
     fm._chunk = make_chunk(m, chunk_steps)
     fm._chunk_remat = make_chunk(m, chunk_steps, remat_steps=True)  # compiled only if reverse mode uses it
     return fm
+
+
+def wave_maker_of(sc) -> str:
+    """The calibratable wave maker of scene ``sc``: "goring" or "series" (a recorded paddle);
+    any other is refused with a one-line error."""
+    kind = sc.wave_maker["kind"] if sc.wave_maker else None
+    if kind not in IN_RUN:
+        raise ConfigError(
+            f"calibrate: scene {sc.name!r} needs a Goring piston (fit a, h) or a recorded paddle (kind "
+            f'"series": fit gain, h); it has {kind}'
+        )
+    return kind
 
 
 def initial_state(fm: ForwardModel, h: Any) -> tuple[State, Any]:
@@ -280,21 +306,26 @@ def simulate(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False) -> t
     return eta[:, 0], bad
 
 
-def simulate_gauges(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False) -> tuple[Any, Any]:
+def simulate_gauges(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False, gain: Any = 1.0) -> tuple[Any, Any]:
     """η (m) at each gauge after each step, [n_steps, gauges], and the neighbour-overflow/failure flag.
 
-    Pure in (a, h): differentiable in both, forward or reverse mode. ``checkpoint=True``
+    Pure in (a, h) — in (gain, h) with a recorded paddle, ``a`` then unused: differentiable
+    in both, forward or reverse mode. ``checkpoint=True``
     wraps each chunk of steps in ``jax.checkpoint`` and each step inside it too, so reverse
     mode stores the chunks' end states, one chunk's step states, and one step's
     intermediates at a time (each step is recomputed twice).
     """
     s = fm.setup
     dtype = s.state.x.dtype
-    a, h = jnp.asarray(a, dtype), jnp.asarray(h, dtype)
+    h = jnp.asarray(h, dtype)
     state, mass = initial_state(fm, h)
+    if fm.maker == "goring":
+        stroke = {"a": jnp.asarray(a, dtype), "h": h}
+    else:
+        stroke = {"gain": jnp.asarray(gain, dtype)}
     params = s.params._replace(
         mass=mass,
-        walls={"a": a, "h": h},
+        walls=stroke,
         physics=s.params.physics._replace(level=h),
     )
     n_chunks = -(-fm.n_steps // fm.chunk_steps)
@@ -315,6 +346,11 @@ def simulate_gauges(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = Fals
     return etas.reshape(-1, etas.shape[-1])[: fm.n_steps] + (fm.h0 - h), bad
 
 
+def simulate_theta(fm: ForwardModel, theta: dict, *, checkpoint: bool = False) -> tuple[Any, Any]:
+    """:func:`simulate_gauges` at the parameters ``theta`` (a, h; gain, h with a recorded paddle)."""
+    return simulate_gauges(fm, theta.get("a"), theta["h"], checkpoint=checkpoint, gain=theta.get("gain", 1.0))
+
+
 def at_times(fm: ForwardModel, eta: Any, t_meas: Any, t0: Any = 0.0, offset: Any = 0.0) -> Any:
     """η_sim(t_meas - t0) + offset (m): a simulated record ``eta`` (after each step, still at
     t = 0) interpolated linearly to the measured times (s)."""
@@ -325,8 +361,8 @@ def at_times(fm: ForwardModel, eta: Any, t_meas: Any, t0: Any = 0.0, offset: Any
 
 def predict(fm: ForwardModel, theta: dict, t_meas: Any, *, checkpoint: bool = False) -> tuple[Any, Any]:
     """η_sim(t_meas - t0) + offset (m) for parameters ``theta`` (a, h and optionally t0, offset)."""
-    eta, bad = simulate(fm, theta["a"], theta["h"], checkpoint=checkpoint)
-    return at_times(fm, eta, t_meas, theta.get("t0", 0.0), theta.get("offset", 0.0)), bad
+    eta, bad = simulate_theta(fm, theta, checkpoint=checkpoint)
+    return at_times(fm, eta[:, 0], t_meas, theta.get("t0", 0.0), theta.get("offset", 0.0)), bad
 
 
 def simulate_batch(fm: ForwardModel, a: Any, h: Any, *, devices: Optional[Sequence] = None) -> tuple[Any, Any]:
@@ -393,19 +429,26 @@ def grid_search(fm: ForwardModel, trace: Trace, a_values: Sequence, h_values: Se
 
 
 def to_free(theta: dict) -> dict:
-    """Unbounded coordinates z of θ: z_h = log h, z_a = logit(a / (0.78 h))."""
+    """Unbounded coordinates z of θ: z_h = log h, z_a = logit(a / (0.78 h)), z_gain = log gain
+    (those of θ's keys present)."""
     z = dict(theta)
-    r = theta["a"] / (A_OVER_H_MAX * theta["h"])
-    z["a"] = jnp.log(r) - jnp.log1p(-r)
+    if "a" in theta:
+        r = theta["a"] / (A_OVER_H_MAX * theta["h"])
+        z["a"] = jnp.log(r) - jnp.log1p(-r)
+    if "gain" in theta:
+        z["gain"] = jnp.log(theta["gain"])
     z["h"] = jnp.log(theta["h"])
     return z
 
 
 def from_free(z: dict) -> dict:
-    """θ of the unbounded coordinates z (see :func:`to_free`): h > 0, 0 < a/h < 0.78."""
+    """θ of the unbounded coordinates z (see :func:`to_free`): h > 0, 0 < a/h < 0.78, gain > 0."""
     theta = dict(z)
     theta["h"] = jnp.exp(z["h"])
-    theta["a"] = A_OVER_H_MAX * theta["h"] * jax.nn.sigmoid(z["a"])
+    if "a" in z:
+        theta["a"] = A_OVER_H_MAX * theta["h"] * jax.nn.sigmoid(z["a"])
+    if "gain" in z:
+        theta["gain"] = jnp.exp(z["gain"])
     return theta
 
 
@@ -516,7 +559,7 @@ def residual_fn(fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, c
 
     def residual(zv):
         theta = _theta_from(zv, names, fixed)
-        eta, bad = simulate_gauges(fm, theta["a"], theta["h"], checkpoint=checkpoint)
+        eta, bad = simulate_theta(fm, theta, checkpoint=checkpoint)
         return compare(eta, theta), bad
 
     return residual
@@ -524,17 +567,17 @@ def residual_fn(fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, c
 
 def forward_jacobian_fn(fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, weights=None):
     """``fn(z) -> (r, ∂r/∂z, bad)`` in forward mode, pushing tangents through the SPH run only
-    for the coordinates it depends on (z_a, z_h); t0 and offset act after the run (a time
+    for the coordinates it depends on (z_a, z_h; z_gain, z_h with a recorded paddle); t0
+    and offset act after the run (a time
     shift and a constant), so their columns come from the cheap interpolation alone. Fitting
     (a, h, t0) costs two tangents through the flume instead of three, whatever the number of
     gauges. ``trace``, ``weights``: as :func:`residual_fn`'s."""
     dtype = fm.setup.state.x.dtype
     compare = _compare(fm, _traces(trace), weights)
-    in_run = [i for i, k in enumerate(names) if k in ("a", "h")]
+    in_run = [i for i, k in enumerate(names) if k in IN_RUN[fm.maker]]
 
-    def run_of(zv):  # η after each step, as a function of all coordinates (only a, h matter)
-        theta = _theta_from(zv, names, fixed)
-        return simulate_gauges(fm, theta["a"], theta["h"])
+    def run_of(zv):  # η after each step, as a function of all coordinates (only the run's matter)
+        return simulate_theta(fm, _theta_from(zv, names, fixed))
 
     def after_run(eta, zv):
         return compare(eta, _theta_from(zv, names, fixed))
@@ -632,19 +675,22 @@ def fit_once(
     learning_rate: float = 0.05,
     progress: Optional[Callable[[int, float, dict], None]] = None,
 ) -> FitResult:
-    """Fits ``fit_params`` (of a, h, t0, offset) so the simulated gauge at ``gauge_x`` matches
-    ``trace`` in ``window`` (s) — or the gauges at several ``gauge_x`` their traces, at once.
+    """Fits ``fit_params`` (of a, h, t0, offset; gain, h, t0, offset with a recorded paddle)
+    so the simulated gauge at ``gauge_x`` matches ``trace`` in ``window`` (s) — or the gauges
+    at several ``gauge_x`` their traces, at once.
 
     Args:
       trace: the measured record, or one per gauge (on one clock: t0 is shared).
-      scene: a scene with a Goring piston and its water still below ``h``, over any bed
-        (``soliton``, ``impact`` or a scene file).
+      scene: a scene with a Goring piston or a paddle driven by its recorded motion (``series``),
+        its water still below ``h``, over any bed (``soliton``, ``impact``, ``composite-beach``
+        or a scene file).
       gauge_x: where the trace was measured (m from the piston at rest), or a list, one per trace.
       noise: with several traces, each one's noise level (m), by which its residuals are
         weighted (w_g = min σ / σ_g, so the loss is in m² of the quietest gauge); default:
         estimated from each trace (:func:`noise_level`). One trace is not weighted.
       init: starting values; missing ones from :func:`analytic_guess` (a, h; t0 only when
-        fitted), offset 0.
+        fitted), offset 0. With a recorded paddle: h the scene's, gain its ``stroke_gain`` (1),
+        t0 its ``stroke_t0`` (the paddle file's time at the run's start: one laboratory clock).
       overrides: the scene's own parameters (``length``, ``dx``, ...), as in ``jsph run``.
       method: "gauss-newton" (Levenberg–Marquardt on the Jacobian), "adam" or "lbfgs" (optax).
       mode: "forward" (default) or "reverse" (checkpointed) derivatives.
@@ -655,9 +701,14 @@ def fit_once(
       max_rejections: ... and when that many damped retries (λ × 10 each)
         in a row find no lower loss: the linearised model no longer predicts the run.
     """
-    bad_names = [p for p in fit_params if p not in FITTABLE]
+    kind = wave_maker_of(scenes.load(scene))
+    allowed = IN_RUN[kind] + ("t0", "offset")
+    bad_names = [p for p in fit_params if p not in allowed]
     if bad_names:
-        raise ConfigError(f"--fit {','.join(fit_params)}: unknown {bad_names}; allowed {', '.join(FITTABLE)}")
+        paddle = "a Goring piston" if kind == "goring" else "a recorded paddle"
+        raise ConfigError(
+            f"--fit {','.join(fit_params)}: {bad_names} not fittable with {paddle}; allowed {', '.join(allowed)}"
+        )
     if method not in ("gauss-newton", "adam", "lbfgs"):
         raise ConfigError(f"method {method!r}: allowed gauss-newton, adam, lbfgs")
     if mode not in ("forward", "reverse"):
@@ -671,13 +722,21 @@ def fit_once(
     weights, sigma = _weights(wins, noise)
     win = wins[0]
     cfg = freeze(scenes.load(scene).schema(), dict(overrides or {}))  # as the forward model's build reads it
-    guess = analytic_guess(win, xs[0], width=cfg.get("soliton_width", "kdv"))
-    theta0 = {"a": guess["a"], "h": guess["h"], "t0": 0.0, "offset": 0.0}
-    if "t0" in fit_params:
-        theta0["t0"] = guess["t0"]
+    if kind == "goring":
+        guess = analytic_guess(win, xs[0], width=cfg.get("soliton_width", "kdv"))
+        theta0 = {"a": guess["a"], "h": guess["h"], "t0": 0.0, "offset": 0.0}
+        if "t0" in fit_params:
+            theta0["t0"] = guess["t0"]
+    else:
+        theta0 = {"gain": cfg["stroke_gain"], "h": cfg["h"], "t0": _paddle_clock(cfg), "offset": 0.0}
     theta0.update(init or {})
-    if not (theta0["a"] > 0 and theta0["h"] > 0 and theta0["a"] / theta0["h"] < A_OVER_H_MAX):
+    unknown = sorted(set(theta0) - set(allowed))
+    if unknown:
+        raise ConfigError(f"--init: {unknown} not a parameter of this scene's wave; allowed {', '.join(allowed)}")
+    if kind == "goring" and not (theta0["a"] > 0 and theta0["h"] > 0 and theta0["a"] / theta0["h"] < A_OVER_H_MAX):
         raise ConfigError(f"--init a={theta0['a']}, h={theta0['h']}: needs a > 0, h > 0, a/h < {A_OVER_H_MAX}")
+    if kind == "series" and not (theta0["gain"] > 0 and theta0["h"] > 0):
+        raise ConfigError(f"--init gain={theta0['gain']}, h={theta0['h']}: needs gain > 0 and h > 0")
     # simulated time needed: the window's end in the model's clock, t - t0, with a margin for t0 to move
     last, first = max(float(w.t[-1]) for w in wins), min(float(w.t[0]) for w in wins)
     t_end = max(last - theta0["t0"], 0.0) + max(0.05, 0.1 * (last - first))
@@ -771,7 +830,7 @@ def fit_once(
         for g, (x, w, p) in enumerate(zip(xs, wins, pieces))
     ]
     return FitResult(
-        params={k: float(v) for k, v in theta.items() if k in names or k in ("a", "h")},
+        params={k: float(v) for k, v in theta.items() if k in names or k in IN_RUN[kind]},
         stderr=_stderr(J, r, zv, names, theta0),
         stderr_correlated=_stderr(J, r, zv, names, theta0, n_eff=n_eff),
         samples=len(r),
@@ -786,6 +845,13 @@ def fit_once(
         init={k: float(v) for k, v in theta0.items()},
         gauges=per_gauge if len(wins) > 1 else [],
     )
+
+
+def _paddle_clock(cfg) -> float:
+    """The recorded paddle's time at the run's t = 0 (s): its ``stroke_t0``, else the file's first."""
+    if cfg["stroke_t0"] is not None:
+        return float(cfg["stroke_t0"])
+    return float(scenes.read_stroke_file(cfg["stroke_file"], cfg["stroke_column"])[0][0])
 
 
 def _weights(traces: list, noise: Optional[Sequence[float]]) -> tuple[list[float], list[float]]:

@@ -73,7 +73,15 @@ NUMERICS: dict[str, Param] = {
     for p in [
         Param("dx", "float", None, "m", "particle spacing", lo=0.0, lo_open=True),
         Param("t_end", "float", None, "s", "simulated time", lo=0.0),
-        Param("snapshot_every", "float", None, "s", "interval between particle snapshots", lo=0.0, lo_open=True),
+        Param(
+            "snapshot_every",
+            "float",
+            None,
+            "s",
+            "interval between particle snapshots (default: t_end)",
+            lo=0.0,
+            lo_open=True,
+        ),
         Param(
             "checkpoint_every",
             "float",
@@ -207,6 +215,7 @@ WAVE_MAKER_PARAMS: dict[str, dict[str, Param]] = {
         Param("stroke_file", "str", None, "-", "CSV paddle signal with a column t (s) (data:NAME: the package's data)"),
         Param("stroke_column", "str", "x", "-", "the file's column of paddle positions (m)"),
         Param("stroke_t0", "float", None, "s", "the file's time at the run's t = 0 (default: its first sample)"),
+        _positive("stroke_gain", 1.0, "-", "factor on the recorded paddle motion (the paddle gain a calibration fits)"),
     ),
 }
 # A nested window (one-way coupling, :mod:`jsph.window`): keys of every scene with a wave maker.

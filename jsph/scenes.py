@@ -197,21 +197,33 @@ def _wave_maker(cfg: Config, kind: str, depth: float):
         return regular, {"a": cfg.a, "f": cfg.f}, (-cfg.a, cfg.a)
     if cfg.stroke_file is None:
         raise ConfigError("config key 'stroke_file': a series wave maker needs a CSV file with columns t, x")
-    return _series_stroke(cfg.stroke_file, cfg.stroke_column, cfg.stroke_t0)
+    return _series_stroke(cfg.stroke_file, cfg.stroke_column, cfg.stroke_t0, cfg.stroke_gain)
 
 
-def _series_stroke(path: str, column: str, t0: Optional[float]):
+def _series_stroke(path: str, column: str, t0: Optional[float], gain: Optional[float] = None):
     """The wave maker of a measured stroke: column ``column`` (m) of the CSV ``path`` against
-    its ``t`` (s), from ``t0`` on (s; None: its first time); as :func:`_wave_maker` returns it."""
+    its ``t`` (s), from ``t0`` on (s; None: its first time); as :func:`_wave_maker` returns it.
+
+    With a ``gain``, the displacement and velocity are multiplied by the traced parameter
+    ``gain`` (what a calibration fits: the laboratory paddle's stroke as the flume's water
+    felt it); without one, the stroke is the file's."""
     t_s, x_s = read_stroke_file(path, column)
     t0 = t_s[0] if t0 is None else t0
     series = wm.series_stroke(t_s - t0, x_s)
     x_rel = x_s - x_s[0]
+    if gain is None:
 
-    def measured(t, params):
-        return series(t)
+        def measured(t, params):
+            return series(t)
 
-    return measured, {}, (min(0.0, float(x_rel.min())), max(0.0, float(x_rel.max())))
+        return measured, {}, (min(0.0, float(x_rel.min())), max(0.0, float(x_rel.max())))
+
+    def scaled(t, params):
+        x, u = series(t)
+        return params["gain"] * x, params["gain"] * u
+
+    span = (min(0.0, gain * float(x_rel.min())), max(0.0, gain * float(x_rel.max())))
+    return scaled, {"gain": gain}, span
 
 
 # ---------------------------------------------------------------------------------------
@@ -872,7 +884,8 @@ def _assemble(sc: Scene, cfg: Config) -> Setup:
     wall_params = jax.tree_util.tree_map(lambda v: jnp.asarray(v, dtype), wall_params)
     params = Params(physics=physics, mass=jnp.asarray(mass, dtype), dt=jnp.asarray(dt, dtype), walls=wall_params)
     state = State(x=jnp.asarray(water, dtype), u=jnp.zeros(water.shape, dtype), rho=jnp.asarray(rho, dtype))
-    return Setup(sc.name, cfg, model, state, params, dx, dt, c0, cfg.t_end, cfg.snapshot_every, sc.to_toml())
+    snapshot_every = cfg.t_end if cfg.snapshot_every is None else cfg.snapshot_every
+    return Setup(sc.name, cfg, model, state, params, dx, dt, c0, cfg.t_end, snapshot_every, sc.to_toml())
 
 
 # The scene files of jsph/scene_files that read, by name (``jsph scenes`` also lists those

@@ -149,6 +149,169 @@ def test_a_flume_with_a_beach_is_calibratable_its_still_water_stretched_to_each_
         np.testing.assert_allclose(np.asarray(J[:, i]), np.asarray(fd), rtol=1e-4, atol=1e-4 * scale)
 
 
+# A flat flume 1 m long, h = 0.1 m, whose paddle follows a recorded motion: Goring's stroke for
+# a = 0.03 m sampled at 200 Hz on a "laboratory clock" that starts at 100 s; the run starts at
+# 100.4 s, the paddle already moving (0.04 m/s), so that a short run sees the wave.
+PADDLE_FLUME = """
+name = "paddle-flume"
+description = "a flat flume whose paddle follows a recorded motion (calibration tests)"
+
+[parameters.length]
+default = 1.0
+unit = "m"
+doc = "flume length"
+min = 0.0
+min_open = true
+
+[parameters.h]
+default = 0.1
+unit = "m"
+doc = "still water depth"
+min = 0.0
+min_open = true
+
+[defaults]
+dx = 0.0125
+t_end = 0.2
+stroke_file = "{stroke}"
+stroke_t0 = 100.4
+gauges = [0.3]
+
+[terms.continuity]
+[terms.rusanov]
+[terms.pressure]
+[terms.gravity]
+
+[[walls]]
+name = "bottom"
+points = [[0.0, 0.0], ["length", 0.0]]
+
+[[walls]]
+name = "piston"
+points = [[0.0, "3 * h"], [0.0, 0.0]]
+
+[[walls]]
+name = "end"
+points = [["length", 0.0], ["length", "3 * h"]]
+
+[[fluid]]
+below = "h"
+x = [0.0, "length"]
+
+[domain]
+top = "4 * h"
+ghost_top = "3 * h"
+lattice = {{ x = [0.0, "length"], y = [0.0, "h"] }}
+depth = "1.5 * h"
+
+[wave_maker]
+kind = "series"
+wall = "piston"
+
+[gauges]
+x = "gauges"
+"""
+
+
+@pytest.fixture(scope="module")
+def paddle_flume(tmp_path_factory):
+    """The path of the recorded-paddle flume's scene file (its stroke CSV beside it)."""
+    folder = tmp_path_factory.mktemp("paddle")
+    t = np.arange(0.0, 2.0, 0.005)
+    x, _ = wm_stroke(t)
+    np.savetxt(folder / "paddle.csv", np.stack([t + 100.0, x], 1), delimiter=",", header="t,x", comments="")
+    path = folder / "paddle.toml"
+    path.write_text(PADDLE_FLUME.format(stroke=folder / "paddle.csv"))
+    return str(path)
+
+
+def wm_stroke(t):
+    from jsph import wavemaker as wm
+
+    x, u = wm.solitary_stroke(jnp.asarray(t), 0.03, 0.1)
+    return np.asarray(x), np.asarray(u)
+
+
+def test_a_recorded_paddle_is_calibratable_in_its_gain_and_h(paddle_flume):
+    """A paddle driven by its recorded motion: the gain on its stroke and the still level h
+    enter the run (each column stretched to h, the stroke times the gain), and the forward-mode
+    derivatives of the gauge's record in both match central differences (steps 10⁻⁵ of
+    the free coordinates log gain, log h) to 10⁻⁴ of the column's largest value, with t0
+    fitted beside them (it acts after the run). The model starts on the paddle's clock:
+    the run's t = 0 is its file's 100.4 s."""
+    fm = cal.forward_model(paddle_flume, 0.3, 0.2, {"gain": 1.0, "h": 0.1}, {"dtype": "float64"}, chunk_steps=20)
+    assert fm.maker == "series" and np.isnan(fm.a0)
+    # samples off the run's step times (a step time is a kink of the interpolated record)
+    t = np.asarray(fm.t[::4]) + 100.4 + 0.3 * fm.setup.dt
+    trace = cal.Trace(t, np.zeros(len(t)))
+    names = ("gain", "h", "t0")
+    theta = {"gain": 1.0, "h": 0.1, "t0": 100.4, "offset": 0.0}
+    z0 = jnp.stack([cal.to_free(theta)[k] for k in names])
+    r, J, bad = jax.jit(cal.forward_jacobian_fn(fm, trace, names, theta))(z0)
+    assert not bool(bad) and float(jnp.max(jnp.abs(r))) > 1e-3  # the wave reached the gauge (1.2 mm)
+    residual = jax.jit(cal.residual_fn(fm, trace, names, theta))
+    for i in range(2):
+        e = jnp.zeros(3).at[i].set(1e-5)
+        fd = (residual(z0 + e)[0] - residual(z0 - e)[0]) / 2e-5
+        scale = float(jnp.max(jnp.abs(fd)))
+        assert scale > 1e-3, names[i]  # measured: 1.9 mm (gain), 3.3 mm (h) per unit of log
+        np.testing.assert_allclose(np.asarray(J[:, i]), np.asarray(fd), rtol=0, atol=1e-4 * scale)
+
+
+def test_a_recorded_paddle_names_what_it_can_fit(paddle_flume, tmp_path):
+    """With a recorded paddle there is no a to fit (a one-line error naming what is allowed);
+    a Goring flume has no gain; a nested window is not calibrated; a scene without either
+    wave maker is refused, its wave maker named."""
+    trace = cal.Trace(np.linspace(100.5, 101.0, 20), np.zeros(20))
+    with pytest.raises(ConfigError, match=r"\['a'\] not fittable with a recorded paddle; allowed gain, h, t0, offset"):
+        cal.fit(trace, paddle_flume, gauge_x=0.3, fit_params=("a", "h"))
+    with pytest.raises(ConfigError, match=r"--init: \['a'\] not a parameter of this scene's wave"):
+        cal.fit(trace, paddle_flume, gauge_x=0.3, fit_params=("gain",), init={"a": 0.03})
+    with pytest.raises(ConfigError, match=r"\['gain'\] not fittable with a Goring piston; allowed a, h, t0, offset"):
+        cal.fit(trace, "soliton", gauge_x=0.3, fit_params=("gain", "h"))
+    with pytest.raises(ConfigError, match="calibrate: window_start"):
+        cal.forward_model("impact", 13.5, 0.1, {"a": 0.0864, "h": 0.713}, {"window_start": 11.0})
+    with pytest.raises(ConfigError, match="it has regular"):
+        cal.fit(trace, "regular-waves", gauge_x=0.3)
+
+
+@pytest.mark.slow
+def test_twin_experiment_recovers_a_paddle_gain_and_h(paddle_flume):
+    """A trace made by jsph's runner in the recorded-paddle flume, 2 m long, with its stroke
+    × 1.1 (``stroke_gain``), read at 0.5 and 1.5 m with noise of 2 % of the crest, on the
+    paddle's clock: gain and h fitted back from gain 1 and h 3 % off, both within 1 %, the
+    residual down to the noise. Two gauges 1 m apart: the crest's height is the gain's and
+    its travel time between them the depth's (at one gauge 0.3 m from the paddle the two
+    trade off: fitted 1.113 / 0.0989 with the residual at the noise)."""
+    truth = {"gain": 1.1, "h": 0.1}
+    cfg = {"dx": 0.012, "length": 2.0, "dtype": "float32", "cfl": 1.2, "c0_factor": 6.0, "t_end": 2.0}
+    xs = [0.5, 1.5]
+    made = runner.run(scenes.build(paddle_flume, {**cfg, **{"stroke_gain": 1.1, "h": 0.1}, "gauges": xs}))
+    t = np.asarray(made.observables["t"])[::5] + 100.4
+    rng = np.random.default_rng(2028)
+    traces, levels = [], []
+    for k in range(2):
+        eta = np.asarray(made.observables["eta"][:, k])[::5]
+        levels.append(0.02 * float(eta.max()))
+        traces.append(cal.Trace(t, eta + rng.normal(0.0, levels[-1], eta.shape)))
+    res = cal.fit(
+        traces,
+        paddle_flume,
+        gauge_x=xs,
+        noise=levels,
+        init={"gain": 1.0, "h": 0.097},
+        fit_params=("gain", "h"),
+        overrides=cfg,
+        max_iterations=3,
+        rebuilds=1,
+    )
+    for k in truth:
+        assert abs(res.params[k] / truth[k] - 1.0) < 0.01, (k, res.params, res.stderr, res.loss_history)
+        assert res.stderr[k] < 0.01 * truth[k], (k, res.stderr)
+    for g, level in zip(res.gauges, levels):
+        assert g["rms_residual"] == pytest.approx(level, rel=0.2)
+
+
 @pytest.mark.slow
 def test_twin_experiment_recovers_a_and_h():
     """A trace made by jsph's runner at a = 0.05 m, h = 0.1 m, with noise of 2 % of a,

@@ -1,0 +1,107 @@
+"""Laboratory fit in the laboratory's whole flume: the USACE composite beach, case b, gauge G4.
+
+The scene is the shipped ``composite-beach``: the laboratory's 23.23 m flume, its paddle at
+x = 0 driven by the recorded case-b motion (``paddle_stroke.csv``, the run's t = 0 at the
+laboratory's 258 s), the flat bed to the 1:53 / 1:150 / 1:13 slopes and the wall; the gauge
+at G4's true position, 14.06 m from the paddle. No model flume, no t0 to absorb the
+distance: paddle and gauge share the laboratory's clock. Fitted, by Gauss–Newton with
+forward-mode Jacobians, over the incident crest's window 268.5–271.5 s:
+
+- ``gain``, the factor on the recorded stroke (the stroke the water felt; at a δx the CPU
+  affords it also carries the SPH crest's loss over 14 m, the model's error), from 1;
+- ``h``, the still water depth (stated: 0.218 m), from the stated depth.
+
+Run from the repository root:  python calibration/composite_beach/full_flume.py [DX]
+(default DX = d/8 = 0.02725 m). Writes calibration/composite_beach/full_flume_DX.json
+(``partial`` after each iteration, the result at the end) and full_flume_DX.png.
+"""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from jsph import calibrate as cal
+from jsph import data, provenance
+
+HERE = Path(__file__).parent
+DATA = data.path("composite_beach_incident/case_b_gauge4.csv")
+STATED_D = 0.218  # m
+GAUGE_X = 14.06  # m from the paddle at rest: the laboratory's G4
+WINDOW = (268.5, 271.5)  # s, laboratory clock: the incident crest only
+DX = float(sys.argv[1]) if len(sys.argv) > 1 else STATED_D / 8
+MAX_ITERATIONS = 4
+FIT = ("gain", "h")
+
+
+def main():
+    trace = cal.read_trace(str(DATA))
+    out_path = HERE / f"full_flume_{DX:g}.json"
+    record = {
+        "scene": "composite-beach",
+        "config": {"dx": DX},
+        "trace": "jsph/data/composite_beach_incident/case_b_gauge4.csv",
+        "gauge_x": GAUGE_X,
+        "window": WINDOW,
+        "fit": FIT,
+        "stated": {"h": STATED_D},
+        "iterations_so_far": [],
+        "iteration_wall_times_s": [],
+    }
+    stamps = [time.perf_counter()]
+
+    def progress(k, loss, theta):
+        stamps.append(time.perf_counter())
+        print(f"iteration {k}: loss {loss:.4g} m², {theta} ({stamps[-1] - stamps[-2]:.0f} s)", flush=True)
+        record["iterations_so_far"].append({"iteration": k, "loss": loss, **{n: float(theta[n]) for n in FIT}})
+        record["iteration_wall_times_s"] = list(np.diff(stamps))  # the first includes compiling
+        out_path.write_text(json.dumps({**record, "status": "in progress"}, indent=1))
+
+    res = cal.fit(
+        trace,
+        "composite-beach",
+        gauge_x=GAUGE_X,
+        init={"gain": 1.0, "h": STATED_D},
+        fit_params=FIT,
+        overrides={"dx": DX},
+        window=WINDOW,
+        progress=progress,
+        max_iterations=MAX_ITERATIONS,
+    )
+    peak = int(np.argmax(res.eta_measured))
+    record.update(
+        status="done",
+        **res.to_json(),
+        h_vs_stated=res.params["h"] / STATED_D - 1.0,
+        crest={
+            "measured_m": float(res.eta_measured[peak]),
+            "measured_t_s": float(res.t[peak]),
+            "fitted_m": float(np.max(res.eta_fitted)),
+            "fitted_t_s": float(res.t[int(np.argmax(res.eta_fitted))]),
+        },
+        provenance=provenance.record(),
+    )
+    out_path.write_text(json.dumps(record, indent=1))
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(res.t, res.eta_measured, "k.", ms=3, label="USACE gauge G4 (case b)")
+    label = f"jsph, whole flume, dx = {DX:g} m: gain {res.params['gain']:.4f}, h = {res.params['h']:.4f} m"
+    ax.plot(res.t, res.eta_fitted, "C0-", label=label)
+    ax.set_xlabel("t (s, laboratory clock)")
+    ax.set_ylabel("η (m)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(HERE / f"full_flume_{DX:g}.png", dpi=110)
+    keys = ("params", "stderr", "stderr_correlated", "rms_residual", "h_vs_stated", "crest", "iterations")
+    print(json.dumps({k: record[k] for k in keys}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
