@@ -440,7 +440,10 @@ def parser() -> argparse.ArgumentParser:
     )
     b.set_defaults(func=cmd_bench)
 
-    c = sub.add_parser("calibrate", help="fit a solitary wave's (a, h) to a gauge trace by gradients through SPH")
+    c = sub.add_parser(
+        "calibrate",
+        help="fit a solitary wave's (a, h), or a recorded paddle's gain and h, to gauge traces through SPH",
+    )
     c.add_argument(
         "--trace",
         required=True,
@@ -455,7 +458,9 @@ def parser() -> argparse.ArgumentParser:
         help="the gauge of an HDF5 trace (e.g. G1) or the column of a CSV one (default eta); again for more",
     )
     c.add_argument(
-        "--scene", default="soliton", help="a scene with a Goring piston and still water below h (default soliton)"
+        "--scene",
+        default="soliton",
+        help="a scene with a Goring piston or a recorded paddle and still water below h (default soliton)",
     )
     c.add_argument(
         "--gauge-x",
@@ -475,8 +480,16 @@ def parser() -> argparse.ArgumentParser:
         help="each trace's noise level (m) for the weights of several gauges (default: estimated)",
     )
     c.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"), help="time window of the fit (s)")
-    c.add_argument("--init", metavar="a=...,h=...", help="starting values (default: sech² fit of the trace)")
-    c.add_argument("--fit", default="a,h", help="parameters to fit, of a, h, t0, offset (default a,h)")
+    c.add_argument(
+        "--init",
+        metavar="a=...,h=...",
+        help="starting values (default: sech² fit of the trace; a recorded paddle: gain 1, the scene's h, stroke_t0)",
+    )
+    c.add_argument(
+        "--fit",
+        default="a,h",
+        help="parameters to fit, of a, h, t0, offset (default a,h); a recorded paddle: of gain, h, t0, offset",
+    )
     c.add_argument("--method", choices=("gauss-newton", "adam", "lbfgs"), default="gauss-newton")
     c.add_argument("--mode", choices=("forward", "reverse"), default="forward", help="derivatives")
     c.add_argument("--max-iterations", dest="max_iterations", type=int, default=15)

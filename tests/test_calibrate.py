@@ -247,12 +247,12 @@ def test_a_recorded_paddle_is_calibratable_in_its_gain_and_h(paddle_flume):
     names = ("gain", "h", "t0")
     theta = {"gain": 1.0, "h": 0.1, "t0": 100.4, "offset": 0.0}
     z0 = jnp.stack([cal.to_free(theta)[k] for k in names])
-    r, J, bad = jax.jit(cal.forward_jacobian_fn(fm, trace, names, theta))(z0)
+    jacobian = jax.jit(cal.forward_jacobian_fn(fm, trace, names, theta))
+    r, J, bad = jacobian(z0)
     assert not bool(bad) and float(jnp.max(jnp.abs(r))) > 1e-3  # the wave reached the gauge (1.2 mm)
-    residual = jax.jit(cal.residual_fn(fm, trace, names, theta))
-    for i in range(2):
+    for i in range(2):  # the residuals from the program just compiled (its tangents do not touch them)
         e = jnp.zeros(3).at[i].set(1e-5)
-        fd = (residual(z0 + e)[0] - residual(z0 - e)[0]) / 2e-5
+        fd = (jacobian(z0 + e)[0] - jacobian(z0 - e)[0]) / 2e-5
         scale = float(jnp.max(jnp.abs(fd)))
         assert scale > 1e-3, names[i]  # measured: 1.9 mm (gain), 3.3 mm (h) per unit of log
         np.testing.assert_allclose(np.asarray(J[:, i]), np.asarray(fd), rtol=0, atol=1e-4 * scale)
@@ -277,17 +277,21 @@ def test_a_recorded_paddle_names_what_it_can_fit(paddle_flume, tmp_path):
 
 @pytest.mark.slow
 def test_twin_experiment_recovers_a_paddle_gain_and_h(paddle_flume):
-    """A trace made by jsph's runner in the recorded-paddle flume, 2 m long, with its stroke
-    × 1.1 (``stroke_gain``), read at 0.5 and 1.5 m with noise of 2 % of the crest, on the
-    paddle's clock: gain and h fitted back from gain 1 and h 3 % off, both within 1 %, the
+    """A trace made by jsph's runner in the recorded-paddle flume, 2 m long, from the paddle
+    at rest, with its stroke × 1.1 (``stroke_gain``), read at 0.5 and 1.5 m with noise of
+    2 % of the crest, on the paddle's clock: gain and h fitted back from gain 1 and h 3 % off, both within 1 %, the
     residual down to the noise. Two gauges 1 m apart: the crest's height is the gain's and
-    its travel time between them the depth's (at one gauge 0.3 m from the paddle the two
-    trade off: fitted 1.113 / 0.0989 with the residual at the noise)."""
+    its travel time between them the depth's (at one gauge 0.3 m from the paddle, the run
+    started with the paddle moving, the two traded off: 1.113 / 0.0989 m with the residual
+    at the noise)."""
     truth = {"gain": 1.1, "h": 0.1}
-    cfg = {"dx": 0.012, "length": 2.0, "dtype": "float32", "cfl": 1.2, "c0_factor": 6.0, "t_end": 2.0}
+    # from the paddle at rest (100 s); the crest passes 1.5 m at 2.1 s, the end wall's
+    # reflection comes back there at 3 s
+    cfg = {"dx": 0.012, "length": 2.0, "stroke_t0": 100.0, "dtype": "float32", "cfl": 1.2, "c0_factor": 6.0}
+    cfg["t_end"] = 2.4
     xs = [0.5, 1.5]
     made = runner.run(scenes.build(paddle_flume, {**cfg, **{"stroke_gain": 1.1, "h": 0.1}, "gauges": xs}))
-    t = np.asarray(made.observables["t"])[::5] + 100.4
+    t = np.asarray(made.observables["t"])[::5] + 100.0
     rng = np.random.default_rng(2028)
     traces, levels = [], []
     for k in range(2):

@@ -1,0 +1,90 @@
+"""A prediction from a fit: the composite beach downstream of G4, with the fitted wave and no
+further tuning.
+
+Reads a fit of ``full_flume.py`` (its ``params``: the paddle's gain and h — of a fit stopped
+early, its last iteration's, the output says which —; its ``config``: δx),
+runs the shipped ``composite-beach`` scene with them (the laboratory's whole flume, the
+recorded case-b paddle times the gain) to t_end, and writes
+``calibration/composite_beach/prediction_case_b.json``: per laboratory gauge position
+(15.04, 17.22, 19.40, 20.86, 22.33, 22.80 m, and G4's 14.06 m) the series ``t`` (s, the
+laboratory's clock: the run's t + stroke_t0) and ``eta`` (m), its largest value and when,
+and the largest run-up on the wall (m above the still water), with the fit it came from and
+the run's provenance. The run file goes beside it (``prediction_case_b.h5``, not committed).
+
+Run from the repository root:
+    python calibration/composite_beach/predict.py calibration/composite_beach/full_flume_0.02725.json [T_END]
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from jsph import provenance, runner, scenes
+
+HERE = Path(__file__).parent
+POSITIONS = (14.06, 15.04, 17.22, 19.40, 20.86, 22.33, 22.80)  # m from the paddle at rest
+
+
+def main():
+    fit_path = Path(sys.argv[1])
+    t_end = float(sys.argv[2]) if len(sys.argv) > 2 else 20.0
+    fit = json.loads(fit_path.read_text())
+    if fit.get("status") == "done":
+        params = fit["params"]
+    elif fit.get("iterations_so_far"):  # a fit stopped early: its last iteration, said so in the output
+        last = fit["iterations_so_far"][-1]
+        params = {k: last[k] for k in ("gain", "h")}
+    else:
+        raise SystemExit(f"{fit_path}: holds no fitted values yet (status {fit.get('status')!r})")
+    cfg = {
+        "dx": fit["config"]["dx"],
+        "stroke_gain": params["gain"],
+        "h": params["h"],
+        "gauges": list(POSITIONS),
+        "t_end": t_end,
+        "snapshot_every": t_end,
+    }
+    setup = scenes.build("composite-beach", cfg)
+    res = runner.run(setup, out=str(HERE / "prediction_case_b.h5"))
+    obs = res.observables
+    t_lab = np.asarray(obs["t"], dtype=float) + float(setup.config.stroke_t0)
+    eta = np.asarray(obs["eta"], dtype=float)
+    gauges = {}
+    for k, x in enumerate(POSITIONS):
+        i = int(np.argmax(eta[:, k]))
+        gauges[f"{x:.2f}"] = {
+            "x": x,
+            "max_eta": float(eta[i, k]),
+            "max_eta_t": float(t_lab[i]),
+            "t": t_lab[::10].tolist(),
+            "eta": eta[::10, k].tolist(),
+        }
+    runup = np.asarray(obs["runup"], dtype=float).reshape(len(t_lab), -1)[:, 0]
+    j = int(np.argmax(runup))
+    out = {
+        "scene": "composite-beach",
+        "case": "b",
+        "config": cfg,
+        "fit": {
+            "file": str(fit_path),
+            "status": fit.get("status"),
+            "iterations": len(fit.get("iterations_so_far", [])),
+            "params": params,
+            "stderr": fit.get("stderr"),
+            "rms_residual": fit.get("rms_residual"),
+        },
+        "clock": "laboratory: the run's t + stroke_t0 (s); series every 10 steps",
+        "gauges": gauges,
+        "max_runup": {"runup": float(runup[j]), "t": float(t_lab[j])},
+        "run": {"status": res.status, "steps": res.steps, "wall_time_s": res.wall_time_s},
+        "provenance": provenance.record(),
+    }
+    (HERE / "prediction_case_b.json").write_text(json.dumps(out, indent=1))
+    print(json.dumps({x: (g["max_eta"], g["max_eta_t"]) for x, g in gauges.items()}), out["max_runup"])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
