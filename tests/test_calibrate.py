@@ -110,7 +110,7 @@ def test_bad_traces_get_clear_errors(tmp_path):
         cal.read_trace(str(csv))
     with pytest.raises(ConfigError, match="outside the flume"):
         cal.forward_model("soliton", 7.0, 0.1, {"a": 0.03, "h": 0.1}, SMALL)
-    with pytest.raises(ConfigError, match="needs a Goring wave maker"):
+    with pytest.raises(ConfigError, match="needs a Goring piston .* or a recorded paddle .*; it has regular"):
         cal.forward_model("regular-waves", 1.0, 0.1, {"a": 0.01, "h": 0.3}, {"dx": 0.05})
     with pytest.raises(ConfigError, match="--gauge-x 20.0: gauge at x = 20.0 m is outside the flume"):
         cal.forward_model("impact", 20.0, 0.1, {"a": 0.0864, "h": 0.713}, {"dx": 0.08})
