@@ -50,7 +50,6 @@ from jsph.config import ConfigError, freeze, read_csv_columns
 from jsph.driver import make_chunk, neighbour_list
 from jsph.solver import State
 
-FITTABLE = ("a", "h", "t0", "offset", "gain")
 # what each wave maker's run depends on (the rest act after the run on its record)
 IN_RUN = {"goring": ("a", "h"), "series": ("gain", "h")}
 A_OVER_H_MAX = scenes.SOLITARY_LIMIT
@@ -701,7 +700,8 @@ def fit_once(
       max_rejections: ... and when that many damped retries (λ × 10 each)
         in a row find no lower loss: the linearised model no longer predicts the run.
     """
-    kind = wave_maker_of(scenes.load(scene))
+    sc = scenes.load(scene)
+    kind = wave_maker_of(sc)
     allowed = IN_RUN[kind] + ("t0", "offset")
     bad_names = [p for p in fit_params if p not in allowed]
     if bad_names:
@@ -721,7 +721,7 @@ def fit_once(
     wins = [tr.window(*window) for tr in traces]
     weights, sigma = _weights(wins, noise)
     win = wins[0]
-    cfg = freeze(scenes.load(scene).schema(), dict(overrides or {}))  # as the forward model's build reads it
+    cfg = freeze(sc.schema(), dict(overrides or {}))  # as the forward model's build reads it
     if kind == "goring":
         guess = analytic_guess(win, xs[0], width=cfg.get("soliton_width", "kdv"))
         theta0 = {"a": guess["a"], "h": guess["h"], "t0": 0.0, "offset": 0.0}

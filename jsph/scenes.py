@@ -200,30 +200,21 @@ def _wave_maker(cfg: Config, kind: str, depth: float):
     return _series_stroke(cfg.stroke_file, cfg.stroke_column, cfg.stroke_t0, cfg.stroke_gain)
 
 
-def _series_stroke(path: str, column: str, t0: Optional[float], gain: Optional[float] = None):
+def _series_stroke(path: str, column: str, t0: Optional[float], gain: float = 1.0):
     """The wave maker of a measured stroke: column ``column`` (m) of the CSV ``path`` against
-    its ``t`` (s), from ``t0`` on (s; None: its first time); as :func:`_wave_maker` returns it.
-
-    With a ``gain``, the displacement and velocity are multiplied by the traced parameter
-    ``gain`` (what a calibration fits: the laboratory paddle's stroke as the flume's water
-    felt it); without one, the stroke is the file's."""
+    its ``t`` (s), from ``t0`` on (s; None: its first time), its displacement and velocity
+    times the traced parameter ``gain`` (what a calibration fits: the laboratory paddle's
+    stroke as the flume's water felt it); as :func:`_wave_maker` returns it."""
     t_s, x_s = read_stroke_file(path, column)
     t0 = t_s[0] if t0 is None else t0
     series = wm.series_stroke(t_s - t0, x_s)
     x_rel = x_s - x_s[0]
-    if gain is None:
 
-        def measured(t, params):
-            return series(t)
-
-        return measured, {}, (min(0.0, float(x_rel.min())), max(0.0, float(x_rel.max())))
-
-    def scaled(t, params):
+    def measured(t, params):
         x, u = series(t)
         return params["gain"] * x, params["gain"] * u
 
-    span = (min(0.0, gain * float(x_rel.min())), max(0.0, gain * float(x_rel.max())))
-    return scaled, {"gain": gain}, span
+    return measured, {"gain": gain}, (min(0.0, gain * float(x_rel.min())), max(0.0, gain * float(x_rel.max())))
 
 
 # ---------------------------------------------------------------------------------------
