@@ -319,10 +319,10 @@ class Shifting(Term):
         total = dict(total)
         cx, cy = total.pop("shift_cx"), total.pop("shift_cy")
         sx, sy, div = total.pop("shift_sx"), total.pop("shift_sy"), total.pop("shift_div")
-        speed = jnp.sqrt(jnp.max(points["u"] ** 2 + points["v"] ** 2))
+        speed = _sqrt0(jnp.max(points["u"] ** 2 + points["v"] ** 2))
         scale = -phys.shift * phys.eps * speed
         ux, uy = scale * sx, scale * sy
-        norm = jnp.sqrt(cx * cx + cy * cy)
+        norm = _sqrt0(cx * cx + cy * cy)
         safe = jnp.where(norm > 0.0, norm, 1.0)
         nx, ny = jnp.where(norm > 0.0, -cx / safe, 0.0), jnp.where(norm > 0.0, -cy / safe, 0.0)
         out = jnp.maximum(ux * nx + uy * ny, 0.0)
@@ -340,6 +340,13 @@ class Shifting(Term):
             total["ax"] = total.get("ax", zero) + along["u"]
             total["ay"] = total.get("ay", zero) + along["v"]
         return total
+
+
+def _sqrt0(x):
+    """√x for x ≥ 0 whose derivative at 0 is 0, not ∞ (a run from rest, differentiated,
+    would otherwise get 0 · ∞ = NaN)."""
+    positive = x > 0.0
+    return jnp.where(positive, jnp.sqrt(jnp.where(positive, x, 1.0)), 0.0)
 
 
 class Gravity(Term):

@@ -174,3 +174,25 @@ def test_shifting_moves_a_displaced_particle_back_and_no_surface_particle_out():
     assert abs(float(ale.drho[centre]) - du @ grad_rho) <= bound
     want_u = np.array([du[1], -du[0]]) * 1e-2  # (δu·∇)u for u = (y, -x) 10⁻²: |∇u| = 10⁻² per component
     assert np.all(np.abs(np.asarray(ale.du[centre]) - want_u) <= 1.001 * slack * np.linalg.norm(du) * 1e-2)
+
+
+def test_the_shift_is_differentiable_from_rest():
+    """At rest the shift's velocity scale max|u| is 0, where √ has an infinite derivative:
+    the tangent of a run started from rest must be finite (it was NaN), and away from rest
+    equal central differences."""
+    import jax
+
+    s, f, pairs = _setup("cells")
+    k = s.model.kernel
+    u = jnp.asarray(np.random.default_rng(3).normal(0.0, 0.1, f.u.shape), f.u.dtype)
+    term = terms.Shifting(1.0 / 1.33, k)
+
+    def shift(scale):
+        return _rates(term, s, f._replace(u=scale * u), pairs).shift
+
+    _, at_rest = jax.jvp(shift, (jnp.asarray(0.0, f.u.dtype),), (jnp.asarray(1.0, f.u.dtype),))
+    assert bool(jnp.all(jnp.isfinite(at_rest)))
+    _, moving = jax.jvp(shift, (jnp.asarray(1.0, f.u.dtype),), (jnp.asarray(1.0, f.u.dtype),))
+    step = 1e-6
+    fd = (shift(jnp.asarray(1.0 + step, f.u.dtype)) - shift(jnp.asarray(1.0 - step, f.u.dtype))) / (2 * step)
+    np.testing.assert_allclose(moving, fd, rtol=1e-6, atol=1e-6 * float(jnp.max(jnp.abs(fd))))
