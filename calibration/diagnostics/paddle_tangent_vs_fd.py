@@ -49,7 +49,7 @@ def main():
     tangents = jax.jit(
         lambda g, h: jax.vmap(lambda v: jax.jvp(gauge, (g, h), (v[0], v[1])), out_axes=(None, 0))(jnp.eye(2))
     )
-    (eta, bad), (d_eta, _) = tangents(jnp.float32(1.0), jnp.float32(H))
+    (eta, bad), (d_eta, _) = jax.block_until_ready(tangents(jnp.float32(1.0), jnp.float32(H)))
     eta, jvp_gain, jvp_h = np.asarray(eta), np.asarray(d_eta[0]), np.asarray(d_eta[1])
     t_tangent = time.perf_counter() - start
     plain = jax.jit(lambda g: gauge(g, jnp.float32(H)))

@@ -50,7 +50,7 @@ def measure(extra: dict) -> dict:
             jnp.eye(2, dtype=dtype)
         )
     )
-    eta, d_eta = tangents(jnp.asarray(A, dtype), jnp.asarray(H, dtype))
+    eta, d_eta = jax.block_until_ready(tangents(jnp.asarray(A, dtype), jnp.asarray(H, dtype)))
     t_tangent = time.perf_counter() - start
     plain = jax.jit(gauge)
 

@@ -62,7 +62,7 @@ def measure(extra: dict) -> dict:
 
     start = time.perf_counter()
     h = jnp.asarray(H, dtype)
-    xs, dxs = jax.jit(lambda h: jax.jvp(run, (h,), (jnp.ones_like(h),)))(h)
+    xs, dxs = jax.block_until_ready(jax.jit(lambda h: jax.jvp(run, (h,), (jnp.ones_like(h),)))(h))
     wall = time.perf_counter() - start
     x0, xs, dxs = np.asarray(s.state.x, float), np.asarray(xs, float), np.asarray(dxs, float)
     t = (np.arange(n_chunks) + 1) * fm.chunk_steps * s.dt
