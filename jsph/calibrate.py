@@ -478,6 +478,9 @@ class FitResult:
       t, eta_measured, eta_fitted: the window's samples and the fitted trace (m).
       init: the starting values.
       builds: one entry per compiled flume of the fit (see :func:`fit`'s ``rebuilds``).
+      bounds: the bounds the fit kept its parameters in, {name: [lo, hi]}.
+      at_bounds: the fitted parameters that ended on a bound: the data would take them
+        further, and their standard errors are not error bars.
     """
 
     params: dict
@@ -495,10 +498,14 @@ class FitResult:
     samples: int = 0
     effective_samples: float = float("nan")
     gauges: list = field(default_factory=list)
+    bounds: dict = field(default_factory=dict)
+    at_bounds: list = field(default_factory=list)
 
     def to_json(self) -> dict:
         return {
             "builds": self.builds,
+            "bounds": self.bounds,
+            "at_bounds": self.at_bounds,
             "params": self.params,
             "stderr": self.stderr,
             "stderr_correlated": self.stderr_correlated,
@@ -662,7 +669,8 @@ def fit_once(
     gauge_x: float | Sequence[float],
     noise: Optional[Sequence[float]] = None,
     init: Optional[dict] = None,
-    fit_params: Sequence[str] = ("a", "h"),
+    fit_params: Optional[Sequence[str]] = None,
+    bounds: Optional[dict] = None,
     overrides: Optional[dict] = None,
     window: tuple[Optional[float], Optional[float]] = (None, None),
     method: str = "gauss-newton",
@@ -687,9 +695,15 @@ def fit_once(
       noise: with several traces, each one's noise level (m), by which its residuals are
         weighted (w_g = min σ / σ_g, so the loss is in m² of the quietest gauge); default:
         estimated from each trace (:func:`noise_level`). One trace is not weighted.
-      init: starting values; missing ones from :func:`analytic_guess` (a, h; t0 only when
-        fitted), offset 0. With a recorded paddle: h the scene's, gain its ``stroke_gain`` (1),
-        t0 its ``stroke_t0`` (the paddle file's time at the run's start: one laboratory clock).
+      init: starting values; missing ones from the scene's ``[calibrate] init``, then from
+        :func:`analytic_guess` (a, h; t0 only when fitted), offset 0. With a recorded paddle:
+        h the scene's, gain its ``stroke_gain`` (1), t0 its ``stroke_t0`` (the paddle file's
+        time at the run's start: one laboratory clock).
+      fit_params: the names to fit; default the scene's ``[calibrate] fit``, else a, h
+        (gain, h with a recorded paddle).
+      bounds: {name: (lo, hi)} the fit keeps a parameter in (each step projected onto
+        them), over the scene's ``[calibrate] bounds``; a start outside given bounds is
+        refused, an analytic guess outside them moved onto them.
       overrides: the scene's own parameters (``length``, ``dx``, ...), as in ``jsph run``.
       method: "gauss-newton" (Levenberg–Marquardt on the Jacobian), "adam" or "lbfgs" (optax).
       mode: "forward" (default) or "reverse" (checkpointed) derivatives.
@@ -703,6 +717,7 @@ def fit_once(
     sc = scenes.load(scene)
     kind = wave_maker_of(sc)
     allowed = IN_RUN[kind] + ("t0", "offset")
+    fit_params, given, bounds = fit_settings(sc, fit_params, init, bounds)
     bad_names = [p for p in fit_params if p not in allowed]
     if bad_names:
         paddle = "a Goring piston" if kind == "goring" else "a recorded paddle"
@@ -729,10 +744,11 @@ def fit_once(
             theta0["t0"] = guess["t0"]
     else:
         theta0 = {"gain": cfg["stroke_gain"], "h": cfg["h"], "t0": _paddle_clock(cfg), "offset": 0.0}
-    theta0.update(init or {})
+    theta0.update(given)
     unknown = sorted(set(theta0) - set(allowed))
     if unknown:
         raise ConfigError(f"--init: {unknown} not a parameter of this scene's wave; allowed {', '.join(allowed)}")
+    theta0 = _start_in_bounds(theta0, bounds, given, allowed)
     if kind == "goring" and not (theta0["a"] > 0 and theta0["h"] > 0 and theta0["a"] / theta0["h"] < A_OVER_H_MAX):
         raise ConfigError(f"--init a={theta0['a']}, h={theta0['h']}: needs a > 0, h > 0, a/h < {A_OVER_H_MAX}")
     if kind == "series" and not (theta0["gain"] > 0 and theta0["h"] > 0):
@@ -766,6 +782,7 @@ def fit_once(
             rejected = 0
             while True:
                 dz = -jnp.linalg.solve(JtJ + lam * jnp.diag(jnp.diag(JtJ) + 1e-12), g)
+                dz = _project(zv + dz, names, theta0, bounds) - zv
                 # value and Jacobian in one run, and every value from that one program: the
                 # run without tangents is another compiled program, whose gauge differs at
                 # round-off, and amplified over the run its loss by a few per cent (a step
@@ -804,7 +821,7 @@ def fit_once(
                 )
             else:
                 updates, state = opt.update(grad, state, zv)
-            zv = optax.apply_updates(zv, updates)
+            zv = _project(optax.apply_updates(zv, updates), names, theta0, bounds)
             r, J, bad = step_fn(zv)
             _check(bad)
             history.append(loss_of(r))
@@ -814,8 +831,8 @@ def fit_once(
                 break
     theta = _theta_of(zv, names, theta0)
     r = np.asarray(r)
-    bounds = np.cumsum([0] + [len(w.t) for w in wins])
-    pieces = [r[bounds[g] : bounds[g + 1]] for g in range(len(wins))]
+    edges = np.cumsum([0] + [len(w.t) for w in wins])
+    pieces = [r[edges[g] : edges[g + 1]] for g in range(len(wins))]
     n_eff = float(sum(effective_samples(p) for p in pieces))
     misfit = np.concatenate([p / w for p, w in zip(pieces, weights)])  # unweighted, m
     measured = np.concatenate([w.eta for w in wins])
@@ -844,7 +861,63 @@ def fit_once(
         eta_fitted=misfit + measured,
         init={k: float(v) for k, v in theta0.items()},
         gauges=per_gauge if len(wins) > 1 else [],
+        bounds={k: [float(lo), float(hi)] for k, (lo, hi) in bounds.items()},
+        at_bounds=[k for k in names if k in bounds and _on_bound(theta[k], bounds[k])],
     )
+
+
+def fit_settings(sc, fit_params=None, init=None, bounds=None) -> tuple[tuple, dict, dict]:
+    """What a fit of scene ``sc`` fits, starts from and keeps within: the call's
+    ``fit_params``, ``init`` and ``bounds``, over the scene's ``[calibrate]`` table, over a,
+    h (gain, h with a recorded paddle). Bounds come back as {name: (lo, hi)}, checked
+    (lo < hi; lo > 0 for a, h and gain)."""
+    table = sc.calibrate or {}
+    names = tuple(fit_params) if fit_params else tuple(table.get("fit", IN_RUN[wave_maker_of(sc)]))
+    merged = {**table.get("bounds", {}), **(bounds or {})}
+    out = {}
+    for name, pair in merged.items():
+        lo, hi = (float(v) for v in pair)
+        if not lo < hi:
+            raise ConfigError(f"--bounds {name}={lo:g}:{hi:g}: needs lo < hi")
+        if name in ("a", "h", "gain") and not lo > 0:
+            raise ConfigError(f"--bounds {name}={lo:g}:{hi:g}: {name} is positive; needs 0 < lo < hi")
+        out[name] = (lo, hi)
+    return names, {**table.get("init", {}), **(init or {})}, out
+
+
+def _start_in_bounds(theta0: dict, bounds: dict, given: dict, allowed: Sequence[str]) -> dict:
+    """θ₀ with each bounded parameter inside its bounds: a given start outside them is
+    refused; a guessed one is moved onto the nearer bound."""
+    unknown = sorted(set(bounds) - set(allowed))
+    if unknown:
+        raise ConfigError(f"--bounds: {unknown} not a parameter of this scene's wave; allowed {', '.join(allowed)}")
+    theta = dict(theta0)
+    for name, (lo, hi) in bounds.items():
+        if lo <= theta[name] <= hi:
+            continue
+        if name in given and not _on_bound(theta[name], (lo, hi)):  # a fit's own end may be off by round-off
+            raise ConfigError(f"--init {name}={theta[name]:g}: outside --bounds {name}={lo:g}:{hi:g}")
+        theta[name] = min(max(theta[name], lo), hi)
+    return theta
+
+
+def _project(zv, names, theta0: dict, bounds: dict):
+    """The free coordinates ``zv`` with each bounded parameter moved onto its bounds."""
+    if not any(n in bounds for n in names):
+        return zv
+    theta = _theta_from(zv, names, theta0)
+    for name in names:
+        if name in bounds:
+            theta[name] = jnp.clip(theta[name], *bounds[name])
+    if "a" in theta:  # a below a/h's limit at the clipped h
+        theta["a"] = jnp.minimum(theta["a"], (1.0 - 1e-6) * A_OVER_H_MAX * theta["h"])
+    z = to_free(theta)
+    return jnp.asarray([z[k] for k in names], zv.dtype)
+
+
+def _on_bound(value: float, bound: tuple) -> bool:
+    lo, hi = bound
+    return min(abs(value - lo), abs(value - hi)) <= 1e-6 * (hi - lo)
 
 
 def _paddle_clock(cfg) -> float:

@@ -309,7 +309,20 @@ def cmd_calibrate(args) -> int:
     n_traces = len(trace) if isinstance(trace, list) else 1
     if len(gauge_x) != n_traces:
         raise ConfigError(f"--gauge-x: {len(gauge_x)} positions for {n_traces} traces; give one per trace")
-    fit_params = tuple(p.strip() for p in args.fit.split(",") if p.strip())
+    from jsph import scenes
+
+    given = tuple(p.strip() for p in args.fit.split(",") if p.strip()) if args.fit else None
+    bounds = {}
+    for item in args.bounds or []:
+        name, _, pair = item.partition("=")
+        lo, sep, hi = pair.partition(":")
+        try:
+            bounds[name.strip()] = (float(lo), float(hi))
+        except ValueError:
+            raise ConfigError(f"--bounds {item}: allowed NAME=LO:HI, e.g. h=0.2:0.24") from None
+        if not sep:
+            raise ConfigError(f"--bounds {item}: allowed NAME=LO:HI, e.g. h=0.2:0.24")
+    fit_params, _, bounds = cal.fit_settings(scenes.load(args.scene), given, None, bounds)
     bar = tqdm(total=args.max_iterations * (args.rebuilds + 1), unit="it", file=sys.stderr, dynamic_ncols=True)
 
     def progress(k, loss, theta):
@@ -323,6 +336,7 @@ def cmd_calibrate(args) -> int:
         noise=[x for group in args.noise for x in group] if args.noise else None,
         init=_pairs(args.init, "--init"),
         fit_params=fit_params,
+        bounds=bounds,
         overrides=over,
         window=tuple(args.window) if args.window else (None, None),
         method=args.method,
@@ -334,6 +348,7 @@ def cmd_calibrate(args) -> int:
     bar.close()
     summary = result.to_json()
     keys = ("params", "stderr", "stderr_correlated", "effective_samples", "rms_residual", "iterations", "wall_time_s")
+    keys += ("at_bounds",)
     print(json.dumps({k: summary[k] for k in keys}))
     from jsph import provenance
 
@@ -487,8 +502,14 @@ def parser() -> argparse.ArgumentParser:
     )
     c.add_argument(
         "--fit",
-        default="a,h",
-        help="parameters to fit, of a, h, t0, offset (default a,h); a recorded paddle: of gain, h, t0, offset",
+        help="parameters to fit, of a, h, t0, offset; a recorded paddle: of gain, h, t0, offset (default: the "
+        "scene's [calibrate] fit, else a,h or gain,h)",
+    )
+    c.add_argument(
+        "--bounds",
+        action="append",
+        metavar="NAME=LO:HI",
+        help="keep a fitted parameter in [LO, HI] (repeat for several; over the scene's [calibrate] bounds)",
     )
     c.add_argument("--method", choices=("gauss-newton", "adam", "lbfgs"), default="gauss-newton")
     c.add_argument("--mode", choices=("forward", "reverse"), default="forward", help="derivatives")

@@ -43,6 +43,10 @@ wall that refers to ``length``. The shipped scenes are files in ``jsph/scene_fil
     [gauges]                                  # observables: gauges, probes, runup, load, reaction
     x = "gauges"
 
+    [calibrate]                               # optional: what jsph calibrate fits by default
+    fit = ["a", "h"]
+    bounds = { h = [0.08, 0.12] }
+
 The older form (``geometry = "tank" | "dam-break" | "flume"`` with ``terms``/``walls`` lists)
 is still read: :func:`legacy_to_data` turns it into this one.
 """
@@ -268,7 +272,7 @@ OBSERVABLE_PARAMS: dict[str, dict[str, Param]] = {
 OBSERVABLES = tuple(OBSERVABLE_PARAMS)
 # the keys of a scene file, and of its tables
 SCENE_KEYS = ("name", "description", "parameters", "defaults", "terms", "walls", "fluid", "domain", "wave_maker")
-SCENE_KEYS += ("damping",) + OBSERVABLES
+SCENE_KEYS += ("damping",) + OBSERVABLES + ("calibrate",)
 TABLE_KEYS = {
     "walls": ("name", "points", "profile"),
     "fluid": ("below", "box", "polygon", "x", "fill"),
@@ -280,6 +284,7 @@ TABLE_KEYS = {
     "runup": ("wall",),
     "load": ("wall",),
     "reaction": ("walls",),
+    "calibrate": ("fit", "init", "bounds"),
 }
 PARAMETER_KEYS = ("default", "unit", "doc", "min", "max", "min_open", "max_open", "kind")
 
@@ -305,6 +310,9 @@ class Scene:
       gauges, probes, runup, load: the observables' tables, or None.
       reaction: ``{"walls": [name, ...]}``, the walls whose reaction (force and moment from
         their ghosts, :func:`jsph.solver.rhs_and_reaction`) is recorded, or None.
+      calibrate: what ``jsph calibrate`` fits when its command line does not say:
+        ``{"fit": [names], "init": {name: value}, "bounds": {name: [lo, hi]}}`` (each
+        optional), or None.
     """
 
     name: str
@@ -323,6 +331,7 @@ class Scene:
     runup: Optional[dict] = None
     load: Optional[dict] = None
     reaction: Optional[dict] = None
+    calibrate: Optional[dict] = None
 
     def __post_init__(self):
         _check_scene(self)
@@ -389,7 +398,7 @@ class Scene:
                 out.append(f"[[{table}]]")
                 out += [f"{k} = {_toml(v)}" for k, v in row.items()]
                 out.append("")
-        for table in ("domain", "wave_maker", "damping") + OBSERVABLES:
+        for table in ("domain", "wave_maker", "damping") + OBSERVABLES + ("calibrate",):
             row = getattr(self, table)
             if row is not None:
                 out.append(f"[{table}]")
@@ -475,10 +484,12 @@ def _check_scene(sc: Scene) -> None:
             raise ConfigError(f"{where}: fluid[{k}] needs one of below = LEVEL, box = [[x0, y0], [x1, y1]], polygon")
         if region.get("fill", "lattice") not in ("lattice", "columns") or ("fill" in region and "below" not in region):
             raise ConfigError(f"{where}: fluid[{k}] fill = {region['fill']!r}: allowed lattice or columns, with below")
-    for table in ("domain", "wave_maker", "damping") + OBSERVABLES:
+    for table in ("domain", "wave_maker", "damping") + OBSERVABLES + ("calibrate",):
         row = getattr(sc, table)
         if row is not None:
             _keys(row, table, f"{where}: [{table}]")
+    if sc.calibrate is not None:
+        _check_calibrate(sc.calibrate, f"{where}: [calibrate]")
     wmk = sc.wave_maker
     if wmk is not None:
         if wmk.get("kind") not in WAVE_MAKER_PARAMS:
@@ -512,6 +523,26 @@ def _check_scene(sc: Scene) -> None:
     for k, v in sc.defaults.items():
         if v is not None:
             schema[k].check(v)
+
+
+def _check_calibrate(row: dict, where: str) -> None:
+    """The [calibrate] table's form (which names a wave maker can fit is the fit's to say)."""
+    fit = row.get("fit", ["-"])
+    if not isinstance(fit, list) or not fit or not all(isinstance(n, str) and n for n in fit):
+        raise ConfigError(f'{where} fit = {fit!r}: a list of parameter names, e.g. ["gain", "h"]')
+    init = row.get("init", {})
+    if not isinstance(init, dict) or not all(_number(v) for v in init.values()):
+        raise ConfigError(f"{where} init = {init!r}: a table of numbers, e.g. {{ h = 0.218 }}")
+    bounds = row.get("bounds", {})
+    if not isinstance(bounds, dict):
+        raise ConfigError(f"{where} bounds = {bounds!r}: a table of [lo, hi], e.g. {{ h = [0.2, 0.24] }}")
+    for name, b in bounds.items():
+        if not (isinstance(b, list) and len(b) == 2 and all(_number(v) for v in b) and b[0] < b[1]):
+            raise ConfigError(f"{where} bounds.{name} = {b!r}: needs [lo, hi] with lo < hi")
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 def _keys(row: Any, table: str, where: str) -> None:
@@ -582,7 +613,7 @@ def scene_from_toml(text: str, source: str = "<text>") -> Scene:
         walls=tuple(dict(w) for w in raw["walls"]),
         fluid=tuple(dict(f) for f in raw["fluid"]),
         domain=dict(raw.get("domain", {})),
-        **{k: (dict(raw[k]) if k in raw else None) for k in ("wave_maker", "damping") + OBSERVABLES},
+        **{k: (dict(raw[k]) if k in raw else None) for k in ("wave_maker", "damping") + OBSERVABLES + ("calibrate",)},
     )
 
 

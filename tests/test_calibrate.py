@@ -502,3 +502,77 @@ def test_batch_is_vmapped_and_sharded_over_two_host_devices():
     assert not got["bad"]
     assert got["spread"] > 1e-5  # the candidates differ (the gauge is 5 cm from the piston)
     assert got["sharded_vs_single"] < 1e-12 and got["batch_vs_single"] < 1e-12
+
+
+CALIBRATE_TABLE = """
+[calibrate]
+fit = ["a"]
+init = { h = 0.1 }
+bounds = { a = [0.02, 0.028] }
+"""
+
+
+def test_a_scenes_calibrate_table_gives_the_fits_defaults_and_bounds(tmp_path):
+    """A scene file's [calibrate] table names what a fit fits, where it starts and what it
+    keeps within, unless the call says otherwise; it survives the scene's round trip
+    through its text; a malformed one, bounds the wrong way round, a start outside given
+    bounds and a bound on a name the wave does not have get one-line errors. The shipped
+    composite beach fits its paddle's gain and h."""
+    from jsph import scene_file
+
+    text = scenes.load("soliton").to_toml() + CALIBRATE_TABLE
+    sc = scene_file.scene_from_toml(text, "cal.toml")
+    assert sc.calibrate == {"fit": ["a"], "init": {"h": 0.1}, "bounds": {"a": [0.02, 0.028]}}
+    assert scene_file.scene_from_toml(sc.to_toml()).calibrate == sc.calibrate
+    assert cal.fit_settings(sc) == (("a",), {"h": 0.1}, {"a": (0.02, 0.028)})
+    assert cal.fit_settings(sc, ("a", "h"), {"h": 0.11}, {"h": (0.09, 0.12)}) == (
+        ("a", "h"),
+        {"h": 0.11},
+        {"a": (0.02, 0.028), "h": (0.09, 0.12)},
+    )
+    assert cal.fit_settings(scenes.load("soliton"))[0] == ("a", "h")
+    assert cal.fit_settings(scenes.load("composite-beach"))[0] == ("gain", "h")
+    with pytest.raises(ConfigError, match=r"\[calibrate\] fit = 'a': a list of parameter names"):
+        scene_file.scene_from_toml(text.replace('fit = ["a"]', 'fit = "a"'))
+    with pytest.raises(ConfigError, match=r"\[calibrate\] bounds.a = \[0.03, 0.02\]: needs \[lo, hi\] with lo < hi"):
+        scene_file.scene_from_toml(text.replace("[0.02, 0.028]", "[0.03, 0.02]"))
+    with pytest.raises(ConfigError, match=r"--bounds h=0:0.2: h is positive; needs 0 < lo < hi"):
+        cal.fit_settings(sc, bounds={"h": (0.0, 0.2)})
+    path = tmp_path / "cal.toml"
+    path.write_text(text)
+    t = np.linspace(0.05, 1.0, 40)
+    trace = cal.Trace(t, 0.02 * np.exp(-(((t - 0.5) / 0.1) ** 2)))
+    with pytest.raises(ConfigError, match=r"--init a=0.03: outside --bounds a=0.02:0.028"):
+        cal.fit(trace, str(path), gauge_x=0.3, init={"a": 0.03}, overrides=SMALL)
+    with pytest.raises(ConfigError, match=r"--bounds: \['gain'\] not a parameter of this scene's wave"):
+        cal.fit(trace, str(path), gauge_x=0.3, init={"a": 0.025}, bounds={"gain": (0.5, 2.0)}, overrides=SMALL)
+
+
+def test_a_fit_stops_on_its_bound_and_says_so(tmp_path):
+    """A twin made at a = 0.03 m, fitted in a from 0.026 m with a kept below 0.028 m: the
+    fit ends on the bound, and the result names a as bounded (its standard error is then
+    no error bar)."""
+    coarse = {**SMALL, "length": 0.4}
+    fm = cal.forward_model("soliton", 0.1, 0.8, {"a": 0.03, "h": 0.1}, coarse, chunk_steps=20)
+    eta, bad = cal.simulate(fm, 0.03, 0.1)
+    assert not bool(bad) and float(jnp.max(eta)) > 0.01  # the crest reached the gauge
+    trace = cal.Trace(fm.t[::4], np.asarray(eta)[::4])
+    res = cal.fit(
+        trace, "soliton", gauge_x=0.1, init={"a": 0.026, "h": 0.1}, fit_params=("a",),
+        bounds={"a": (0.02, 0.028)}, overrides=coarse, max_iterations=4,
+    )  # fmt: skip
+    assert res.params["a"] == pytest.approx(0.028, abs=1e-9)
+    assert res.at_bounds == ["a"] and res.to_json()["bounds"] == {"a": [0.02, 0.028]}
+    assert res.loss_history[-1] < res.loss_history[0]
+
+
+def test_calibrate_cli_reads_bounds(tmp_path, capsys):
+    """--bounds NAME=LO:HI, repeated; a malformed one is named in a one-line error."""
+    from jsph.cli import main
+
+    csv = tmp_path / "g.csv"
+    csv.write_text("t,eta\n" + "".join(f"{t},0\n" for t in np.linspace(0.05, 0.1, 10)))
+    command = ["calibrate", "--trace", str(csv), "--gauge-x", "0.3", "--scene", "soliton", "--bounds"]
+    for bad, says in (("h=0.2", "allowed NAME=LO:HI"), ("h=a:b", "allowed NAME=LO:HI"), ("h=0.3:0.2", "needs lo < hi")):
+        assert main(command + [bad]) == 2
+        assert f"--bounds {bad}: {says}" in capsys.readouterr().err
