@@ -11,9 +11,11 @@ forward-mode Jacobians, over the incident crest's window 268.5–271.5 s:
   affords it also carries the SPH crest's loss over 14 m, the model's error), from 1;
 - ``h``, the still water depth (stated: 0.218 m), from the stated depth.
 
-Run from the repository root:  python calibration/composite_beach/full_flume.py [DX]
-(default DX = d/8 = 0.02725 m). Writes calibration/composite_beach/full_flume_DX.json
-(``partial`` after each iteration, the result at the end) and full_flume_DX.png.
+Run from the repository root:
+    python calibration/composite_beach/full_flume.py [DX] [KEY=VALUE ...]
+(default DX = d/8 = 0.02725 m; KEY=VALUE scene keys as ``--set`` takes them, e.g.
+``viscosity=true``). Writes calibration/composite_beach/full_flume_DX[_KEY-VALUE...].json
+(``partial`` after each iteration, the result at the end) and its figure (.png).
 """
 
 import json
@@ -25,23 +27,27 @@ import numpy as np
 
 from jsph import calibrate as cal
 from jsph import data, provenance
+from jsph.config import parse_assignment
 
 HERE = Path(__file__).parent
 DATA = data.path("composite_beach_incident/case_b_gauge4.csv")
 STATED_D = 0.218  # m
 GAUGE_X = 14.06  # m from the paddle at rest: the laboratory's G4
 WINDOW = (268.5, 271.5)  # s, laboratory clock: the incident crest only
-DX = float(sys.argv[1]) if len(sys.argv) > 1 else STATED_D / 8
+_numbers = [a for a in sys.argv[1:] if "=" not in a]
+DX = float(_numbers[0]) if _numbers else STATED_D / 8
+SETS = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a)
+NAME = f"full_flume_{DX:g}" + "".join(f"_{k}-{v}" for k, v in SETS.items())
 MAX_ITERATIONS = 4
 FIT = ("gain", "h")
 
 
 def main():
     trace = cal.read_trace(str(DATA))
-    out_path = HERE / f"full_flume_{DX:g}.json"
+    out_path = HERE / f"{NAME}.json"
     record = {
         "scene": "composite-beach",
-        "config": {"dx": DX},
+        "config": {"dx": DX, **SETS},
         "trace": "jsph/data/composite_beach_incident/case_b_gauge4.csv",
         "gauge_x": GAUGE_X,
         "window": WINDOW,
@@ -65,7 +71,7 @@ def main():
         gauge_x=GAUGE_X,
         init={"gain": 1.0, "h": STATED_D},
         fit_params=FIT,
-        overrides={"dx": DX},
+        overrides={"dx": DX, **SETS},
         window=WINDOW,
         progress=progress,
         max_iterations=MAX_ITERATIONS,
@@ -97,7 +103,7 @@ def main():
     ax.set_ylabel("η (m)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(HERE / f"full_flume_{DX:g}.png", dpi=110)
+    fig.savefig(HERE / f"{NAME}.png", dpi=110)
     keys = ("params", "stderr", "stderr_correlated", "rms_residual", "h_vs_stated", "crest", "iterations")
     print(json.dumps({k: record[k] for k in keys}))
     return 0

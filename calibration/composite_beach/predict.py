@@ -3,7 +3,7 @@ further tuning.
 
 Reads a fit of ``full_flume.py`` (its ``params``: the paddle's gain and h — of a fit stopped
 early, its last iteration's, the output says which —; its ``config``: δx),
-runs the shipped ``composite-beach`` scene with them (the laboratory's whole flume, the
+runs the shipped ``composite-beach`` scene with them and the fit's scene keys (the laboratory's whole flume, the
 recorded case-b paddle times the gain) to t_end, and writes
 ``calibration/composite_beach/prediction_case_b.json``: per laboratory gauge position
 (15.04, 17.22, 19.40, 20.86, 22.33, 22.80 m, and G4's 14.06 m) the series ``t`` (s, the
@@ -39,7 +39,7 @@ def main():
     else:
         raise SystemExit(f"{fit_path}: holds no fitted values yet (status {fit.get('status')!r})")
     cfg = {
-        "dx": fit["config"]["dx"],
+        **fit["config"],  # its δx and whatever scene keys it ran with (viscosity, ...)
         "stroke_gain": params["gain"],
         "h": params["h"],
         "gauges": list(POSITIONS),
