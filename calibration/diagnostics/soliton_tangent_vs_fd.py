@@ -21,6 +21,7 @@ from pathlib import Path
 
 import jax
 import numpy as np
+from cases import run_cases
 
 CASES = {
     "rusanov": {},
@@ -121,21 +122,12 @@ def figure(record: dict) -> None:
 
 
 def main() -> int:
-    from jsph import provenance
+    def describe(name, entry):
+        return f"{name}: crest {entry['crest_m'] * 1e3:.2f} mm, " + json.dumps(entry["summary"])
 
-    names = sys.argv[1:] or list(CASES)
-    unknown = [n for n in names if n not in CASES]
-    if unknown:
-        print(f"case {unknown}: allowed {', '.join(repr(n) for n in CASES)}", file=sys.stderr)
+    record = run_cases(CASES, OUT, measure, describe, sys.argv[1:])
+    if record is None:
         return 2
-    record = json.loads(OUT.read_text()) if OUT.exists() else {"cases": {}}
-    for name in names:
-        extra = CASES[name]
-        jax.config.update("jax_enable_x64", extra.get("dtype") == "float64")
-        entry = {**measure(extra), "provenance": provenance.record()}
-        record["cases"][name] = entry
-        OUT.write_text(json.dumps(record, indent=1))
-        print(name, f"crest {entry['crest_m'] * 1e3:.2f} mm", json.dumps(entry["summary"]), flush=True)
     figure(record)
     return 0
 

@@ -15,13 +15,13 @@ CASE: a name below (default: all). Writes calibration/diagnostics/still_tangent_
 (one entry per case run, with provenance).
 """
 
-import json
 import sys
 import time
 from pathlib import Path
 
 import jax
 import numpy as np
+from cases import run_cases
 
 CASES = {
     "rusanov": {},
@@ -88,27 +88,14 @@ def measure(extra: dict) -> dict:
 
 
 def main() -> int:
-    from jsph import provenance
-
-    names = sys.argv[1:] or list(CASES)
-    unknown = [n for n in names if n not in CASES]
-    if unknown:
-        print(f"case {unknown}: allowed {', '.join(repr(n) for n in CASES)}", file=sys.stderr)
-        return 2
-    record = json.loads(OUT.read_text()) if OUT.exists() else {"cases": {}}
-    for name in names:
-        extra = CASES[name]
-        jax.config.update("jax_enable_x64", extra.get("dtype") == "float64")
-        entry = {**measure(extra), "provenance": provenance.record()}
-        record["cases"][name] = entry
-        OUT.write_text(json.dumps(record, indent=1))
-        print(
+    def describe(name, entry):
+        return (
             f"{name:18s} growth {entry['growth_rate_per_s']:6.2f} /s  |dx/dh| largest {entry['largest_at_end']:9.3g} "
             f"median {entry['median_at_end']:8.3g}  moved {entry['displacement_at_end_m']:.4f} m  "
-            f"({entry['wall_time_s']:.0f} s)",
-            flush=True,
+            f"({entry['wall_time_s']:.0f} s)"
         )
-    return 0
+
+    return 0 if run_cases(CASES, OUT, measure, describe, sys.argv[1:]) is not None else 2
 
 
 if __name__ == "__main__":
