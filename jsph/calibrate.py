@@ -16,6 +16,8 @@ times the gain → SPH flume → η:
 - a enters the piston law (Goring's stroke is differentiable in a and h); with a recorded
   paddle, ``gain`` multiplies its displacement and velocity (the stroke the water felt:
   leakage past the paddle, a calibration error of its transducer);
+- ``alpha``, the artificial viscosity's coefficient, may be fitted too (with ``viscosity``
+  on): it is a traced constant of the run, as h is;
 - t0 shifts the simulated trace in time and ``offset`` adds a constant to it. With a recorded
   paddle the run's t = 0 is the paddle file's ``stroke_t0``, so a trace on the laboratory's
   clock starts at t0 = ``stroke_t0``; a fitted t0 is the gauge's clock against the paddle's.
@@ -26,7 +28,8 @@ so only the chunk boundaries are stored.
 
 The fit minimises ½ Σ (η_sim(t_k) − η_meas(t_k))² over a time window, by Gauss–Newton /
 Levenberg–Marquardt on the Jacobian (default), or with optax's Adam or L-BFGS. Bounds are
-kept by a transform: h = exp(z_h), a = 0.78 h σ(z_a) (0 < a/h < 0.78), gain = exp(z_gain).
+kept by a transform: h = exp(z_h), a = 0.78 h σ(z_a) (0 < a/h < 0.78), gain = exp(z_gain),
+alpha = exp(z_alpha).
 """
 
 from __future__ import annotations
@@ -52,6 +55,8 @@ from jsph.solver import State
 
 # what each wave maker's run depends on (the rest act after the run on its record)
 IN_RUN = {"goring": ("a", "h"), "series": ("gain", "h")}
+# constants of the model a fit may free, with the scene key each needs on
+IN_PHYSICS = {"alpha": "viscosity"}
 A_OVER_H_MAX = scenes.SOLITARY_LIMIT
 
 
@@ -305,11 +310,14 @@ def simulate(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False) -> t
     return eta[:, 0], bad
 
 
-def simulate_gauges(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False, gain: Any = 1.0) -> tuple[Any, Any]:
+def simulate_gauges(
+    fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = False, gain: Any = 1.0, alpha: Any = None
+) -> tuple[Any, Any]:
     """η (m) at each gauge after each step, [n_steps, gauges], and the neighbour-overflow/failure flag.
 
     Pure in (a, h) — in (gain, h) with a recorded paddle, ``a`` then unused: differentiable
-    in both, forward or reverse mode. ``checkpoint=True``
+    in both, forward or reverse mode; and in the artificial viscosity's ``alpha`` (default:
+    the scene's) where the run has the viscosity. ``checkpoint=True``
     wraps each chunk of steps in ``jax.checkpoint`` and each step inside it too, so reverse
     mode stores the chunks' end states, one chunk's step states, and one step's
     intermediates at a time (each step is recomputed twice).
@@ -322,11 +330,10 @@ def simulate_gauges(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = Fals
         stroke = {"a": jnp.asarray(a, dtype), "h": h}
     else:
         stroke = {"gain": jnp.asarray(gain, dtype)}
-    params = s.params._replace(
-        mass=mass,
-        walls=stroke,
-        physics=s.params.physics._replace(level=h),
-    )
+    physics = s.params.physics._replace(level=h)
+    if alpha is not None:
+        physics = physics._replace(alpha=jnp.asarray(alpha, dtype))
+    params = s.params._replace(mass=mass, walls=stroke, physics=physics)
     n_chunks = -(-fm.n_steps // fm.chunk_steps)
     k = jnp.arange(n_chunks)
     n_active = jnp.minimum(fm.chunk_steps, fm.n_steps - k * fm.chunk_steps)
@@ -346,8 +353,11 @@ def simulate_gauges(fm: ForwardModel, a: Any, h: Any, *, checkpoint: bool = Fals
 
 
 def simulate_theta(fm: ForwardModel, theta: dict, *, checkpoint: bool = False) -> tuple[Any, Any]:
-    """:func:`simulate_gauges` at the parameters ``theta`` (a, h; gain, h with a recorded paddle)."""
-    return simulate_gauges(fm, theta.get("a"), theta["h"], checkpoint=checkpoint, gain=theta.get("gain", 1.0))
+    """:func:`simulate_gauges` at the parameters ``theta`` (a, h; gain, h with a recorded
+    paddle; alpha where given)."""
+    return simulate_gauges(
+        fm, theta.get("a"), theta["h"], checkpoint=checkpoint, gain=theta.get("gain", 1.0), alpha=theta.get("alpha")
+    )
 
 
 def at_times(fm: ForwardModel, eta: Any, t_meas: Any, t0: Any = 0.0, offset: Any = 0.0) -> Any:
@@ -428,26 +438,29 @@ def grid_search(fm: ForwardModel, trace: Trace, a_values: Sequence, h_values: Se
 
 
 def to_free(theta: dict) -> dict:
-    """Unbounded coordinates z of θ: z_h = log h, z_a = logit(a / (0.78 h)), z_gain = log gain
-    (those of θ's keys present)."""
+    """Unbounded coordinates z of θ: z_h = log h, z_a = logit(a / (0.78 h)), z_gain = log gain,
+    z_alpha = log alpha (those of θ's keys present)."""
     z = dict(theta)
     if "a" in theta:
         r = theta["a"] / (A_OVER_H_MAX * theta["h"])
         z["a"] = jnp.log(r) - jnp.log1p(-r)
-    if "gain" in theta:
-        z["gain"] = jnp.log(theta["gain"])
+    for name in ("gain", "alpha"):
+        if name in theta:
+            z[name] = jnp.log(theta[name])
     z["h"] = jnp.log(theta["h"])
     return z
 
 
 def from_free(z: dict) -> dict:
-    """θ of the unbounded coordinates z (see :func:`to_free`): h > 0, 0 < a/h < 0.78, gain > 0."""
+    """θ of the unbounded coordinates z (see :func:`to_free`): h > 0, 0 < a/h < 0.78, gain > 0,
+    alpha > 0."""
     theta = dict(z)
     theta["h"] = jnp.exp(z["h"])
     if "a" in z:
         theta["a"] = A_OVER_H_MAX * theta["h"] * jax.nn.sigmoid(z["a"])
-    if "gain" in z:
-        theta["gain"] = jnp.exp(z["gain"])
+    for name in ("gain", "alpha"):
+        if name in z:
+            theta[name] = jnp.exp(z[name])
     return theta
 
 
@@ -573,14 +586,14 @@ def residual_fn(fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, c
 
 def forward_jacobian_fn(fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, weights=None):
     """``fn(z) -> (r, ∂r/∂z, bad)`` in forward mode, pushing tangents through the SPH run only
-    for the coordinates it depends on (z_a, z_h; z_gain, z_h with a recorded paddle); t0
+    for the coordinates it depends on (z_a, z_h; z_gain, z_h with a recorded paddle; z_alpha); t0
     and offset act after the run (a time
     shift and a constant), so their columns come from the cheap interpolation alone. Fitting
     (a, h, t0) costs two tangents through the flume instead of three, whatever the number of
     gauges. ``trace``, ``weights``: as :func:`residual_fn`'s."""
     dtype = fm.setup.state.x.dtype
     compare = _compare(fm, _traces(trace), weights)
-    in_run = [i for i, k in enumerate(names) if k in IN_RUN[fm.maker]]
+    in_run = [i for i, k in enumerate(names) if k in IN_RUN[fm.maker] or k in IN_PHYSICS]
 
     def run_of(zv):  # η after each step, as a function of all coordinates (only the run's matter)
         return simulate_theta(fm, _theta_from(zv, names, fixed))
@@ -682,7 +695,8 @@ def fit_once(
     learning_rate: float = 0.05,
     progress: Optional[Callable[[int, float, dict], None]] = None,
 ) -> FitResult:
-    """Fits ``fit_params`` (of a, h, t0, offset; gain, h, t0, offset with a recorded paddle)
+    """Fits ``fit_params`` (of a, h, t0, offset; gain, h, t0, offset with a recorded paddle; and
+    alpha, the artificial viscosity, where the run has it)
     so the simulated gauge at ``gauge_x`` matches ``trace`` in ``window`` (s) — or the gauges
     at several ``gauge_x`` their traces, at once.
 
@@ -716,7 +730,7 @@ def fit_once(
     """
     sc = scenes.load(scene)
     kind = wave_maker_of(sc)
-    allowed = IN_RUN[kind] + ("t0", "offset")
+    allowed = IN_RUN[kind] + tuple(IN_PHYSICS) + ("t0", "offset")
     fit_params, given, bounds = fit_settings(sc, fit_params, init, bounds)
     bad_names = [p for p in fit_params if p not in allowed]
     if bad_names:
@@ -744,6 +758,11 @@ def fit_once(
             theta0["t0"] = guess["t0"]
     else:
         theta0 = {"gain": cfg["stroke_gain"], "h": cfg["h"], "t0": _paddle_clock(cfg), "offset": 0.0}
+    for name, key in IN_PHYSICS.items():
+        if name in fit_params or name in given or name in bounds:
+            if not cfg[key]:
+                raise ConfigError(f"--fit {name}: the run has no {key}; switch it on (--set {key}=true)")
+            theta0[name] = float(cfg[name])
     theta0.update(given)
     unknown = sorted(set(theta0) - set(allowed))
     if unknown:
@@ -870,7 +889,7 @@ def fit_settings(sc, fit_params=None, init=None, bounds=None) -> tuple[tuple, di
     """What a fit of scene ``sc`` fits, starts from and keeps within: the call's
     ``fit_params``, ``init`` and ``bounds``, over the scene's ``[calibrate]`` table, over a,
     h (gain, h with a recorded paddle). Bounds come back as {name: (lo, hi)}, checked
-    (lo < hi; lo > 0 for a, h and gain)."""
+    (lo < hi; lo > 0 for a, h, gain and alpha)."""
     table = sc.calibrate or {}
     names = tuple(fit_params) if fit_params else tuple(table.get("fit", IN_RUN[wave_maker_of(sc)]))
     merged = {**table.get("bounds", {}), **(bounds or {})}
@@ -879,7 +898,7 @@ def fit_settings(sc, fit_params=None, init=None, bounds=None) -> tuple[tuple, di
         lo, hi = (float(v) for v in pair)
         if not lo < hi:
             raise ConfigError(f"--bounds {name}={lo:g}:{hi:g}: needs lo < hi")
-        if name in ("a", "h", "gain") and not lo > 0:
+        if name in ("a", "h", "gain", "alpha") and not lo > 0:
             raise ConfigError(f"--bounds {name}={lo:g}:{hi:g}: {name} is positive; needs 0 < lo < hi")
         out[name] = (lo, hi)
     return names, {**table.get("init", {}), **(init or {})}, out

@@ -502,8 +502,8 @@ def parser() -> argparse.ArgumentParser:
     )
     c.add_argument(
         "--fit",
-        help="parameters to fit, of a, h, t0, offset; a recorded paddle: of gain, h, t0, offset (default: the "
-        "scene's [calibrate] fit, else a,h or gain,h)",
+        help="parameters to fit, of a, h, t0, offset; a recorded paddle: of gain, h, t0, offset; and alpha with "
+        "--set viscosity=true (default: the scene's [calibrate] fit, else a,h or gain,h)",
     )
     c.add_argument(
         "--bounds",

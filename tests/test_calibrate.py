@@ -263,11 +263,11 @@ def test_a_recorded_paddle_names_what_it_can_fit(paddle_flume, tmp_path):
     a Goring flume has no gain; a nested window is not calibrated; a scene without either
     wave maker is refused, its wave maker named."""
     trace = cal.Trace(np.linspace(100.5, 101.0, 20), np.zeros(20))
-    with pytest.raises(ConfigError, match=r"\['a'\] not fittable with a recorded paddle; allowed gain, h, t0, offset"):
+    with pytest.raises(ConfigError, match=r"\['a'\] not fittable with a recorded paddle; allowed gain, h, alpha, t0, offset"):
         cal.fit(trace, paddle_flume, gauge_x=0.3, fit_params=("a", "h"))
     with pytest.raises(ConfigError, match=r"--init: \['a'\] not a parameter of this scene's wave"):
         cal.fit(trace, paddle_flume, gauge_x=0.3, fit_params=("gain",), init={"a": 0.03})
-    with pytest.raises(ConfigError, match=r"\['gain'\] not fittable with a Goring piston; allowed a, h, t0, offset"):
+    with pytest.raises(ConfigError, match=r"\['gain'\] not fittable with a Goring piston; allowed a, h, alpha, t0, offset"):
         cal.fit(trace, "soliton", gauge_x=0.3, fit_params=("gain", "h"))
     with pytest.raises(ConfigError, match="calibrate: window_start"):
         cal.forward_model("impact", 13.5, 0.1, {"a": 0.0864, "h": 0.713}, {"window_start": 11.0})
@@ -576,3 +576,32 @@ def test_calibrate_cli_reads_bounds(tmp_path, capsys):
     for bad, says in (("h=0.2", "allowed NAME=LO:HI"), ("h=a:b", "allowed NAME=LO:HI"), ("h=0.3:0.2", "needs lo < hi")):
         assert main(command + [bad]) == 2
         assert f"--bounds {bad}: {says}" in capsys.readouterr().err
+
+
+def test_the_viscositys_alpha_is_fitted_by_its_tangent_through_the_run():
+    """With the artificial viscosity on, alpha is a parameter of the run: its forward-mode
+    column of the Jacobian (pushed through the SPH steps, as a and h are) equals central
+    differences of the residual, and it changes the gauge (the column is not zero).
+    Fitting it where the run has no viscosity is refused in one line, before any run."""
+    viscous = {**SMALL, "length": 0.6, "viscosity": True, "alpha": 0.05}
+    fm = cal.forward_model("soliton", 0.3, 0.1, {"a": 0.03, "h": 0.1}, viscous, chunk_steps=20)
+    t = np.asarray(fm.t[::4])
+    trace = cal.Trace(t, np.zeros(len(t)))
+    theta = {"a": 0.03, "h": 0.1, "alpha": 0.05, "t0": 0.0, "offset": 0.0}
+    z0 = jnp.log(jnp.asarray([0.05]))
+    assert float(cal.to_free(theta)["alpha"]) == pytest.approx(float(z0[0]))
+    r, J, bad = jax.jit(cal.forward_jacobian_fn(fm, trace, ("alpha",), theta))(z0)
+    assert not bool(bad) and float(jnp.max(jnp.abs(J))) > 1e-8  # m per unit log alpha
+    residual = jax.jit(cal.residual_fn(fm, trace, ("alpha",), theta))
+    # step 1e-4 in log alpha: the column is 1e-7 m, the run's round-off 1e-15 m (at 1e-6
+    # the differences carried 1e-3 of round-off); truncation at 1e-4 is O(1e-8) relative
+    step = 1e-4
+    fd = (residual(z0 + step)[0] - residual(z0 - step)[0]) / (2 * step)
+    np.testing.assert_allclose(J[:, 0], fd, rtol=1e-4, atol=1e-4 * float(jnp.max(jnp.abs(fd))))
+    crest = cal.Trace(t, 0.02 * np.exp(-(((t - 0.05) / 0.02) ** 2)))
+    with pytest.raises(
+        ConfigError, match=r"--fit alpha: the run has no viscosity; switch it on \(--set viscosity=true\)"
+    ):
+        cal.fit(crest, "soliton", gauge_x=0.3, init={"a": 0.03, "h": 0.1}, fit_params=("a", "alpha"), overrides=SMALL)
+    with pytest.raises(ConfigError, match=r"--bounds alpha=0:0.1: alpha is positive"):
+        cal.fit_settings(scenes.load("soliton"), ("alpha",), None, {"alpha": (0.0, 0.1)})
