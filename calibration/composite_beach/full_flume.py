@@ -1,21 +1,24 @@
-"""Laboratory fit in the laboratory's whole flume: the USACE composite beach, case b, gauge G4.
+"""Laboratory fit in the laboratory's whole flume: the USACE composite beach, gauge G4.
 
 The scene is the shipped ``composite-beach``: the laboratory's 23.23 m flume, its paddle at
-x = 0 driven by the recorded case-b motion (``paddle_stroke.csv``, the run's t = 0 at the
-laboratory's 258 s), the flat bed to the 1:53 / 1:150 / 1:13 slopes and the wall; the gauge
-at G4's true position, 14.06 m from the paddle. No model flume, no t0 to absorb the
-distance: paddle and gauge share the laboratory's clock. Fitted, by Gauss–Newton with
-forward-mode Jacobians, over the incident crest's window 268.5–271.5 s:
+x = 0 driven by the recorded motion of the case (``paddle_stroke.csv``, the run's t = 0 at
+the laboratory's 258 s), the flat bed to the 1:53 / 1:150 / 1:13 slopes and the wall; the
+gauge at G4's true position for the case (case a: 12.64 m, b: 14.06 m, c: 14.40 m from the
+paddle). No model flume, no t0 to absorb the distance: paddle and gauge share the
+laboratory's clock. Fitted, by Gauss–Newton with forward-mode Jacobians, over the incident
+crest's window (case b: 268.5–271.5 s; a: 269.5–274.0 s; c: 267.6–270.2 s — each the span
+where the record is above 5 % of its crest, widened by about 0.8 s on either side):
 
 - ``gain``, the factor on the recorded stroke (the stroke the water felt; at a δx the CPU
   affords it also carries the SPH crest's loss over 14 m, the model's error), from 1;
 - ``h``, the still water depth (stated: 0.218 m), from the stated depth.
 
 Run from the repository root:
-    python calibration/composite_beach/full_flume.py [DX] [KEY=VALUE ...]
-(default DX = d/8 = 0.02725 m; KEY=VALUE scene keys as ``--set`` takes them, e.g.
-``viscosity=true``). Writes calibration/composite_beach/full_flume_DX[_KEY-VALUE...].json
-(``partial`` after each iteration, the result at the end) and its figure (.png).
+    python calibration/composite_beach/full_flume.py [DX] [case=a|b|c] [KEY=VALUE ...]
+(default DX = d/8 = 0.02725 m, case b; KEY=VALUE scene keys as ``--set`` takes them, e.g.
+``viscosity=true``). Writes calibration/composite_beach/full_flume_DX[_case-X][_KEY-VALUE...].json
+(``partial`` after each iteration, the result at the end) and its figure (.png); case b's
+name carries no case.
 """
 
 import json
@@ -30,14 +33,20 @@ from jsph import data, provenance
 from jsph.config import parse_assignment
 
 HERE = Path(__file__).parent
-DATA = data.path("composite_beach_incident/case_b_gauge4.csv")
 STATED_D = 0.218  # m
-GAUGE_X = 14.06  # m from the paddle at rest: the laboratory's G4
-WINDOW = (268.5, 271.5)  # s, laboratory clock: the incident crest only
+# per case: G4's position (m from the paddle at rest) and the incident crest's window (s,
+# laboratory clock)
+CASES = {"a": (12.64, (269.5, 274.0)), "b": (14.06, (268.5, 271.5)), "c": (14.40, (267.6, 270.2))}
 _numbers = [a for a in sys.argv[1:] if "=" not in a]
 DX = float(_numbers[0]) if _numbers else STATED_D / 8
 SETS = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a)
-NAME = f"full_flume_{DX:g}" + "".join(f"_{k}-{v}" for k, v in SETS.items())
+CASE = str(SETS.pop("case", "b"))
+if CASE not in CASES:
+    raise SystemExit(f"case={CASE}: allowed a, b, c")
+GAUGE_X, WINDOW = CASES[CASE]
+DATA = data.path(f"composite_beach_incident/case_{CASE}_gauge4.csv")
+NAME = f"full_flume_{DX:g}" + ("" if CASE == "b" else f"_case-{CASE}") + "".join(f"_{k}-{v}" for k, v in SETS.items())
+OVERRIDES = {"dx": DX, "stroke_column": f"case_{CASE}", **SETS}
 MAX_ITERATIONS = 4
 FIT = ("gain", "h")
 
@@ -47,8 +56,9 @@ def main():
     out_path = HERE / f"{NAME}.json"
     record = {
         "scene": "composite-beach",
-        "config": {"dx": DX, **SETS},
-        "trace": "jsph/data/composite_beach_incident/case_b_gauge4.csv",
+        "case": CASE,
+        "config": OVERRIDES,
+        "trace": f"jsph/data/composite_beach_incident/case_{CASE}_gauge4.csv",
         "gauge_x": GAUGE_X,
         "window": WINDOW,
         "fit": FIT,
@@ -71,7 +81,7 @@ def main():
         gauge_x=GAUGE_X,
         init={"gain": 1.0, "h": STATED_D},
         fit_params=FIT,
-        overrides={"dx": DX, **SETS},
+        overrides=OVERRIDES,
         window=WINDOW,
         progress=progress,
         max_iterations=MAX_ITERATIONS,
@@ -96,7 +106,7 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(res.t, res.eta_measured, "k.", ms=3, label="USACE gauge G4 (case b)")
+    ax.plot(res.t, res.eta_measured, "k.", ms=3, label=f"USACE gauge G4 (case {CASE})")
     label = f"jsph, whole flume, dx = {DX:g} m: gain {res.params['gain']:.4f}, h = {res.params['h']:.4f} m"
     ax.plot(res.t, res.eta_fitted, "C0-", label=label)
     ax.set_xlabel("t (s, laboratory clock)")

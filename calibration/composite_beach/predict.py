@@ -3,13 +3,14 @@ further tuning.
 
 Reads a fit of ``full_flume.py`` (its ``params``: the paddle's gain and h — of a fit stopped
 early, its last iteration's, the output says which —; its ``config``: δx),
-runs the shipped ``composite-beach`` scene with them and the fit's scene keys (the laboratory's whole flume, the
-recorded case-b paddle times the gain) to t_end, and writes
-``calibration/composite_beach/prediction_case_b.json``: per laboratory gauge position
-(15.04, 17.22, 19.40, 20.86, 22.33, 22.80 m, and G4's 14.06 m) the series ``t`` (s, the
+runs the shipped ``composite-beach`` scene with them and the fit's scene keys (the
+laboratory's whole flume, the case's recorded paddle times the gain) to t_end, and writes
+``calibration/composite_beach/prediction_case_X.json`` (X the fit's case, a, b or c): per
+laboratory gauge position (15.04, 17.22, 19.40, 20.86, 22.33, 22.80 m, and the case's G4)
+the series ``t`` (s, the
 laboratory's clock: the run's t + stroke_t0) and ``eta`` (m), its largest value and when,
 and the largest run-up on the wall (m above the still water), with the fit it came from and
-the run's provenance. The run file goes beside it (``prediction_case_b.h5``, not committed).
+the run's provenance. The run file goes beside it (``prediction_case_X.h5``, not committed).
 
 Run from the repository root:
     python calibration/composite_beach/predict.py calibration/composite_beach/full_flume_0.02725.json [T_END]
@@ -24,7 +25,8 @@ import numpy as np
 from jsph import provenance, runner, scenes
 
 HERE = Path(__file__).parent
-POSITIONS = (14.06, 15.04, 17.22, 19.40, 20.86, 22.33, 22.80)  # m from the paddle at rest
+DOWNSTREAM = (15.04, 17.22, 19.40, 20.86, 22.33, 22.80)  # m from the paddle at rest
+G4 = {"a": 12.64, "b": 14.06, "c": 14.40}  # m: the incident gauge of each case
 
 
 def main():
@@ -38,21 +40,23 @@ def main():
         params = {k: last[k] for k in ("gain", "h")}
     else:
         raise SystemExit(f"{fit_path}: holds no fitted values yet (status {fit.get('status')!r})")
+    case = fit.get("case", "b")
+    positions = (G4[case],) + DOWNSTREAM
     cfg = {
         **fit["config"],  # its δx and whatever scene keys it ran with (viscosity, ...)
         "stroke_gain": params["gain"],
         "h": params["h"],
-        "gauges": list(POSITIONS),
+        "gauges": list(positions),
         "t_end": t_end,
         "snapshot_every": t_end,
     }
     setup = scenes.build("composite-beach", cfg)
-    res = runner.run(setup, out=str(HERE / "prediction_case_b.h5"))
+    res = runner.run(setup, out=str(HERE / f"prediction_case_{case}.h5"))
     obs = res.observables
     t_lab = np.asarray(obs["t"], dtype=float) + float(setup.config.stroke_t0)
     eta = np.asarray(obs["eta"], dtype=float)
     gauges = {}
-    for k, x in enumerate(POSITIONS):
+    for k, x in enumerate(positions):
         i = int(np.argmax(eta[:, k]))
         gauges[f"{x:.2f}"] = {
             "x": x,
@@ -65,7 +69,7 @@ def main():
     j = int(np.argmax(runup))
     out = {
         "scene": "composite-beach",
-        "case": "b",
+        "case": case,
         "config": cfg,
         "fit": {
             "file": str(fit_path),
@@ -81,7 +85,7 @@ def main():
         "run": {"status": res.status, "steps": res.steps, "wall_time_s": res.wall_time_s},
         "provenance": provenance.record(),
     }
-    (HERE / "prediction_case_b.json").write_text(json.dumps(out, indent=1))
+    (HERE / f"prediction_case_{case}.json").write_text(json.dumps(out, indent=1))
     print(json.dumps({x: (g["max_eta"], g["max_eta_t"]) for x, g in gauges.items()}), out["max_runup"])
     return 0
 
