@@ -25,7 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from jsph import calibrate as cal
-from jsph import data, ensemble, provenance
+from jsph import ensemble, provenance
 
 
 def main():
@@ -36,14 +36,14 @@ def main():
         raise SystemExit(f"{fit_path}: a finished fit is needed (status {fit.get('status')!r})")
     names = tuple(fit["fit"])
     theta = {**fit["init"], **fit["params"]}
-    trace = cal.read_trace(str(data.path(fit["trace"].removeprefix("jsph/data/")))).window(*fit["window"])
+    trace = cal.read_trace(fit["trace"]).window(*fit["window"])  # a path from the repository's root
     t_end = max(float(trace.t[-1]) - theta["t0"], 0.0) + max(0.05, 0.1 * float(trace.t[-1] - trace.t[0]))
     z = cal.to_free({k: jnp.asarray(v) for k, v in theta.items()})
     rows = []
     J = None
     for cfg in ensemble.twins(fit["config"], n):
         start = time.perf_counter()
-        fm = cal.forward_model("composite-beach", fit["gauge_x"], t_end, theta, cfg)
+        fm = cal.forward_model(fit.get("scene", "composite-beach"), fit["gauge_x"], t_end, theta, cfg)
         zv = jnp.asarray([z[name] for name in names], fm.setup.state.x.dtype)
         if J is None:  # the base flume's Jacobian, as the fit's last iteration had it
             r, J, bad = jax.jit(cal.forward_jacobian_fn(fm, trace, names, theta))(zv)
