@@ -14,11 +14,13 @@ where the record is above 5 % of its crest, widened by about 0.8 s on either sid
 - ``h``, the still water depth (stated: 0.218 m), from the stated depth.
 
 Run from the repository root:
-    python calibration/composite_beach/full_flume.py [DX] [case=a|b|c] [KEY=VALUE ...]
+    python calibration/composite_beach/full_flume.py [DX] [case=a|b|c] [KEY=VALUE ...] [--resume]
 (default DX = d/8 = 0.02725 m, case b; KEY=VALUE scene keys as ``--set`` takes them, e.g.
 ``viscosity=true``). Writes calibration/composite_beach/full_flume_DX[_case-X][_KEY-VALUE...].json
 (``partial`` after each iteration, the result at the end) and its figure (.png); case b's
-name carries no case.
+name carries no case. ``--resume`` starts from the last iteration of that file (a fit of
+the whole flume at d/8 takes about half an hour an iteration on 2 cores, so it may span
+several runs), its loss evaluated again in the flume built there, and keeps its record.
 """
 
 import json
@@ -37,7 +39,8 @@ STATED_D = 0.218  # m
 # per case: G4's position (m from the paddle at rest) and the incident crest's window (s,
 # laboratory clock)
 CASES = {"a": (12.64, (269.5, 274.0)), "b": (14.06, (268.5, 271.5)), "c": (14.40, (267.6, 270.2))}
-_numbers = [a for a in sys.argv[1:] if "=" not in a]
+RESUME = "--resume" in sys.argv[1:]
+_numbers = [a for a in sys.argv[1:] if "=" not in a and a != "--resume"]
 DX = float(_numbers[0]) if _numbers else STATED_D / 8
 SETS = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a)
 CASE = str(SETS.pop("case", "b"))
@@ -66,20 +69,34 @@ def main():
         "iterations_so_far": [],
         "iteration_wall_times_s": [],
     }
+    init = {"gain": 1.0, "h": STATED_D}
+    earlier = []  # wall times of the iterations of earlier runs (s)
+    if RESUME:
+        if not out_path.is_file():
+            raise SystemExit(f"--resume: {out_path} does not exist")
+        kept = json.loads(out_path.read_text())
+        if kept.get("status") == "done" or not kept.get("iterations_so_far"):
+            raise SystemExit(f"--resume: {out_path} is {kept.get('status')!r} with no iteration to go on from")
+        record["iterations_so_far"] = kept["iterations_so_far"]
+        earlier = list(kept["iteration_wall_times_s"])
+        record["resumed_after"] = [*kept.get("resumed_after", []), len(kept["iterations_so_far"])]
+        init = {n: kept["iterations_so_far"][-1][n] for n in FIT}
+    done = len(record["iterations_so_far"])
     stamps = [time.perf_counter()]
 
     def progress(k, loss, theta):
         stamps.append(time.perf_counter())
-        print(f"iteration {k}: loss {loss:.4g} m², {theta} ({stamps[-1] - stamps[-2]:.0f} s)", flush=True)
-        record["iterations_so_far"].append({"iteration": k, "loss": loss, **{n: float(theta[n]) for n in FIT}})
-        record["iteration_wall_times_s"] = list(np.diff(stamps))  # the first includes compiling
+        print(f"iteration {done + k}: loss {loss:.4g} m², {theta} ({stamps[-1] - stamps[-2]:.0f} s)", flush=True)
+        entry = {"iteration": done + k, "loss": loss, **{n: float(theta[n]) for n in FIT}}
+        record["iterations_so_far"].append(entry)
+        record["iteration_wall_times_s"] = earlier + list(np.diff(stamps))  # each run's first includes compiling
         out_path.write_text(json.dumps({**record, "status": "in progress"}, indent=1))
 
     res = cal.fit(
         trace,
         "composite-beach",
         gauge_x=GAUGE_X,
-        init={"gain": 1.0, "h": STATED_D},
+        init=init,
         fit_params=FIT,
         overrides=OVERRIDES,
         window=WINDOW,
