@@ -12,7 +12,7 @@ Run from the repository root:
 KEY=VALUE are scene keys as ``--set`` takes them (e.g. ``viscosity=true``). Writes
 calibration/diagnostics/paddle_tangent_vs_fd_DX[_KEY-VALUE...].json (the largest differences
 over the times before the crest arrives and over the window, the series every 20 steps) and
-its figure of the same name (.png).
+its figure of the same name, docs/figures/NAME.png.
 """
 
 import json
@@ -116,7 +116,7 @@ def main():
     low.set_ylabel("∂η/∂h (m/m)")
     low.set_xlabel("t (s, run clock; laboratory's = t + 258 s)")
     fig.tight_layout()
-    fig.savefig(HERE / f"{NAME}.png", dpi=110)
+    fig.savefig(HERE.parents[1] / "docs" / "figures" / f"{NAME}.png", dpi=110)
     return 0
 
 

@@ -11,7 +11,7 @@ against the differences' RMS.
 Run from the repository root:
     python calibration/diagnostics/soliton_tangent_vs_fd.py [CASE ...]
 CASE: a name below (default: all). Writes calibration/diagnostics/soliton_tangent_vs_fd.json
-(one entry per case, with provenance) and its figure soliton_tangent_vs_fd.png.
+(one entry per case, with provenance) and its figure docs/figures/soliton_tangent_vs_fd.png.
 """
 
 import json
@@ -118,7 +118,7 @@ def figure(record: dict) -> None:
                 ax.set_xlabel("t (s)")
     axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(HERE / "soliton_tangent_vs_fd.png", dpi=110)
+    fig.savefig(HERE.parents[1] / "docs" / "figures" / "soliton_tangent_vs_fd.png", dpi=110)
 
 
 def main() -> int:
