@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from jsph import calibrate as cal
-from jsph import data, provenance
+from jsph import data, provenance, scenes
+from jsph import wavemaker as wm
 
 HERE = Path(__file__).parent
 WINDOW = (268.5, 271.5)  # s, laboratory clock: case b's incident crest at G4
@@ -65,6 +66,7 @@ def main():
                 "predicted_rms_residual_m": float(np.sqrt(np.mean(predicted**2))),
             }
     start = {"gain": gain, "h": h, "rms_residual_m": float(np.sqrt(np.mean(r**2)))}
+    arrival = _arrival(rec, trace, stroke_t0, s)
     out = {
         "scene": "composite-beach",
         "case": "b",
@@ -74,13 +76,34 @@ def main():
         "window": WINDOW,
         "start": start,
         "steps": steps,
+        "arrival": arrival,
         "iterations_so_far": [{"iteration": 1, **{k: steps["tangents"][k] for k in ("gain", "h")}}],
         "provenance": provenance.record(),
     }
     name = record_path.stem.replace("paddle_tangent_vs_fd", "gn_step")
     (HERE / f"{name}.json").write_text(json.dumps(out, indent=1))
-    print(json.dumps({"start": start, "steps": steps}, indent=1))
+    print(json.dumps({"start": start, "steps": steps, "arrival": arrival}, indent=1))
     return 0
+
+
+def _arrival(rec, trace, stroke_t0, s) -> dict:
+    """When the crest reaches G4 (s, laboratory clock): the model's, the laboratory's, and a
+    wave of the measured height leaving the paddle's mid-stroke at c = √(g (h + a))."""
+    t_p, x_p = scenes.read_stroke_file(str(data.path("composite_beach_incident/paddle_stroke.csv")), "case_b")
+    x_p = x_p - x_p[0]
+    top = int(np.argmax(x_p))
+    mid = float(np.interp(0.5 * x_p[top], x_p[: top + 1], t_p[: top + 1]))
+    a = float(np.max(trace.eta))
+    c = float(np.sqrt(wm.G * (rec["config"]["h"] + a)))
+    return {
+        "model_crest_s": float(s["t"][int(np.argmax(s["eta"]))] + stroke_t0),
+        "model_crest_m": float(np.max(s["eta"])),
+        "measured_crest_s": float(trace.t[int(np.argmax(trace.eta))]),
+        "measured_crest_m": a,
+        "paddle_mid_stroke_s": mid,
+        "celerity_m_s": c,
+        "wave_from_mid_stroke_s": mid + (rec["config"]["gauge_x"] - 0.5 * float(x_p[top])) / c,
+    }
 
 
 if __name__ == "__main__":
