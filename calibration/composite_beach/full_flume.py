@@ -14,9 +14,10 @@ where the record is above 5 % of its crest, widened by about 0.8 s on either sid
 - ``h``, the still water depth (stated: 0.218 m), from the stated depth.
 
 Run from the repository root:
-    python calibration/composite_beach/full_flume.py [DX] [case=a|b|c] [KEY=VALUE ...] [--resume]
-(default DX = d/8 = 0.02725 m, case b; KEY=VALUE scene keys as ``--set`` takes them, e.g.
-``viscosity=true``). Writes calibration/composite_beach/full_flume_DX[_case-X][_KEY-VALUE...].json
+    python calibration/composite_beach/full_flume.py [DX] [case=a|b|c] [fit=gain,h,t0] [KEY=VALUE ...] [--resume]
+(default DX = d/8 = 0.02725 m, case b, fit gain,h; KEY=VALUE scene keys as ``--set`` takes
+them, e.g. ``viscosity=true``). Writes
+calibration/composite_beach/full_flume_DX[_case-X][_fit-...][_KEY-VALUE...].json
 (``partial`` after each iteration, the result at the end) and its figure (.png); case b's
 name carries no case. ``--resume`` starts from the last iteration of that file (a fit of
 the whole flume at d/8 takes about half an hour an iteration on 2 cores, so it may span
@@ -44,14 +45,16 @@ _numbers = [a for a in sys.argv[1:] if "=" not in a and a != "--resume"]
 DX = float(_numbers[0]) if _numbers else STATED_D / 8
 SETS = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a)
 CASE = str(SETS.pop("case", "b"))
+_FIT_NAME = "" if "fit" not in SETS else f"_fit-{SETS['fit'].replace(',', '-')}"
 if CASE not in CASES:
     raise SystemExit(f"case={CASE}: allowed a, b, c")
 GAUGE_X, WINDOW = CASES[CASE]
 DATA = data.path(f"composite_beach_incident/case_{CASE}_gauge4.csv")
-NAME = f"full_flume_{DX:g}" + ("" if CASE == "b" else f"_case-{CASE}") + "".join(f"_{k}-{v}" for k, v in SETS.items())
-OVERRIDES = {"dx": DX, "stroke_column": f"case_{CASE}", **SETS}
 MAX_ITERATIONS = 4
-FIT = ("gain", "h")
+FIT = tuple(str(SETS.pop("fit", "gain,h")).split(","))
+NAME = f"full_flume_{DX:g}" + ("" if CASE == "b" else f"_case-{CASE}") + _FIT_NAME
+NAME += "".join(f"_{k}-{v}" for k, v in SETS.items())
+OVERRIDES = {"dx": DX, "stroke_column": f"case_{CASE}", **SETS}
 
 
 def main():

@@ -8,7 +8,7 @@ laboratory's whole flume, the case's recorded paddle times the gain) to t_end, a
 ``calibration/composite_beach/prediction_case_X.json`` (X the fit's case, a, b or c): per
 laboratory gauge position (15.04, 17.22, 19.40, 20.86, 22.33, 22.80 m, and the case's G4)
 the series ``t`` (s, the
-laboratory's clock: the run's t + stroke_t0) and ``eta`` (m), its largest value and when,
+laboratory's clock: the run's t + the fit's t0, else stroke_t0) and ``eta`` (m), its largest value and when,
 and the largest run-up on the wall (m above the still water), with the fit it came from and
 the run's provenance. The run file goes beside it (``prediction_case_X.h5``, not committed).
 
@@ -37,7 +37,7 @@ def main():
         params = fit["params"]
     elif fit.get("iterations_so_far"):  # a fit stopped early: its last iteration, said so in the output
         last = fit["iterations_so_far"][-1]
-        params = {k: last[k] for k in ("gain", "h")}
+        params = {k: last[k] for k in fit.get("fit", ("gain", "h"))}
     else:
         raise SystemExit(f"{fit_path}: holds no fitted values yet (status {fit.get('status')!r})")
     case = fit.get("case", "b")
@@ -53,7 +53,8 @@ def main():
     setup = scenes.build("composite-beach", cfg)
     res = runner.run(setup, out=str(HERE / f"prediction_case_{case}.h5"))
     obs = res.observables
-    t_lab = np.asarray(obs["t"], dtype=float) + float(setup.config.stroke_t0)
+    # the gauges' clock: the paddle's (stroke_t0) unless the fit found the gauge's own (t0)
+    t_lab = np.asarray(obs["t"], dtype=float) + float(params.get("t0", setup.config.stroke_t0))
     eta = np.asarray(obs["eta"], dtype=float)
     gauges = {}
     for k, x in enumerate(positions):
@@ -79,7 +80,7 @@ def main():
             "stderr": fit.get("stderr"),
             "rms_residual": fit.get("rms_residual"),
         },
-        "clock": "laboratory: the run's t + stroke_t0 (s); series every 10 steps",
+        "clock": "laboratory: the run's t + the fitted t0, else stroke_t0 (s); series every 10 steps",
         "gauges": gauges,
         "max_runup": {"runup": float(runup[j]), "t": float(t_lab[j])},
         "run": {"status": res.status, "steps": res.steps, "wall_time_s": res.wall_time_s},
