@@ -9,7 +9,9 @@ motion of case b from the laboratory's t = 258 s) records G1 at the laboratory's
 t + stroke_t0 on the laboratory's clock, the record interpolated to the trace's 20 Hz): the
 incident crest's height and time, the RMS difference over the incident wave (where either
 trace is above 5 % of the measured crest, until the measured one falls below it) and over the
-whole overlap. Appends the figures, with the run file's provenance, to ``--json``.
+whole overlap, and over the incident wave once the model's record is shifted in time and
+scaled at best (the error of its wave's shape, which no clock offset or gain removes).
+Appends the figures, with the run file's provenance, to ``--json``.
 """
 
 import argparse
@@ -56,6 +58,7 @@ def main() -> None:
     incident = slice(start, end + 1)
     rms_incident = float(np.sqrt(np.mean((model[incident] - measured[incident]) ** 2)))
     rms_all = float(np.sqrt(np.mean((model - measured) ** 2)))
+    shape = _shape_error(t[incident], measured[incident], t_run, eta_run)
     fit_run = analysis.sech2_fit(t_run, eta_run, float(cfg["h"]), before=float(t[end]))
     fit_lab = analysis.sech2_fit(t, measured, float(cfg["h"]), before=float(t[end]))
     record = {
@@ -72,6 +75,7 @@ def main() -> None:
         "crest_time_model_s": float(t[i_run]),
         "rms_incident_m": rms_incident,
         "rms_overlap_m": rms_all,
+        **shape,
         "overlap_s": [float(t[0]), float(t[-1])],
         "incident_s": [float(t[start]), float(t[end])],
         "run_file": run_attrs,
@@ -88,9 +92,28 @@ def main() -> None:
         f"  RMS difference: {rms_incident * 1e3:.2f} mm over the incident wave ({t[start]:.2f}-{t[end]:.2f} s), "
         f"{rms_all * 1e3:.2f} mm over the overlap ({t[0]:.2f}-{t[-1]:.2f} s)"
     )
+    print(
+        f"  the model's shape: {shape['rms_incident_best_m'] * 1e3:.2f} mm over the incident wave when shifted by "
+        f"{shape['best_shift_s']:+.3f} s and scaled by {shape['best_scale']:.3f} (the best of both)"
+    )
     if args.json:
         with open(args.json, "a") as fh:
             fh.write(json.dumps(record) + "\n")
+
+
+def _shape_error(t, measured, t_run, eta_run) -> dict:
+    """The smallest RMS difference (m) over the samples ``t`` when the model's record is
+    shifted in time (by up to ±0.6 s, in 5 ms steps) and multiplied by a factor (its least
+    squares value at each shift): what no fit of a clock offset and an amplitude can remove,
+    the model's wave shape against the laboratory's."""
+    best = (np.inf, 0.0, 1.0)
+    for shift in np.arange(-0.6, 0.6 + 1e-9, 0.005):
+        m = np.interp(t - shift, t_run, eta_run)
+        scale = float(m @ measured / (m @ m)) if m @ m > 0 else 1.0
+        rms = float(np.sqrt(np.mean((scale * m - measured) ** 2)))
+        if rms < best[0]:
+            best = (rms, float(shift), scale)
+    return {"rms_incident_best_m": best[0], "best_shift_s": best[1], "best_scale": best[2]}
 
 
 if __name__ == "__main__":
