@@ -263,11 +263,15 @@ def test_a_recorded_paddle_names_what_it_can_fit(paddle_flume, tmp_path):
     a Goring flume has no gain; a nested window is not calibrated; a scene without either
     wave maker is refused, its wave maker named."""
     trace = cal.Trace(np.linspace(100.5, 101.0, 20), np.zeros(20))
-    with pytest.raises(ConfigError, match=r"\['a'\] not fittable with a recorded paddle; allowed gain, h, alpha, t0, offset"):
+    with pytest.raises(
+        ConfigError, match=r"\['a'\] not fittable with a recorded paddle; allowed gain, h, alpha, t0, offset"
+    ):
         cal.fit(trace, paddle_flume, gauge_x=0.3, fit_params=("a", "h"))
     with pytest.raises(ConfigError, match=r"--init: \['a'\] not a parameter of this scene's wave"):
         cal.fit(trace, paddle_flume, gauge_x=0.3, fit_params=("gain",), init={"a": 0.03})
-    with pytest.raises(ConfigError, match=r"\['gain'\] not fittable with a Goring piston; allowed a, h, alpha, t0, offset"):
+    with pytest.raises(
+        ConfigError, match=r"\['gain'\] not fittable with a Goring piston; allowed a, h, alpha, t0, offset"
+    ):
         cal.fit(trace, "soliton", gauge_x=0.3, fit_params=("gain", "h"))
     with pytest.raises(ConfigError, match="calibrate: window_start"):
         cal.forward_model("impact", 13.5, 0.1, {"a": 0.0864, "h": 0.713}, {"window_start": 11.0})
