@@ -29,6 +29,7 @@ CASES = {
     "viscosity 0.02": {"viscosity": True, "alpha": 0.02},
     "viscosity 0.1": {"viscosity": True, "alpha": 0.1},
     "delta-SPH": {"diffusion": "delta-sph"},
+    "delta-SPH + viscosity 0.02": {"diffusion": "delta-sph", "viscosity": True, "alpha": 0.02},
     "shifting": {"shifting": True},
 }
 H, DX, LENGTH, T_END = 0.218, 0.218 / 8, 3.0, 8.0
