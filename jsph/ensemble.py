@@ -30,6 +30,7 @@ folder must be one folder all processes see (a shared file system across hosts).
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import os
 import time
@@ -77,14 +78,25 @@ def initialize(coordinator: Optional[str], processes: Optional[int], process_id:
         jax.distributed.initialize(coordinator, num_processes=processes, process_id=process_id)
 
 
+_GATHERS = itertools.count()
+GATHER_TIMEOUT_S = 3600.0  # how long a process that has finished its members waits for the others
+
+
 def gather(items: list) -> list:
     """Every process's ``items`` (JSON-serialisable), in process order, on every process: an
-    all-gather over the processes (their bytes, padded to the longest)."""
+    all-gather over the processes (their bytes, padded to the longest). The processes meet at
+    a barrier first, so one still running its members is waited for up to
+    ``GATHER_TIMEOUT_S`` (Gloo's context creation at the first collective waits 30 s only)."""
     import jax
 
     if jax.process_count() == 1:
         return list(items)
+    from jax._src import distributed
     from jax.experimental import multihost_utils
+
+    client = distributed.global_state.client
+    if client is not None:
+        client.wait_at_barrier(f"jsph-gather-{next(_GATHERS)}", int(GATHER_TIMEOUT_S * 1000))
 
     blob = np.frombuffer(json.dumps(items).encode(), np.uint8)
     sizes = np.asarray(multihost_utils.process_allgather(np.asarray([blob.size], np.int64))).reshape(-1)
