@@ -11,7 +11,7 @@ to the fit's minimum. The spread (standard deviation over the twins) is the erro
 model's round-off alone puts on the fit.
 
 Run from the repository root:
-    python calibration/composite_beach/twins.py calibration/composite_beach/full_flume_0.03633.json [N]
+    python calibration/composite_beach/twins.py calibration/composite_beach/full_flume_0.02725_viscosity-True.json [N]
 (N default 4). Writes the fit's name with ``_twins`` (.json) beside it.
 """
 
