@@ -72,12 +72,12 @@ def main(argv=None) -> int:
             )
         x = np.asarray(state.x)
         by_cell = np.lexsort((np.floor(x[:, 0] / 0.045), np.floor(x[:, 1] / 0.045)))
-        for name, order in (("run's order", np.arange(n)), ("sorted by cell", by_cell)):
+        for name, order in (("in the run's order", np.arange(n)), ("sorted by cell", by_cell)):
             st = State(state.x[order], state.u[order], state.rho[order])
             p = params._replace(mass=params.mass[order])
             nbrs = neighbour_list(m, t, st.x, p)
             f = jax.jit(lambda s, i, p=p, t=t: rhs(m, t, s, (p, i)))
-            print(f"  right-hand side, particles in the {name}: {min_ms(f, st, nbrs.idx):.2f} ms")
+            print(f"  right-hand side, particles {name}: {min_ms(f, st, nbrs.idx):.2f} ms")
     return 0
 
 
