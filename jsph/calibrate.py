@@ -772,10 +772,7 @@ def fit_once(
         raise ConfigError(f"--init a={theta0['a']}, h={theta0['h']}: needs a > 0, h > 0, a/h < {A_OVER_H_MAX}")
     if kind == "series" and not (theta0["gain"] > 0 and theta0["h"] > 0):
         raise ConfigError(f"--init gain={theta0['gain']}, h={theta0['h']}: needs gain > 0 and h > 0")
-    # simulated time needed: the window's end in the model's clock, t - t0, with a margin for t0 to move
-    last, first = max(float(w.t[-1]) for w in wins), min(float(w.t[0]) for w in wins)
-    t_end = max(last - theta0["t0"], 0.0) + max(0.05, 0.1 * (last - first))
-    fm = forward_model(scene, xs, t_end, theta0, overrides)
+    fm = forward_model(scene, xs, simulated_time(wins, theta0["t0"]), theta0, overrides)
     names = tuple(fit_params)
     residual = residual_fn(fm, wins, names, theta0, checkpoint=(mode == "reverse"), weights=weights)
     z_all = to_free({k: jnp.asarray(v) for k, v in theta0.items()})
@@ -937,6 +934,14 @@ def _project(zv, names, theta0: dict, bounds: dict):
 def _on_bound(value: float, bound: tuple) -> bool:
     lo, hi = bound
     return min(abs(value - lo), abs(value - hi)) <= 1e-6 * (hi - lo)
+
+
+def simulated_time(windows: Sequence[Trace], t0: float) -> float:
+    """How long (s) a fit's runs go for traces cut to ``windows`` with the model's t = 0 at
+    ``t0`` on their clock: to the last window's end, t - t0, and a tenth of the windows' span
+    (at least 0.05 s) more, room for t0 to move."""
+    last, first = max(float(w.t[-1]) for w in windows), min(float(w.t[0]) for w in windows)
+    return max(last - t0, 0.0) + max(0.05, 0.1 * (last - first))
 
 
 def _paddle_clock(cfg) -> float:

@@ -30,16 +30,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+from lab import CASES, STATED_D
 
 from jsph import calibrate as cal
 from jsph import data, provenance
 from jsph.config import parse_assignment
 
 HERE = Path(__file__).parent
-STATED_D = 0.218  # m
-# per case: G4's position (m from the paddle at rest) and the incident crest's window (s,
-# laboratory clock)
-CASES = {"a": (12.64, (269.5, 274.0)), "b": (14.06, (268.5, 271.5)), "c": (14.40, (267.6, 270.2))}
 RESUME = "--resume" in sys.argv[1:]
 _numbers = [a for a in sys.argv[1:] if "=" not in a and a != "--resume"]
 DX = float(_numbers[0]) if _numbers else STATED_D / 8

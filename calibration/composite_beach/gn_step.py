@@ -27,23 +27,27 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from lab import CASES
 
 from jsph import calibrate as cal
 from jsph import data, provenance, scenes
 from jsph import wavemaker as wm
+from jsph.config import freeze
 
 HERE = Path(__file__).parent
-WINDOW = (268.5, 271.5)  # s, laboratory clock: case b's incident crest at G4
+WINDOW = CASES["b"][1]  # s, laboratory clock: case b's incident crest at G4 (the tangent records' case)
 NOT_SCENE_KEYS = ("t_end", "gauge_x", "gain", "h", "step")
 
 
 def main():
+    if len(sys.argv) < 2:
+        raise SystemExit("usage: python calibration/composite_beach/gn_step.py RECORD.json")
     record_path = Path(sys.argv[1])
     rec = json.loads(record_path.read_text())
     if rec.get("scene") != "composite-beach":
         raise SystemExit(f"{record_path}: a composite-beach record of paddle_tangent_vs_fd.py is needed")
     config = {k: v for k, v in rec["config"].items() if k not in NOT_SCENE_KEYS}
-    stroke_t0 = 258.0  # the scene's: the run's t = 0 on the laboratory's clock
+    stroke_t0 = freeze(scenes.load("composite-beach").schema(), config)["stroke_t0"]  # the run's t = 0, lab clock
     gain, h = rec["config"]["gain"], rec["config"]["h"]
     s = {k: np.asarray(v, float) for k, v in rec["series_every_20_steps"].items()}
     trace = cal.read_trace(str(data.path("composite_beach_incident/case_b_gauge4.csv"))).window(*WINDOW)

@@ -21,15 +21,18 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from lab import CASES
 
 from jsph import provenance, runner, scenes
 
 HERE = Path(__file__).parent
 DOWNSTREAM = (15.04, 17.22, 19.40, 20.86, 22.33, 22.80)  # m from the paddle at rest
-G4 = {"a": 12.64, "b": 14.06, "c": 14.40}  # m: the incident gauge of each case
+G4 = {case: x for case, (x, _) in CASES.items()}  # m: the incident gauge of each case
 
 
 def main():
+    if len(sys.argv) < 2:
+        raise SystemExit("usage: python calibration/composite_beach/predict.py FIT.json [T_END]")
     fit_path = Path(sys.argv[1])
     t_end = float(sys.argv[2]) if len(sys.argv) > 2 else 20.0
     fit = json.loads(fit_path.read_text())

@@ -29,6 +29,8 @@ from jsph import ensemble, provenance
 
 
 def main():
+    if len(sys.argv) < 2:
+        raise SystemExit("usage: python calibration/composite_beach/twins.py FIT.json [N]")
     fit_path = Path(sys.argv[1])
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 4
     fit = json.loads(fit_path.read_text())
@@ -37,7 +39,7 @@ def main():
     names = tuple(fit["fit"])
     theta = {**fit["init"], **fit["params"]}
     trace = cal.read_trace(fit["trace"]).window(*fit["window"])  # a path from the repository's root
-    t_end = max(float(trace.t[-1]) - theta["t0"], 0.0) + max(0.05, 0.1 * float(trace.t[-1] - trace.t[0]))
+    t_end = cal.simulated_time([trace], theta["t0"])  # as the fit ran it
     z = cal.to_free({k: jnp.asarray(v) for k, v in theta.items()})
     rows = []
     J = None
