@@ -90,7 +90,8 @@ def main():
         entry = {"iteration": done + k, "loss": loss, **{n: float(theta[n]) for n in FIT}}
         record["iterations_so_far"].append(entry)
         record["iteration_wall_times_s"] = earlier + list(np.diff(stamps))  # each run's first includes compiling
-        out_path.write_text(json.dumps({**record, "status": "in progress"}, indent=1))
+        partial = {**record, "status": "in progress", "provenance": provenance.record()}
+        out_path.write_text(json.dumps(partial, indent=1))
 
     res = cal.fit(
         trace,
