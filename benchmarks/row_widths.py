@@ -16,20 +16,10 @@ pays for empty slots; one that is faster sorted pays for scattered reads.
 from __future__ import annotations
 
 import argparse
-import time
 
 import jax
 import numpy as np
-
-
-def min_ms(f, *args, calls: int = 10) -> float:
-    jax.block_until_ready(f(*args))
-    times = []
-    for _ in range(calls):
-        t0 = time.perf_counter()
-        jax.block_until_ready(f(*args))
-        times.append(1e3 * (time.perf_counter() - t0))
-    return min(times)
+from profile_step import timed  # the script's own folder
 
 
 def main(argv=None) -> int:
@@ -77,7 +67,7 @@ def main(argv=None) -> int:
             p = params._replace(mass=params.mass[order])
             nbrs = neighbour_list(m, t, st.x, p)
             f = jax.jit(lambda s, i, p=p, t=t: rhs(m, t, s, (p, i)))
-            print(f"  right-hand side, particles {name}: {min_ms(f, st, nbrs.idx):.2f} ms")
+            print(f"  right-hand side, particles {name}: {timed(f, st, nbrs.idx, calls=10)[0]:.2f} ms")
     return 0
 
 
