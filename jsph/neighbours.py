@@ -17,7 +17,7 @@ import jax
 import jax.numpy as jnp
 from jax_md import partition, space
 
-from jsph.pairs import Pairs, dense_pairs, sorted_pairs, sparse_pairs, split_rows
+from jsph.pairs import Pairs, dense_pairs, sorted_pairs, sparse_pairs
 
 FORMATS = {"dense": partition.Dense, "sparse": partition.Sparse}
 # "cells": jsph's own dense table from senders sorted by cell (see :class:`CellList`).
@@ -227,7 +227,6 @@ class _CellGrid(NamedTuple):
     skin: float
     capacity: int
     mirror_capacity: int
-    devices: int = 1
 
 
 def _cells_of(grid: _CellGrid, x_box):
@@ -268,41 +267,29 @@ def _fill(grid: _CellGrid, x_box, cap: int):
     m = n + 2 * g
     order, recv, start, stop = _candidate_ranges(grid, x_box)
     xs, ys = x_box[: n + g, 0][order], x_box[: n + g, 1][order]  # senders in cell order
+    rx, ry = recv[:, 0], recv[:, 1]
+    n_rows = recv.shape[0]
     recv_id = jnp.concatenate([jnp.arange(n, dtype=jnp.int32), jnp.arange(n + g, m, dtype=jnp.int32)])
-    rows = (start, stop, recv[:, 0], recv[:, 1], recv_id)
-    senders = (xs, ys, order)
+    fluid_row = recv_id < n
+    cols = jnp.arange(n_rows, dtype=jnp.int32)
 
-    def fill_rows(rows, senders):
-        start, stop, rx, ry, recv_id = rows
-        xs, ys, order = senders
-        fluid_row = recv_id < n
-        n_rows = rx.shape[0]
-        cols = jnp.arange(n_rows, dtype=jnp.int32)
+    def append(s, carry):
+        table, count = carry
+        for k in range(3):
+            at = start[:, k] + s
+            pc = jnp.minimum(at, n + g - 1)
+            dx, dy = xs[pc] - rx, ys[pc] - ry
+            cand = order[pc]
+            near = (at < stop[:, k]) & (dx * dx + dy * dy < grid.radius**2) & (cand != recv_id)
+            near = near & (fluid_row | (cand < n))  # mirror rows read fluid senders only
+            slot = jnp.where(near, jnp.minimum(count, cap), cap)
+            table = table.at[slot, cols].set(cand, mode="promise_in_bounds")
+            count = count + near.astype(jnp.int32)
+        return table, count
 
-        def append(s, carry):
-            table, count = carry
-            for k in range(3):
-                at = start[:, k] + s
-                pc = jnp.minimum(at, n + g - 1)
-                dx, dy = xs[pc] - rx, ys[pc] - ry
-                cand = order[pc]
-                near = (at < stop[:, k]) & (dx * dx + dy * dy < grid.radius**2) & (cand != recv_id)
-                near = near & (fluid_row | (cand < n))  # mirror rows read fluid senders only
-                slot = jnp.where(near, jnp.minimum(count, cap), cap)
-                table = table.at[slot, cols].set(cand, mode="promise_in_bounds")
-                count = count + near.astype(jnp.int32)
-            return table, count
-
-        table = jnp.full((cap + 1, n_rows), m, dtype=jnp.int32)
-        widest = jnp.max(stop - start, initial=0)
-        table, count = jax.lax.fori_loop(0, widest, append, (table, jnp.zeros((n_rows,), jnp.int32)))
-        return table.T, count  # rows first, as split_rows gathers them
-
-    if grid.devices == 1:
-        table, count = fill_rows(rows, senders)
-    else:  # each device fills its share of the rows (padding rows have empty ranges)
-        table, count = split_rows(fill_rows, rows, senders, grid.devices, fill=0)
-    return table.T, count
+    table = jnp.full((cap + 1, n_rows), m, dtype=jnp.int32)
+    widest = jnp.max(stop - start)
+    return jax.lax.fori_loop(0, widest, append, (table, jnp.zeros((n_rows,), jnp.int32)))
 
 
 def _cell_build(grid: _CellGrid, x_box, overflow_before, rebuilds_before):
@@ -344,7 +331,7 @@ def cell_list_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int) -> CellListF
 
     def allocate(x_box):
         x_box = jnp.asarray(x_box)
-        grid = _CellGrid(n_fluid, n_ghosts, (nx, ny), cell, radius, spec.skin, 1, 1, spec.row_devices)
+        grid = _CellGrid(n_fluid, n_ghosts, (nx, ny), cell, radius, spec.skin, 1, 1)
         fluid, mirror = (int(k) for k in _max_occupancy(grid, x_box))
         mult = spec.capacity_multiplier
         grid = grid._replace(capacity=max(1, math.ceil(fluid * mult)), mirror_capacity=max(1, math.ceil(mirror * mult)))
