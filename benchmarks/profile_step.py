@@ -72,8 +72,22 @@ def main(argv=None) -> int:
     setup = scenes.build(args.case, config)
     m, params = setup.model, setup.params
     nbrs = neighbour_list(m, 0.0, setup.state.x, params)
-    warm = make_chunk(m, args.warm)(setup.state, nbrs, 0.0, args.warm, params)
-    state, nbrs, t = warm.state, warm.nbrs, warm.t
+    try:  # the driver redoes a chunk whose list overflowed, with a larger list, as a run does
+        from jsph.driver import Driver
+
+        driver = Driver.start(m, params, setup.dt, setup.state, length=max(1, min(args.warm, 200)))
+        state, step = setup.state, 0
+        while step < args.warm:
+            warm = driver.advance(state, step, min(driver.length, args.warm - step))
+            state, step = warm.state, step + int(warm.steps)
+            if int(warm.failure.code) != 0 or int(warm.steps) == 0:
+                raise SystemExit(f"the warm-up stopped at step {step}: failure code {int(warm.failure.code)}")
+        nbrs, t = driver.nbrs, warm.t
+    except ImportError:  # before jsph.driver: one chunk on the list allocated at rest
+        warm = make_chunk(m, args.warm)(setup.state, nbrs, 0.0, args.warm, params)
+        state, nbrs, t = warm.state, warm.nbrs, warm.t
+    if bool(nbrs.did_buffer_overflow):
+        raise SystemExit(f"the list overflowed in the {args.warm} warm-up steps: the pieces would time a wrong list")
     n, g = m.n_fluid, m.n_ghosts
     devices = getattr(m.neighbours, "row_devices", 1)  # 1 before the rows were split (096101e)
     print(f"{args.case} dx = {args.dx} m: {n} fluid particles, {g} ghosts, {devices} row device(s)")
