@@ -33,6 +33,17 @@ def timed(f, *args, calls: int) -> tuple[float, float]:
     return min(times), statistics.median(times)
 
 
+def run_to(driver, state, step: int, goal: int):
+    """The state at step ``goal``, run by ``driver`` (a :class:`jsph.driver.Driver`) from
+    ``state`` at step ``step``, chunk by chunk; stops the script if a step fails."""
+    while step < goal:
+        out = driver.advance(state, step, min(driver.length, goal - step))
+        state, step = out.state, step + int(out.steps)
+        if int(out.failure.code) != 0 or int(out.steps) == 0:
+            raise SystemExit(f"the run stopped at step {step}: failure code {int(out.failure.code)}")
+    return state
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--case", default="dam-break", help="dam-break (c0 = 20 √(gH)), soliton or impact")
@@ -71,19 +82,14 @@ def main(argv=None) -> int:
         config["c0_factor"] = 20.0
     setup = scenes.build(args.case, config)
     m, params = setup.model, setup.params
-    nbrs = neighbour_list(m, 0.0, setup.state.x, params)
     try:  # the driver redoes a chunk whose list overflowed, with a larger list, as a run does
         from jsph.driver import Driver
 
         driver = Driver.start(m, params, setup.dt, setup.state, length=max(1, min(args.warm, 200)))
-        state, step = setup.state, 0
-        while step < args.warm:
-            warm = driver.advance(state, step, min(driver.length, args.warm - step))
-            state, step = warm.state, step + int(warm.steps)
-            if int(warm.failure.code) != 0 or int(warm.steps) == 0:
-                raise SystemExit(f"the warm-up stopped at step {step}: failure code {int(warm.failure.code)}")
-        nbrs, t = driver.nbrs, warm.t
+        state = run_to(driver, setup.state, 0, args.warm)
+        nbrs, t = driver.nbrs, args.warm * setup.dt
     except ImportError:  # before jsph.driver: one chunk on the list allocated at rest
+        nbrs = neighbour_list(m, 0.0, setup.state.x, params)
         warm = make_chunk(m, args.warm)(setup.state, nbrs, 0.0, args.warm, params)
         state, nbrs, t = warm.state, warm.nbrs, warm.t
     if bool(nbrs.did_buffer_overflow):

@@ -19,7 +19,7 @@ import argparse
 
 import jax
 import numpy as np
-from profile_step import timed  # the script's own folder
+from profile_step import run_to, timed  # the script's own folder
 
 
 def main(argv=None) -> int:
@@ -43,9 +43,7 @@ def main(argv=None) -> int:
     print(f"dam break dx = {args.dx} m: {n} fluid particles, {g} ghosts and mirror points")
     for target in args.times:
         goal = int(round(target / dt))
-        while step < goal:
-            out = driver.advance(state, step, min(driver.length, goal - step))
-            state, step = out.state, step + int(out.steps)
+        state, step = run_to(driver, state, step, goal), max(step, goal)
         t = step * dt
         x_box = to_box(m.neighbours, point_positions(m, t, state.x, params))
         print(f"t = {t:.3f} s")
