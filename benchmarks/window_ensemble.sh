@@ -9,6 +9,10 @@
 # nearest START (its columns are 14.5 m / round(14.5 m / FINE) apart: 8.01104972 m for 8 m at
 # FINE = 0.04, where 14.5 m is no whole number of δx).
 #
+# The same command again goes on where it stopped: the driving run is kept, and the twins
+# resume (jsph ensemble --resume: finished members read back, an interrupted one continued
+# from its last checkpoint, written every 0.5 s of simulated time).
+#
 #   sh benchmarks/window_ensemble.sh DIR FINE COARSE [TWINS [START]]     (run files go to DIR)
 set -e
 dir=${1:?give a folder for the run files}
@@ -29,6 +33,6 @@ jsph run impact --dx "$fine" --t-end 0.01 --snapshot-every 0.01 --set cfl=1.0 --
   --set window_t0=0 --coarse "$drive" --out "$first"
 jsph ensemble impact --twins "$twins" --dx "$fine" --t-end 9.5 --snapshot-every 9.5 --set cfl=1.0 --set "gauges=[13.5]" \
   --set "window_start=$start" --set window_t0=0 --set "window_stroke=$dir/window_$name.stroke.csv" \
-  --out-dir "$dir/twins_$name"
+  --set checkpoint_every=0.5 --out-dir "$dir/twins_$name" --resume
 python benchmarks/impact_ensemble.py "$dir/twins_$name" --driven-by "$coarse" \
   --record benchmarks/results/impact_ensemble.jsonl

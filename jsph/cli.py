@@ -120,7 +120,7 @@ def cmd_ensemble(args) -> int:
     def progress(k, res):
         print(f"member {k}: {res.status}, t = {res.t:.4g} s, {res.steps} steps in {res.wall_time_s:.1f} s", flush=True)
 
-    rec = ensemble.run(args.scene, configs, args.out_dir, progress)
+    rec = ensemble.run(args.scene, configs, args.out_dir, progress, resume=args.resume)
     if rec["processes"] == 1 or args.process_id in (None, 0):
         for label, s in rec["spread"].items():
             print(f"{label}: maximum {s['mean']:.6g} ± {s['sd']:.3g} over {s['members']} members")
@@ -395,6 +395,11 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("--snapshot-every", dest="snapshot_every", type=float, help="snapshot interval (s)")
     e.add_argument("--dtype", choices=("float32", "float64"))
     e.add_argument("--set", action="append", metavar="KEY=VALUE", help="any scene or numerics key")
+    e.add_argument(
+        "--resume",
+        action="store_true",
+        help="read the members whose run file in --out-dir is complete, continue the interrupted ones",
+    )
     e.add_argument("--processes", type=int, help="processes of the ensemble (jax.distributed), one command each")
     e.add_argument("--process-id", dest="process_id", type=int, help="this process's index, 0 … P-1")
     e.add_argument("--coordinator", metavar="HOST:PORT", help="process 0's address, the same for every process")

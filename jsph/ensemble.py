@@ -25,6 +25,10 @@ Launch, one command per process (the same on every host but ``--process-id``)::
 or one command in each task of a job array whose scheduler ``jax.distributed`` detects
 (Slurm, Open MPI): ``jsph ensemble impact --twins 4 --out-dir ens --distributed``. The output
 folder must be one folder all processes see (a shared file system across hosts).
+
+The same command with ``--resume`` reads back the members already finished in ``--out-dir``
+and continues an interrupted one from its last checkpoint (:func:`member_run`), so a long
+ensemble may be stopped and started again without losing what it computed.
 """
 
 from __future__ import annotations
@@ -107,10 +111,13 @@ def gather(items: list) -> list:
 
 
 def digest(series: dict) -> str:
-    """SHA-256 of named arrays (names sorted, arrays' bytes): equal digests, equal records."""
+    """SHA-256 of named arrays (names sorted, arrays' bytes, numbers as float64): equal
+    digests, equal records, whether held in memory (float32, int32) or read from a run file
+    (which may keep a count as a float)."""
     h = hashlib.sha256()
     for k in sorted(series):
-        a = np.ascontiguousarray(series[k])
+        a = np.asarray(series[k])
+        a = np.ascontiguousarray(a.astype(np.float64) if a.dtype.kind in "fiu" else a)
         h.update(k.encode() + str(a.dtype).encode() + str(a.shape).encode() + a.tobytes())
     return h.hexdigest()
 
@@ -170,13 +177,46 @@ def spread(members: list) -> dict:
     return out
 
 
-def run(scene: str, configs: list, out_dir: str, progress=None) -> dict:
+def member_run(setup, path: str, resume: bool) -> tuple[Any, str]:
+    """Member ``setup``'s run into file ``path`` and how it was had: ``"ran"`` anew; or, with
+    ``resume``, ``"read"`` where the file holds the completed run of this configuration,
+    ``"continued"`` from its checkpoint where it holds an interrupted one (then read back
+    whole). A file of another configuration is refused with a one-line error that names it
+    and leaves it as it is."""
+    from jsph import runner
+    from jsph.io import read_attrs
+
+    if not (resume and os.path.isfile(path)):
+        return runner.run(setup, out=path), "ran"
+    attrs = read_attrs(path)
+    mine = json.loads(json.dumps(dict(setup.config)))
+    theirs = attrs.get("config") or {}
+    if attrs.get("scene") != setup.scene or theirs != mine:
+        diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+        what = f"scene {attrs.get('scene')!r}"
+        if diff:
+            what = f"{diff[0]} = {theirs.get(diff[0])!r}, this member's {mine.get(diff[0])!r}"
+        raise ConfigError(f"--resume: {path} holds a run of another configuration ({what}); move it or drop --resume")
+    res = runner.completed_run(setup, path)
+    if res is not None:
+        return res, "read"
+    res = runner.run(setup, out=path, resume=True)
+    return runner.completed_run(setup, path) or res, "continued"
+
+
+def run(scene: str, configs: list, out_dir: str, progress=None, resume: bool = False) -> dict:
     """Runs this process's share of the members ``configs`` (member k where k mod P is this
     process's index) into ``out_dir``/member_KKK.h5, gathers every member's summary and, in
-    process 0, writes ``out_dir``/ensemble.json. Returns the ensemble's record."""
+    process 0, writes ``out_dir``/ensemble.json. Returns the ensemble's record.
+
+    With ``resume`` a member whose file holds its completed run is read, not run again, and
+    one whose file holds its interrupted run is continued from its last checkpoint
+    (:func:`member_run`): an ensemble stopped part-way goes on where it was. A member read
+    back has the digest it had when it ran; a continued one matches an uninterrupted run to
+    round-off (see :func:`jsph.runner.resume`)."""
     import jax
 
-    from jsph import provenance, runner, scenes
+    from jsph import provenance, scenes
 
     os.makedirs(out_dir, exist_ok=True)
     me, count = jax.process_index(), jax.process_count()
@@ -188,10 +228,10 @@ def run(scene: str, configs: list, out_dir: str, progress=None) -> dict:
         varied = {key: v for key, v in cfg.items() if k and base.get(key) != v}
         setup = scenes.build(scene, cfg)
         path = os.path.join(out_dir, f"member_{k:03d}.h5")
-        res = runner.run(setup, out=path)
+        res, how = member_run(setup, path, resume)
         obs = setup.model.observers
         walls = tuple(obs.wall_name(w) for w in obs.reaction_walls) if obs is not None else ()
-        mine.append(summary(k, varied, res, path, walls))
+        mine.append({**summary(k, varied, res, path, walls), "run": how})
         if progress is not None:
             progress(k, res)
     members = sorted(gather(mine), key=lambda m: m["member"])

@@ -11,7 +11,9 @@ overflowed it), and between chunks
 
 from __future__ import annotations
 
+import json
 import logging
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,7 +26,7 @@ from jsph import eos as tait
 from jsph import observables
 from jsph.diagnostics import NAMES
 from jsph.driver import Driver
-from jsph.io import RunFile, read_attrs
+from jsph.io import RunFile, read_attrs, read_diagnostics, read_final_state, read_observed
 from jsph.scenes import Setup, build, scene_from_toml
 from jsph.solver import FAILURES, OK, State
 
@@ -231,6 +233,40 @@ class Recorder:
         return diag, {k: np.concatenate(v) for k, v in self.observed.items()}
 
 
+def completed_run(setup, path: Optional[str]):
+    """The run in file ``path`` as :func:`jsph.runner.run` would return it, when the file
+    holds a completed run of ``setup``'s scene and configuration; None otherwise. Its
+    records come back in float64 (the file's), its state is its last snapshot, and its wall
+    time is the one it took."""
+    if path is None or not os.path.isfile(path):
+        return None
+    attrs = read_attrs(path)
+    same = json.loads(json.dumps(dict(setup.config))) == attrs.get("config") and attrs.get("scene") == setup.scene
+    if not same or attrs.get("status") != "completed":
+        return None
+    obs = read_observed(path, observables.layout(setup.model.observers, setup.dt))
+    if "probes" in obs and "probes_raw" not in obs:  # not averaged (one step): the file keeps one
+        obs["probes_raw"] = obs["probes"]
+    last = read_final_state(path)
+    dtype = setup.state.x.dtype
+    state = State(*(np.asarray(last[k], dtype) for k in ("x", "u", "rho")))
+    steps = int(attrs["steps"])
+    return RunResult(
+        status="completed",
+        t=steps * setup.dt,
+        steps=steps,
+        state=state,
+        wall_time_s=float(attrs["wall_time_s"]),
+        failure=attrs.get("failure") or None,
+        diagnostics=read_diagnostics(path),
+        observables=obs,
+        snapshots=[],
+        redone_chunks=0,
+        capacity=None,
+        path=path,
+    )
+
+
 def failure_text(failure, step: int) -> str:
     """The sentence saying when and where a chunk's step failed (``failure``: its
     :class:`jsph.solver.Failure`; ``step``: the steps taken before it)."""
@@ -257,7 +293,8 @@ def run(
       progress: called after each chunk as ``progress(t, step, n_steps, steps_per_s)``.
       keep_snapshots: also return the snapshots in memory.
       resume: continue the run in ``out`` from its checkpoint (see :func:`resume`) instead
-        of starting a new file.
+        of starting a new file; the wall time then counts the earlier part too (to the
+        last chunk it finished, past the checkpoint).
 
     A checkpoint (the full state, the neighbour list's head-room and the records' place)
     is written to the file every ``checkpoint_every`` s of simulated time (default: at every
@@ -267,9 +304,10 @@ def run(
     """
     dt = setup.dt
     plan = Schedule.of(setup)
+    earlier = float(read_attrs(out).get("wall_time_s", 0.0)) if resume and out is not None else 0.0
     rec, state, step, next_snap, mult = Recorder.open(setup, out, keep_snapshots, resume)
     driver = Driver.start(setup.model, setup.params, dt, state, step * dt, length=plan.length, multiplier=mult)
-    start = time.perf_counter()
+    start = time.perf_counter() - earlier  # a resumed run's wall time counts its earlier part
     status, failure = "interrupted", None
     next_ckpt = (step // plan.per_checkpoint + 1) * plan.per_checkpoint
     if not resume:

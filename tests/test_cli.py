@@ -51,9 +51,12 @@ def test_flume_run_plot_export_resume(tmp_path):
             assert item.split(":", 1)[1] in f
         n_snap = len(f["snapshots"])
     assert len(items) == 4 * n_snap
+    with h5py.File(out, "r") as f:
+        first_part = float(f.attrs["wall_time_s"])
     assert main(["run", "--resume", out, "--t-end", "0.04"]) == 0
     with h5py.File(out, "r") as f:
         assert f.attrs["status"] == "completed"
+        assert f.attrs["wall_time_s"] > first_part  # the wall time counts both parts
         t = f["gauges/G1/t"][()]
         assert abs(t[-1] - 0.04) < f.attrs["dt"] and np.all(np.diff(t) > 0)
     assert main(["run", "soliton", "--resume", out]) == 2  # a scene with --resume is refused

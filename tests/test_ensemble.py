@@ -35,7 +35,7 @@ def test_a_sweep_reads_its_values_as_set_does(tmp_path, monkeypatch):
 
     seen = {}
 
-    def run(scene, configs, out_dir, progress):  # the members, not their runs
+    def run(scene, configs, out_dir, progress, resume=False):  # the members, not their runs
         seen["configs"] = configs
         return {"processes": 1, "spread": {}, "members": []}
 
@@ -94,3 +94,40 @@ def test_two_processes_give_the_records_of_one(tmp_path):
         with h5py.File(one / f"member_{k:03d}.h5") as a, h5py.File(two / f"member_{k:03d}.h5") as b:
             np.testing.assert_array_equal(a["wall/force"][()], b["wall/force"][()])
             np.testing.assert_array_equal(a["probes/P1/p"][()], b["probes/P1/p"][()])
+
+
+def test_a_resumed_ensemble_reads_its_finished_members_and_continues_the_interrupted(tmp_path):
+    """``resume``: a member whose file holds its completed run is read back with the digest it
+    had when it ran; one interrupted after its first chunk goes on from its checkpoint to the
+    run's end, its maxima those of the uninterrupted run to float32 round-off; a file of
+    another configuration is refused, naming the key, and left as it was."""
+    import shutil
+
+    from jsph import runner, scenes
+
+    configs = ensemble.twins({"dx": 0.06, "t_end": 0.06, "snapshot_every": 0.03}, 2)
+    whole = ensemble.run("dam-break-wall", configs, str(tmp_path / "whole"))
+    part = tmp_path / "part"
+    part.mkdir()
+    shutil.copy(tmp_path / "whole" / "member_000.h5", part / "member_000.h5")
+
+    def stop(t, step, n, sps):  # Ctrl-C after the first chunk (to the first snapshot)
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        runner.run(scenes.build("dam-break-wall", configs[1]), out=str(part / "member_001.h5"), progress=stop)
+    resumed = ensemble.run("dam-break-wall", configs, str(part), resume=True)
+    a, b = whole["members"], resumed["members"]
+    assert [m["run"] for m in b] == ["read", "continued"] and [m["run"] for m in a] == ["ran", "ran"]
+    assert b[0]["digest"] == a[0]["digest"] and b[0]["wall_time_s"] == a[0]["wall_time_s"]
+    assert b[1]["status"] == "completed" and b[1]["steps"] == a[1]["steps"]
+    for label, m in a[1]["maxima"].items():
+        assert b[1]["maxima"][label]["max"] == pytest.approx(m["max"], rel=1e-4, abs=1e-3), label
+
+    other = tmp_path / "other"
+    other.mkdir()
+    shutil.copy(tmp_path / "whole" / "member_001.h5", other / "member_000.h5")
+    before = (other / "member_000.h5").read_bytes()
+    with pytest.raises(ConfigError, match=r"--resume: .*member_000.h5 holds a run of another configuration \(rho0"):
+        ensemble.run("dam-break-wall", configs, str(other), resume=True)
+    assert (other / "member_000.h5").read_bytes() == before

@@ -210,7 +210,8 @@ def test_a_kept_run_is_read_back_as_it_ran(tmp_path):
     the last state, the wall time and the volume measure the run's); the file is no run of
     another configuration."""
     from jsph import scenes
-    from jsph.validate.core import completed_run, run_scene
+    from jsph.runner import completed_run
+    from jsph.validate.core import run_scene
 
     cfg = {"dx": 0.06, "t_end": 0.05, "snapshot_every": 0.05}
     path = str(tmp_path / "kept" / "run.h5")

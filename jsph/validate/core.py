@@ -23,8 +23,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from jsph import data, io, observables, provenance, runner, scenes
-from jsph.solver import State
+from jsph import data, io, provenance, runner, scenes
 
 TIERS = ("quick", "standard", "paper")
 SMOKE = "smoke"  # every case at a seconds-long size, for the tests: measured, not meant to pass
@@ -141,40 +140,6 @@ def kept_run(name: str) -> Optional[str]:
     return None if folder is None else os.path.join(folder, f"{name}.h5")
 
 
-def completed_run(setup, path: Optional[str]):
-    """The run in file ``path`` as :func:`jsph.runner.run` would return it, when the file
-    holds a completed run of ``setup``'s scene and configuration; None otherwise. Its
-    records come back in float64 (the file's), its state is its last snapshot, and its wall
-    time is the one it took."""
-    if path is None or not os.path.isfile(path):
-        return None
-    attrs = io.read_attrs(path)
-    same = json.loads(json.dumps(dict(setup.config))) == attrs.get("config") and attrs.get("scene") == setup.scene
-    if not same or attrs.get("status") != "completed":
-        return None
-    obs = io.read_observed(path, observables.layout(setup.model.observers, setup.dt))
-    if "probes" in obs and "probes_raw" not in obs:  # not averaged (one step): the file keeps one
-        obs["probes_raw"] = obs["probes"]
-    last = io.read_final_state(path)
-    dtype = setup.state.x.dtype
-    state = State(*(np.asarray(last[k], dtype) for k in ("x", "u", "rho")))
-    steps = int(attrs["steps"])
-    return runner.RunResult(
-        status="completed",
-        t=steps * setup.dt,
-        steps=steps,
-        state=state,
-        wall_time_s=float(attrs["wall_time_s"]),
-        failure=attrs.get("failure") or None,
-        diagnostics={},
-        observables=obs,
-        snapshots=[],
-        redone_chunks=0,
-        capacity=None,
-        path=path,
-    )
-
-
 def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False, out: Optional[str] = None):
     """Builds and runs ``scene`` with ``cfg``: (setup, result, row) with the run's figures and
     its stability measures (finished; volume in the weakly compressible band). With ``out``
@@ -190,7 +155,7 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False, out: Optio
     device, made = provenance.device_name(), None
     with jax.enable_x64(cfg.get("dtype") == "float64"):
         setup = scenes.build(scene, cfg)
-        res = completed_run(setup, out)
+        res = runner.completed_run(setup, out)
         if res is None:
             if out is not None:
                 os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
