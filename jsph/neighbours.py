@@ -1,9 +1,11 @@
 """Neighbour lists from jax-md, over fluid particles, ghosts and mirror points together.
 
 The list is allocated outside jit (its capacity is a static shape), updated inside the
-time loop (jax-md rebuilds it only when some point moved more than half the skin), and its
-overflow flag is read in Python between chunks of steps: an overflowing chunk is redone
-from its first state with a larger list (see :mod:`jsph.runner`).
+time loop (jax-md's lists rebuild only when some point moved more than half the skin;
+jsph's cell list when two points may have come nearer to each other by more than the skin,
+:func:`displacement_spread`), and its overflow flag is read in Python between chunks of
+steps: an overflowing chunk is redone from its first state with a larger list (see
+:mod:`jsph.runner`).
 """
 
 from __future__ import annotations
@@ -91,7 +93,8 @@ def allocate(fns: partition.NeighborListFns, x_box):
 
 
 def update(nbrs, x_box):
-    """Updates ``nbrs`` for box positions ``x_box`` (inside jit; rebuilds past half the skin)."""
+    """Updates ``nbrs`` for box positions ``x_box`` (inside jit; rebuilds once the list may
+    miss a pair within the cut-off)."""
     with jax.numpy_rank_promotion("allow"):
         return nbrs.update(x_box)
 
@@ -207,13 +210,38 @@ class CellList:
         return cls(*children, spec)
 
     def update(self, x_box):
-        """The list for box positions ``x_box``, rebuilt only when a point moved past half the skin."""
-        moved = jnp.max(jnp.sum((x_box - self.reference_position) ** 2, axis=-1))
+        """The list for box positions ``x_box``, rebuilt only when two points may have come
+        nearer to each other than at the build by more than the skin
+        (:func:`displacement_spread`): until then every pair within the cut-off is in it."""
         return jax.lax.cond(
-            moved > (0.5 * self.spec.skin) ** 2,
+            displacement_spread(x_box - self.reference_position) > self.spec.skin,
             lambda: _cell_build(self.spec, x_box, self.did_buffer_overflow, self.rebuilds),
             lambda: self,
         )
+
+
+SPREAD_DIRECTIONS = 8  # directions over a half turn along which the displacements' width is taken
+
+
+def displacement_spread(d):
+    """An upper bound (m) on the largest relative displacement max_ij |d_i - d_j| of points
+    displaced by ``d`` [M, 2] (m) since a list was built.
+
+    A pair farther apart than ``cutoff + skin`` at the build comes within the cut-off only
+    once its relative displacement exceeds the skin, so a list stays complete while this
+    bound is at most the skin. The bound is the smaller of 2 max_i |d_i| (the usual "a point
+    moved half the skin") and the widest extent of the displacements along
+    :data:`SPREAD_DIRECTIONS` directions, divided by cos(π / 2K) (any d_i - d_j lies within
+    π / 2K of one of the K directions or their opposites). Points that move together — a
+    flow's bulk translation, a moving wall with the water beside it — keep the list as long
+    as they keep their distances; a point that moves alone keeps it for a whole skin, not
+    half of one.
+    """
+    k = SPREAD_DIRECTIONS
+    angles = jnp.arange(k, dtype=d.dtype) * (jnp.pi / k)
+    along = d @ jnp.stack([jnp.cos(angles), jnp.sin(angles)])  # [M, K]
+    width = jnp.max(jnp.max(along, axis=0) - jnp.min(along, axis=0)) / math.cos(math.pi / (2 * k))
+    return jnp.minimum(width, 2.0 * jnp.sqrt(jnp.max(jnp.sum(d * d, axis=-1))))
 
 
 class _CellGrid(NamedTuple):

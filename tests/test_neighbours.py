@@ -30,17 +30,45 @@ def test_list_holds_every_pair_within_the_cut_off(fmt):
     assert want and want <= got
 
 
-def test_cell_list_rebuilds_past_half_the_skin_and_flags_overflow():
+def test_displacement_spread_bounds_every_relative_displacement():
+    """The bound is at least the largest |d_i - d_j| (brute force) and at most the smaller of
+    2 max |d_i| and that largest one over cos(π/16): random sets, a translation, one point."""
+    from jsph.neighbours import displacement_spread
+
+    rng = np.random.default_rng(0)
+    for scale in (rng.normal(size=(300, 2)), rng.normal(size=(300, 2)) * [1.0, 0.05] + [3.0, -2.0]):
+        d = jnp.asarray(scale, jnp.float32)
+        largest = np.max(np.linalg.norm(scale[:, None] - scale[None], axis=-1))
+        bound = float(displacement_spread(d))
+        upper = min(2 * np.max(np.linalg.norm(scale, axis=-1)), largest / np.cos(np.pi / 16))
+        assert largest * (1 - 1e-6) <= bound <= upper * (1 + 1e-6)
+    assert float(displacement_spread(jnp.ones((50, 2)))) == 0.0  # a translation: nothing nears anything
+    one = jnp.zeros((50, 2)).at[7].set(jnp.asarray([0.3, 0.4]))
+    assert float(displacement_spread(one)) == pytest.approx(0.5, rel=0.02)  # one point alone: its own move
+
+
+def test_cell_list_rebuilds_once_a_pair_may_have_come_within_the_cut_off_and_flags_overflow():
+    """A point moved alone by 0.9 of the skin, or every point by three skins together, keeps
+    the list, and it still holds every pair within the cut-off; 1.1 skins alone rebuild it."""
     s = perturbed_tank("cells")
     m = s.model
     nbrs = allocate(s)
     from jsph.neighbours import to_box, update
     from jsph.solver import point_positions
 
+    skin, cut, n, g = m.neighbours.skin, m.neighbours.cutoff, m.n_fluid, m.n_ghosts
     x = to_box(m.neighbours, point_positions(m, 0.0, s.state.x, s.params))
-    small = x.at[0, 0].add(0.4 * m.neighbours.skin)  # under half the skin: the list is kept
-    assert np.array_equal(np.asarray(update(nbrs, small).reference_position), np.asarray(x))
-    big = x.at[0, 0].add(0.6 * m.neighbours.skin)  # past it: rebuilt from the new positions
+    centre = int(np.argmin(np.linalg.norm(np.asarray(x[:n]) - np.asarray(x[:n]).mean(0), axis=-1)))
+    for moved in (x.at[centre, 0].add(0.9 * skin), x + 3.0 * skin):
+        kept = update(nbrs, moved)
+        assert np.array_equal(np.asarray(kept.reference_position), np.asarray(x))
+        pairs = pairs_of(m.neighbours, kept.idx, 0, n, n + g)
+        got = {(int(i), int(j)) for i, j, k in zip(np.ravel(pairs.i), np.ravel(pairs.j), np.ravel(pairs.mask)) if k}
+        y = np.asarray(moved)
+        d = np.linalg.norm(y[:n, None, :] - y[None, : n + g, :], axis=-1)
+        want = {(i, j) for i, j in zip(*np.nonzero(d < cut)) if i != j}
+        assert want <= got
+    big = x.at[centre, 0].add(1.1 * skin)  # past a skin: rebuilt from the new positions
     assert np.array_equal(np.asarray(update(nbrs, big).reference_position), np.asarray(big))
     assert not bool(update(nbrs, big).did_buffer_overflow)
     # every fluid particle on one spot: that row has more senders than its capacity
