@@ -52,7 +52,8 @@ def _free_port() -> int:
 
 def test_two_processes_give_the_records_of_one(tmp_path):
     """The twins run as one process, and as two processes joined by jax.distributed (member k
-    in process k mod 2, the summaries all-gathered over Gloo): the same records, bit for bit."""
+    in process k mod 2, the summaries all-gathered over Gloo): the same records, bit for bit;
+    and the single process's ensemble run again with ``--resume`` reads them back."""
     env = {**os.environ, "JSPH_CPU_DEVICES": "1", "JAX_PLATFORMS": "cpu"}
     cmd = [sys.executable, "-m", "jsph.cli", *ARGS]
     one, two = tmp_path / "one", tmp_path / "two"
@@ -88,6 +89,16 @@ def test_two_processes_give_the_records_of_one(tmp_path):
     assert all(m["status"] == "completed" and m["steps"] > 10 for m in rec2["members"])
     assert [m["digest"] for m in rec1["members"]] == [m["digest"] for m in rec2["members"]]
     assert rec1["spread"] == rec2["spread"]
+    # resumed, the finished members are read back from their files, with the digests they had
+    again = subprocess.run(
+        [*cmd, "--out-dir", str(one), "--resume"], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert again.returncode == 0, again.stdout[-2000:] + again.stderr[-2000:]
+    rec3 = json.loads((one / "ensemble.json").read_text())
+    assert [m["run"] for m in rec1["members"]] == ["ran", "ran"]
+    assert [m["run"] for m in rec3["members"]] == ["read", "read"]
+    assert [m["digest"] for m in rec3["members"]] == [m["digest"] for m in rec1["members"]]
+    assert [m["wall_time_s"] for m in rec3["members"]] == [m["wall_time_s"] for m in rec1["members"]]
     # the twins are two runs (their ρ0 differs), and each member's file holds its records
     assert rec2["members"][0]["digest"] != rec2["members"][1]["digest"]
     for k in (0, 1):
@@ -96,38 +107,31 @@ def test_two_processes_give_the_records_of_one(tmp_path):
             np.testing.assert_array_equal(a["probes/P1/p"][()], b["probes/P1/p"][()])
 
 
-def test_a_resumed_ensemble_reads_its_finished_members_and_continues_the_interrupted(tmp_path):
-    """``resume``: a member whose file holds its completed run is read back with the digest it
-    had when it ran; one interrupted after its first chunk goes on from its checkpoint to the
-    run's end, its maxima those of the uninterrupted run to float32 round-off; a file of
-    another configuration is refused, naming the key, and left as it was."""
-    import shutil
-
+def test_a_resumed_ensemble_continues_an_interrupted_member_and_refuses_another_configuration(tmp_path):
+    """``resume``: a member interrupted after its first chunk goes on from its checkpoint to the
+    run's end, its maxima those of the uninterrupted run to float32 round-off; a file of another
+    configuration is refused, naming the key, and left as it was. (A member read back whole:
+    :func:`test_two_processes_give_the_records_of_one`.)"""
     from jsph import runner, scenes
 
     configs = ensemble.twins({"dx": 0.06, "t_end": 0.06, "snapshot_every": 0.03}, 2)
-    whole = ensemble.run("dam-break-wall", configs, str(tmp_path / "whole"))
+    whole = ensemble.run("dam-break-wall", configs[:1], str(tmp_path / "whole"))
     part = tmp_path / "part"
     part.mkdir()
-    shutil.copy(tmp_path / "whole" / "member_000.h5", part / "member_000.h5")
 
     def stop(t, step, n, sps):  # Ctrl-C after the first chunk (to the first snapshot)
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        runner.run(scenes.build("dam-break-wall", configs[1]), out=str(part / "member_001.h5"), progress=stop)
-    resumed = ensemble.run("dam-break-wall", configs, str(part), resume=True)
-    a, b = whole["members"], resumed["members"]
-    assert [m["run"] for m in b] == ["read", "continued"] and [m["run"] for m in a] == ["ran", "ran"]
-    assert b[0]["digest"] == a[0]["digest"] and b[0]["wall_time_s"] == a[0]["wall_time_s"]
-    assert b[1]["status"] == "completed" and b[1]["steps"] == a[1]["steps"]
-    for label, m in a[1]["maxima"].items():
-        assert b[1]["maxima"][label]["max"] == pytest.approx(m["max"], rel=1e-4, abs=1e-3), label
+        runner.run(scenes.build("dam-break-wall", configs[0]), out=str(part / "member_000.h5"), progress=stop)
+    resumed = ensemble.run("dam-break-wall", configs[:1], str(part), resume=True)
+    a, b = whole["members"][0], resumed["members"][0]
+    assert a["run"] == "ran" and b["run"] == "continued"
+    assert b["status"] == "completed" and b["steps"] == a["steps"]
+    for label, m in a["maxima"].items():
+        assert b["maxima"][label]["max"] == pytest.approx(m["max"], rel=1e-4, abs=1e-3), label
 
-    other = tmp_path / "other"
-    other.mkdir()
-    shutil.copy(tmp_path / "whole" / "member_001.h5", other / "member_000.h5")
-    before = (other / "member_000.h5").read_bytes()
+    before = (part / "member_000.h5").read_bytes()  # member 0 of an ensemble whose first member has ρ0 changed
     with pytest.raises(ConfigError, match=r"--resume: .*member_000.h5 holds a run of another configuration \(rho0"):
-        ensemble.run("dam-break-wall", configs, str(other), resume=True)
-    assert (other / "member_000.h5").read_bytes() == before
+        ensemble.run("dam-break-wall", configs[1:], str(part), resume=True)
+    assert (part / "member_000.h5").read_bytes() == before
