@@ -193,8 +193,8 @@ def member_run(setup, path: str, resume: bool) -> tuple[Any, str]:
     theirs = attrs.get("config") or {}
     if attrs.get("scene") != setup.scene or theirs != mine:
         diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
-        what = f"scene {attrs.get('scene')!r}"
-        if diff:
+        what = f"scene {attrs.get('scene')!r}, this member's {setup.scene!r}"
+        if diff and attrs.get("scene") == setup.scene:
             what = f"{diff[0]} = {theirs.get(diff[0])!r}, this member's {mine.get(diff[0])!r}"
         raise ConfigError(f"--resume: {path} holds a run of another configuration ({what}); move it or drop --resume")
     res = runner.completed_run(setup, path)
