@@ -188,14 +188,8 @@ def member_run(setup, path: str, resume: bool) -> tuple[Any, str]:
 
     if not (resume and os.path.isfile(path)):
         return runner.run(setup, out=path), "ran"
-    attrs = read_attrs(path)
-    mine = json.loads(json.dumps(dict(setup.config)))
-    theirs = attrs.get("config") or {}
-    if attrs.get("scene") != setup.scene or theirs != mine:
-        diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
-        what = f"scene {attrs.get('scene')!r}, this member's {setup.scene!r}"
-        if diff and attrs.get("scene") == setup.scene:
-            what = f"{diff[0]} = {theirs.get(diff[0])!r}, this member's {mine.get(diff[0])!r}"
+    what = runner.run_file_difference(setup, read_attrs(path))
+    if what is not None:
         raise ConfigError(f"--resume: {path} holds a run of another configuration ({what}); move it or drop --resume")
     res = runner.completed_run(setup, path)
     if res is not None:

@@ -233,6 +233,17 @@ class Recorder:
         return diag, {k: np.concatenate(v) for k, v in self.observed.items()}
 
 
+def run_file_difference(setup, attrs: dict) -> Optional[str]:
+    """How the run whose file has root attributes ``attrs`` (:func:`jsph.io.read_attrs`) is
+    not a run of ``setup``: its scene, or the first configuration key that differs, as a
+    phrase (``"rho0 = 1000.0, this one's 1000.001"``); None when it is a run of ``setup``."""
+    if attrs.get("scene") != setup.scene:
+        return f"scene {attrs.get('scene')!r}, this one's {setup.scene!r}"
+    mine, theirs = json.loads(json.dumps(dict(setup.config))), attrs.get("config") or {}
+    diff = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+    return f"{diff[0]} = {theirs.get(diff[0])!r}, this one's {mine.get(diff[0])!r}" if diff else None
+
+
 def completed_run(setup, path: Optional[str]):
     """The run in file ``path`` as :func:`jsph.runner.run` would return it, when the file
     holds a completed run of ``setup``'s scene and configuration; None otherwise. Its
@@ -241,8 +252,7 @@ def completed_run(setup, path: Optional[str]):
     if path is None or not os.path.isfile(path):
         return None
     attrs = read_attrs(path)
-    same = json.loads(json.dumps(dict(setup.config))) == attrs.get("config") and attrs.get("scene") == setup.scene
-    if not same or attrs.get("status") != "completed":
+    if run_file_difference(setup, attrs) is not None or attrs.get("status") != "completed":
         return None
     obs = read_observed(path, observables.layout(setup.model.observers, setup.dt))
     if "probes" in obs and "probes_raw" not in obs:  # not averaged (one step): the file keeps one
