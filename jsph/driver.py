@@ -42,7 +42,7 @@ from jsph.solver import (
     observables,
     point_positions,
     reaction_walls,
-    step_and_reaction,
+    step_with_walls,
 )
 
 log = logging.getLogger(__name__)
@@ -128,8 +128,8 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_l
         def advance(carry):
             state, nbrs, steps, _, reflections, _ = carry
             t = t0 + steps * dt
-            new, hits, reaction = step_and_reaction(model, t, state, params, nbrs.idx)
-            fail = check(model, t + dt, new, params)
+            new, hits, reaction, walls_after = step_with_walls(model, t, state, params, nbrs.idx)
+            fail = check(model, t + dt, new, params, walls_after)
             bad = fail.code != OK
             keep = jax.tree_util.tree_map(lambda a, b: jnp.where(bad, a, b), state, new)
             steps = steps + jnp.where(bad, 0, 1).astype(steps.dtype)

@@ -47,8 +47,12 @@ Array = jnp.ndarray
 DENSE_UNROLL = 1
 
 # A table whose first rows alone have pairs (the mirror points with fluid in reach, see
-# jsph.neighbours.CellTable) is summed over the first 1/4, 2/4, 3/4 or all of its rows.
+# jsph.neighbours.CellTable) is summed over the first 1/4, 2/4, 3/4 or all of its rows; a
+# table of fewer than ROW_BLOCKS × MIN_BLOCK_ROWS rows in fewer blocks, of at least
+# MIN_BLOCK_ROWS rows each: each block is compiled apart, and on a small table (a test's,
+# a short calibration flume's) the blocks cost compilation and save no time.
 ROW_BLOCKS = 4
+MIN_BLOCK_ROWS = 512
 
 
 class Pairs(NamedTuple):
@@ -248,11 +252,12 @@ def pair_sum(
         fill = (0, pairs.n_senders)  # padding rows: zero values, empty slots
         return split_rows(lambda r, snd: table_sum(*r, snd), (rec, pairs.j[:n]), senders, pairs.devices, fill=fill)
 
-    if pairs.used is None:
+    blocks = min(ROW_BLOCKS, pairs.n_rows // MIN_BLOCK_ROWS)
+    if pairs.used is None or blocks <= 1:
         return rows_sum(pairs.n_rows)
-    # Only the first `used` rows have pairs: sum the smallest of ROW_BLOCKS static row counts
+    # Only the first `used` rows have pairs: sum the smallest of `blocks` static row counts
     # that holds them, and give the rows past it zero.
-    sizes = sorted({max(1, math.ceil(pairs.n_rows * q / ROW_BLOCKS)) for q in range(1, ROW_BLOCKS + 1)})
+    sizes = sorted({max(1, math.ceil(pairs.n_rows * q / blocks)) for q in range(1, blocks + 1)})
 
     def padded(n):
         pad = pairs.n_rows - n

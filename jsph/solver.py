@@ -111,12 +111,16 @@ def point_positions(model: Model, t: Array, x: Array, params: Params) -> Array:
     return all_points(model, wl.wall_state(model.walls, t, params.walls, x.dtype), x)
 
 
-def fields(model: Model, t: Array, state: State, params: Params, idx: Array) -> tuple[Fields, Array]:
-    """Values on fluid and ghost points, and all point positions, at time ``t``."""
+def fields(
+    model: Model, t: Array, state: State, params: Params, idx: Array, ws_t: Optional[wl.WallState] = None
+) -> tuple[Fields, Array]:
+    """Values on fluid and ghost points, and all point positions, at time ``t``; ``ws_t``
+    the walls at ``t`` where the caller has them (:func:`jsph.walls.wall_state`)."""
     n, g = model.n_fluid, model.n_ghosts
     phys = params.physics
     eos = tait.Tait(phys.rho0, phys.c0, phys.gamma)
-    ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
+    if ws_t is None:
+        ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
     x_all = all_points(model, ws_t, state.x)
     p = tait.pressure(eos, state.rho)
     vol = params.mass / state.rho
@@ -185,9 +189,9 @@ def rhs_and_reaction(model: Model, t: Array, state: State, args: tuple[Params, A
     n, g = model.n_fluid, model.n_ghosts
     walls = reaction_walls(model)
     dtype = state.x.dtype
-    f, x_all = fields(model, t, state, params, idx)
-    pairs_f = pairs_of(model.neighbours, idx, 0, n, n + g)
     ws_t = wl.wall_state(model.walls, t, params.walls, dtype)
+    f, x_all = fields(model, t, state, params, idx, ws_t)
+    pairs_f = pairs_of(model.neighbours, idx, 0, n, n + g)
     groups, split = None, None
     if walls:
         split = wall_split(model, walls)
@@ -233,14 +237,18 @@ def step(model: Model, t: Array, state: State, params: Params, idx: Array) -> tu
     Returns the new state and the number of particles that had to be put back into the
     domain (see :func:`jsph.walls.reflect_into_domain`).
     """
-    return step_and_reaction(model, t, state, params, idx)[:2]
+    return step_with_walls(model, t, state, params, idx)[:2]
 
 
-def step_and_reaction(model: Model, t: Array, state: State, params: Params, idx: Array) -> tuple[State, Array, Array]:
-    """:func:`step`, and the recorded walls' reaction
-    (:func:`rhs_and_reaction`) averaged over the step with the step's own weights, [K, 3]:
-    times δt it is the impulse that the step's momentum update holds, so the fluid's
-    momentum changes by exactly what the walls and gravity give it.
+def step_with_walls(
+    model: Model, t: Array, state: State, params: Params, idx: Array
+) -> tuple[State, Array, Array, wl.WallState]:
+    """:func:`step`, the recorded walls' reaction, and the walls at the step's end (which
+    :func:`check` then reads instead of computing them again).
+
+    The reaction (:func:`rhs_and_reaction`) is averaged over the step with the step's own
+    weights, [K, 3]: times δt it is the impulse that the step's momentum update holds, so
+    the fluid's momentum changes by exactly what the walls and gravity give it.
     """
 
     def with_impulse(tt, y, a):  # y = (state, the reaction's impulse so far)
@@ -251,7 +259,7 @@ def step_and_reaction(model: Model, t: Array, state: State, params: Params, idx:
     reaction = impulse / params.dt
     ws_t = wl.wall_state(model.walls, t + params.dt, params.walls, state.x.dtype)
     x, u, hit = wl.reflect_into_domain(model.walls, ws_t, new.x, new.u)
-    return State(x, u, new.rho), jnp.sum(hit).astype(jnp.int32), reaction
+    return State(x, u, new.rho), jnp.sum(hit).astype(jnp.int32), reaction, ws_t
 
 
 class Failure(NamedTuple):
@@ -263,10 +271,12 @@ class Failure(NamedTuple):
     x: Array
 
 
-def check(model: Model, t: Array, state: State, params: Params) -> Failure:
-    """Tests a state for non-finite values, density out of band and particles out of the domain."""
+def check(model: Model, t: Array, state: State, params: Params, ws_t: Optional[wl.WallState] = None) -> Failure:
+    """Tests a state for non-finite values, density out of band and particles out of the
+    domain; ``ws_t`` the walls at ``t`` where the caller has them."""
     rho0 = params.physics.rho0
-    ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
+    if ws_t is None:
+        ws_t = wl.wall_state(model.walls, t, params.walls, state.x.dtype)
     nonfinite = ~(
         jnp.all(jnp.isfinite(state.x), axis=1) & jnp.all(jnp.isfinite(state.u), axis=1) & jnp.isfinite(state.rho)
     )

@@ -290,6 +290,8 @@ class WallSet(NamedTuple):
       ghost_owner: [G] index of the wall each ghost moves with.
       dx: the lattice's mean spacing √(s_x s_y) (m); a ghost's volume is dx².
       boundary: the walls' segments and junctions.
+      at_rest: where no wall moves, the :class:`WallState` of every time (float64, host
+        arrays), computed once; ``None`` where a wall moves.
     """
 
     walls: tuple[Wall, ...]
@@ -297,6 +299,7 @@ class WallSet(NamedTuple):
     ghost_owner: np.ndarray
     dx: float
     boundary: Boundary
+    at_rest: Optional[WallState] = None
 
     @property
     def n_ghosts(self) -> int:
@@ -314,7 +317,15 @@ def make_wall_set(walls: tuple[Wall, ...], patches: list[tuple[np.ndarray, np.nd
     """Joins ghost ``patches`` (from :func:`ghost_lattice`) into a :class:`WallSet`."""
     base = np.concatenate([p for p, _ in patches]) if patches else np.zeros((0, 2))
     owner = np.concatenate([o for _, o in patches]) if patches else np.zeros((0,), np.int32)
-    return WallSet(tuple(walls), base, owner.astype(np.int32), float(dx), boundary(tuple(walls)))
+    ws = WallSet(tuple(walls), base, owner.astype(np.int32), float(dx), boundary(tuple(walls)))
+    if any(w.motion is not None for w in walls):
+        return ws
+    # No wall moves: the ghosts, their mirror points and the walls' velocities are the same
+    # at every time; computed here once (one small compiled program, in float64) instead
+    # of at every stage of a step.
+    with jax.enable_x64(True):
+        rest = jax.jit(lambda t: _moving_wall_state(ws, t, None, jnp.float64))(jnp.zeros((), jnp.float64))
+        return ws._replace(at_rest=jax.tree_util.tree_map(np.asarray, rest))
 
 
 class GhostGroups(NamedTuple):
@@ -522,6 +533,12 @@ class WallState(NamedTuple):
 
 def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
     """Positions of walls, ghosts and mirror points at time ``t`` (s)."""
+    if ws.at_rest is not None:
+        return jax.tree_util.tree_map(lambda a: jnp.asarray(a, dtype), ws.at_rest)
+    return _moving_wall_state(ws, t, params, dtype)
+
+
+def _moving_wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
     offset, velocity = wall_motion(ws.walls, t, params, dtype)
     geo = geometry(ws.boundary, offset, velocity)
     owner = jnp.asarray(ws.ghost_owner)

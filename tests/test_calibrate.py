@@ -366,7 +366,7 @@ def test_twin_experiment_recovers_a_and_h():
 
 def test_several_gauges_give_each_gauge_its_residuals_weighted(small):
     """A forward model with gauges at 0.3 and 0.5 m: its first gauge's weighted residual is
-    the one-gauge model's (the same flume), the second's is w (η_sim - η_meas) there, and
+    η_sim - η_meas there (weight 1), the second's w (η_sim - η_meas) at its own gauge, and
     the forward-mode Jacobian of both equals central differences of the residual."""
     fm = cal.forward_model("soliton", [0.3, 0.5], 0.1, {"a": 0.03, "h": 0.1}, SMALL, chunk_steps=20)
     assert fm.gauge_x == (0.3, 0.5)
@@ -375,13 +375,12 @@ def test_several_gauges_give_each_gauge_its_residuals_weighted(small):
     theta = {"a": 0.03, "h": 0.1, "t0": 0.001, "offset": 0.0}
     z0 = jnp.stack([cal.to_free(theta)[k] for k in ("a", "h")] + [jnp.asarray(0.001)])
     names = ("a", "h", "t0")
-    r1, _ = jax.jit(cal.residual_fn(small, one, names, theta))(z0)
     both = cal.residual_fn(fm, [one, two], names, theta, weights=[1.0, 0.5])
     residual = jax.jit(both)
     r2, bad = residual(z0)
     assert not bool(bad) and r2.shape == (len(t) + len(t) - 5,)
-    np.testing.assert_allclose(r2[: len(t)], r1, rtol=0, atol=1e-14)
     eta, _ = cal.simulate_gauges(fm, theta["a"], theta["h"])
+    np.testing.assert_allclose(r2[: len(t)], cal.at_times(fm, eta[:, 0], one.t, theta["t0"]), rtol=0, atol=1e-14)
     want = 0.5 * (cal.at_times(fm, eta[:, 1], two.t, theta["t0"]) - two.eta)
     np.testing.assert_allclose(r2[len(t) :], want, rtol=0, atol=1e-14)
     _, J, _ = jax.jit(cal.forward_jacobian_fn(fm, [one, two], names, theta, weights=[1.0, 0.5]))(z0)

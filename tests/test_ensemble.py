@@ -90,10 +90,9 @@ def test_two_processes_give_the_records_of_one(tmp_path):
     assert [m["digest"] for m in rec1["members"]] == [m["digest"] for m in rec2["members"]]
     assert rec1["spread"] == rec2["spread"]
     # resumed, the finished members are read back from their files, with the digests they had
-    again = subprocess.run(
-        [*cmd, "--out-dir", str(one), "--resume"], env=env, capture_output=True, text=True, timeout=600
-    )
-    assert again.returncode == 0, again.stdout[-2000:] + again.stderr[-2000:]
+    # (in this process: the members the command line made, run by the function it calls)
+    configs = ensemble.twins({"dx": 0.06, "t_end": 0.06, "snapshot_every": 0.03}, 2)
+    ensemble.run("dam-break-wall", configs, str(one), resume=True)
     rec3 = json.loads((one / "ensemble.json").read_text())
     assert [m["run"] for m in rec1["members"]] == ["ran", "ran"]
     assert [m["run"] for m in rec3["members"]] == ["read", "read"]

@@ -102,12 +102,16 @@ def test_cell_list_puts_the_mirror_points_with_fluid_in_reach_first():
     assert int(update(nbrs, jnp.asarray(xb)).idx.mirror_wet) > 1.25 * wet
 
 
-def test_pair_sum_over_the_used_rows_only():
-    """A table whose rows past `used` are empty sums the same over a few static row counts."""
+def test_pair_sum_over_the_used_rows_only(monkeypatch):
+    """A table whose rows past `used` are empty sums the same over a few static row counts
+    (blocks of one row at least here; a table of fewer than 2 MIN_BLOCK_ROWS rows is summed whole)."""
     import jax
 
+    from jsph import pairs as pairs_module
     from jsph.kernels import truncated_gaussian
     from jsph.pairs import pair_sum, sorted_pairs
+
+    monkeypatch.setattr(pairs_module, "MIN_BLOCK_ROWS", 1)
 
     rng = np.random.default_rng(1)
     n_rows, n_send, k = 10, 30, 6

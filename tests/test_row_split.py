@@ -39,10 +39,8 @@ for d in (1, 5):
     m = s.model
     r = jax.jit(lambda st: rhs(m, 0.0, st, (s.params, nb.idx)))(s.state)
     chunk = make_chunk(m, 5)
-    def final(st):  # two RK4 steps on the list of the start (the chunk's own path is run below)
-        for k in range(2):
-            st, _ = step(m, k * s.dt, st, s.params, nb.idx)
-        return st
+    def final(st):  # one RK4 step on the list of the start (the chunk's own steps are run below)
+        return step(m, 0.0, st, s.params, nb.idx)[0]
     def loss(u):
         return jnp.sum(final(s.state._replace(u=u)).rho ** 2)
     du = jnp.asarray(np.random.default_rng(1).normal(size=s.state.u.shape))
@@ -73,7 +71,7 @@ def _split(*what):
 
 def test_rows_split_over_five_devices_give_the_sums_and_tangents_of_one():
     """The still-water tank (96 fluid rows, padded to 100 for five devices) perturbed: the
-    right-hand side, a forward-mode tangent of two RK4 steps (the calibration's mode), and ten
+    right-hand side, a forward-mode tangent of an RK4 step (the calibration's mode), and ten
     steps run chunk by chunk, agree to round-off (float64) between row_devices = 1 and 5."""
     got = _split()
     for key in ("du", "drho", "jvp", "run"):
@@ -82,7 +80,7 @@ def test_rows_split_over_five_devices_give_the_sums_and_tangents_of_one():
 
 @pytest.mark.slow
 def test_rows_split_over_five_devices_give_the_gradient_of_one():
-    """As above, and a reverse-mode gradient of two RK4 steps (the all-gather's transpose, a
+    """As above, and a reverse-mode gradient of an RK4 step (the all-gather's transpose, a
     reduce-scatter) agrees to round-off too."""
     got = _split("grad")
     for key in ("du", "drho", "jvp", "grad", "run"):

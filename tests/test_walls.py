@@ -213,3 +213,24 @@ def test_the_fixed_walls_ghosts_stay_put_whichever_wall_is_listed_first():
     far = np.asarray(rest.x_ghost)[:, 0] > 1.0  # beyond the piston's stroke and reach
     np.testing.assert_array_equal(np.asarray(moved.x_mirror)[far], np.asarray(rest.x_mirror)[far])
     assert float(np.abs(np.asarray(moved.u_wall)[far]).max()) == 0.0
+
+
+def test_walls_at_rest_are_computed_once_and_equal_their_moving_computation():
+    """Where no wall moves (the dam break) the wall state is computed once, in float64, and
+    each time's is that one: it equals the time-dependent computation at any time to float64
+    round-off, and in float32 to its round-off over the ghost-to-mirror distance (the
+    normal of a ghost δx/2 from the wall carries 10⁻⁷ m / 10⁻² m there). A scene with a
+    piston has none and computes its walls at each time."""
+    import jax
+
+    s = scenes.build("dam-break", {"dx": 0.05})
+    ws = s.model.walls
+    assert ws.at_rest is not None
+    for t, dtype in ((0.0, jnp.float64), (0.37, jnp.float64), (0.37, jnp.float32)):
+        once = wl.wall_state(ws, t, s.params.walls, dtype)
+        moving = jax.jit(lambda tt, d=dtype: wl._moving_wall_state(ws, tt, s.params.walls, d))(jnp.asarray(t, dtype))
+        tol = 1e-12 if dtype == jnp.float64 else 2e-5
+        for a, b in zip(jax.tree_util.tree_leaves(once), jax.tree_util.tree_leaves(moving)):
+            assert a.dtype == b.dtype == dtype
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=tol)
+    assert scenes.build("impact", {"dx": 0.08}).model.walls.at_rest is None
