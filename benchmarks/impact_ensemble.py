@@ -70,10 +70,11 @@ def read_member(path: Path, window_s: float) -> dict:
     }
 
 
-def record(folder: str, window_s: float, command: str, driven_by: float | None = None) -> dict:
+def record(folder: str, window_s: float, command: str, driven_by: float | None = None, note: str = "") -> dict:
     """The record of one ensemble folder: its members' readings and, per probe and reading,
     the statistics over the members; for twins of a nested window, its start and the δx of
-    the run that drives it (``driven_by``, m)."""
+    the run that drives it (``driven_by``, m); ``note``: what the record's reader must know
+    that the files do not say (printed under the summary's tables)."""
     from jsph import provenance
     from jsph.analysis import spread
     from jsph.io import read_attrs
@@ -107,6 +108,7 @@ def record(folder: str, window_s: float, command: str, driven_by: float | None =
         "wall_time_s": spread([m["wall_time_s"] for m in members]),
         "ensemble_provenance": meta["provenance"],
         "provenance": provenance.record(command=command),
+        **({"note": note} if note else {}),
     }
 
 
@@ -188,6 +190,10 @@ def summary(path: str, out: str, figure: str | None) -> None:
             f"{c['mean'] / r['a']:.3f} ± {c['sd'] / r['a']:.3f} at {r['members'][0]['crest_x']:g} m "
             f"| {w['mean']:.0f} ({w['min']:.0f}–{w['max']:.0f}) | {device} |"
         )
+    notes = [(r, r["note"]) for r in recs if r.get("note")]
+    if notes:
+        lines.append("")
+        lines += [f"- δx = {r['dx']:g} m, {run_label(r)} ({r['provenance']['date'][:10]}): {n}" for r, n in notes]
     if figure:
         lines += ["", f"![the 73 mm probe over the twins]({Path(figure).name})", ""]
         plot(recs, figure)
@@ -236,6 +242,7 @@ def main(argv=None) -> int:
     parser.add_argument("--summary", metavar="FILE.jsonl", help="read nothing: write --summary-to from records")
     parser.add_argument("--summary-to", dest="summary_to", default="docs/impact-ensemble.md")
     parser.add_argument("--figure", help="with --summary: the 73 mm probe's bands, a PNG")
+    parser.add_argument("--note", default="", help="with --record: a remark kept in the records, shown by --summary")
     args = parser.parse_args(argv)
     if args.summary:
         summary(args.summary, args.summary_to, args.figure)
@@ -246,7 +253,7 @@ def main(argv=None) -> int:
         parser.error(f"--window-ms {args.window_ms}: allowed >= 0")
     command = " ".join(["python", "benchmarks/impact_ensemble.py", *(argv if argv is not None else sys.argv[1:])])
     for folder in args.folders:
-        rec = record(folder, 1e-3 * args.window_ms, command, args.driven_by)
+        rec = record(folder, 1e-3 * args.window_ms, command, args.driven_by, args.note)
         print(
             f"δx = {rec['dx']:g} m, {run_label(rec)}, {len(rec['members'])} members, sensor {rec['window_ms']:.2g} ms"
         )

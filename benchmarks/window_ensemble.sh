@@ -34,5 +34,6 @@ jsph run impact --dx "$fine" --t-end 0.01 --snapshot-every 0.01 --set cfl=1.0 --
 jsph ensemble impact --twins "$twins" --dx "$fine" --t-end 9.5 --snapshot-every 9.5 --set cfl=1.0 --set "gauges=[13.5]" \
   --set "window_start=$start" --set window_t0=0 --set "window_stroke=$dir/window_$name.stroke.csv" \
   --set checkpoint_every=0.5 --out-dir "$dir/twins_$name" --resume
-python benchmarks/impact_ensemble.py "$dir/twins_$name" --driven-by "$coarse" \
-  --record benchmarks/results/impact_ensemble.jsonl
+root=$(cd "$(dirname "$0")/.." && pwd)  # the record goes to the repository's results, from any folder
+python "$root/benchmarks/impact_ensemble.py" "$dir/twins_$name" --driven-by "$coarse" \
+  --record "$root/benchmarks/results/impact_ensemble.jsonl"
