@@ -4,10 +4,10 @@ jax-md's pattern (``NeighborListFns``: ``allocate`` outside jit, ``update`` insi
 list's capacity is a static shape, so it is allocated in Python (:func:`neighbour_list`),
 updated after every step inside a compiled chunk (:func:`make_chunk`, which rebuilds it
 only when it may miss a pair within the cut-off, see :func:`jsph.neighbours.update`), and
-its overflow flag is read in Python between chunks. A chunk that overflowed computed with a list too small: its results
-are dropped and it is redone from its first state with a list 1.5× larger
-(:meth:`Driver.advance`), so a run never returns a silently wrong result and never loses
-state. The runner, ``jsph bench``, the calibration, the validation and the tests all go
+its overflow flag is read in Python between chunks. A chunk that overflowed computed with
+a list too small: its results are dropped and it is redone from its first state with a list
+1.5× larger (:meth:`Driver.advance`), so a run never returns a silently wrong result and
+never loses state. The runner, ``jsph bench``, the calibration, the validation and the tests all go
 through here; nothing else allocates or updates a list.
 
 ::

@@ -324,7 +324,7 @@ def make_wall_set(walls: tuple[Wall, ...], patches: list[tuple[np.ndarray, np.nd
     # at every time; computed here once (one small compiled program, in float64) instead
     # of at every stage of a step.
     with jax.enable_x64(True):
-        rest = jax.jit(lambda t: _moving_wall_state(ws, t, None, jnp.float64))(jnp.zeros((), jnp.float64))
+        rest = jax.jit(lambda t: _wall_state_at(ws, t, None, jnp.float64))(jnp.zeros((), jnp.float64))
         return ws._replace(at_rest=jax.tree_util.tree_map(np.asarray, rest))
 
 
@@ -535,10 +535,10 @@ def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
     """Positions of walls, ghosts and mirror points at time ``t`` (s)."""
     if ws.at_rest is not None:
         return jax.tree_util.tree_map(lambda a: jnp.asarray(a, dtype), ws.at_rest)
-    return _moving_wall_state(ws, t, params, dtype)
+    return _wall_state_at(ws, t, params, dtype)
 
 
-def _moving_wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
+def _wall_state_at(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
     offset, velocity = wall_motion(ws.walls, t, params, dtype)
     geo = geometry(ws.boundary, offset, velocity)
     owner = jnp.asarray(ws.ghost_owner)

@@ -15,6 +15,7 @@ from jsph.config import ConfigError
 
 # a dam break on a wall, coarse and short: two members, a few dozen steps each
 ARGS = ["ensemble", "dam-break-wall", "--twins", "2", "--dx", "0.06", "--t-end", "0.06", "--snapshot-every", "0.03"]
+CONFIG = {"dx": 0.06, "t_end": 0.06, "snapshot_every": 0.03}  # the same, as the command line reads it
 
 
 def test_twins_and_sweeps_are_the_members_asked_for():
@@ -91,7 +92,7 @@ def test_two_processes_give_the_records_of_one(tmp_path):
     assert rec1["spread"] == rec2["spread"]
     # resumed, the finished members are read back from their files, with the digests they had
     # (in this process: the members the command line made, run by the function it calls)
-    configs = ensemble.twins({"dx": 0.06, "t_end": 0.06, "snapshot_every": 0.03}, 2)
+    configs = ensemble.twins(CONFIG, 2)
     ensemble.run("dam-break-wall", configs, str(one), resume=True)
     rec3 = json.loads((one / "ensemble.json").read_text())
     assert [m["run"] for m in rec1["members"]] == ["ran", "ran"]
@@ -113,7 +114,7 @@ def test_a_resumed_ensemble_continues_an_interrupted_member_and_refuses_another_
     :func:`test_two_processes_give_the_records_of_one`.)"""
     from jsph import runner, scenes
 
-    configs = ensemble.twins({"dx": 0.06, "t_end": 0.06, "snapshot_every": 0.03}, 2)
+    configs = ensemble.twins(CONFIG, 2)
     whole = ensemble.run("dam-break-wall", configs[:1], str(tmp_path / "whole"))
     part = tmp_path / "part"
     part.mkdir()

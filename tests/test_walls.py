@@ -1,3 +1,4 @@
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -221,14 +222,12 @@ def test_walls_at_rest_are_computed_once_and_equal_their_moving_computation():
     round-off, and in float32 to its round-off over the ghost-to-mirror distance (the
     normal of a ghost δx/2 from the wall carries 10⁻⁷ m / 10⁻² m there). A scene with a
     piston has none and computes its walls at each time."""
-    import jax
-
     s = scenes.build("dam-break", {"dx": 0.05})
     ws = s.model.walls
     assert ws.at_rest is not None
     for t, dtype in ((0.0, jnp.float64), (0.37, jnp.float64), (0.37, jnp.float32)):
         once = wl.wall_state(ws, t, s.params.walls, dtype)
-        moving = jax.jit(lambda tt, d=dtype: wl._moving_wall_state(ws, tt, s.params.walls, d))(jnp.asarray(t, dtype))
+        moving = jax.jit(lambda tt, d=dtype: wl._wall_state_at(ws, tt, s.params.walls, d))(jnp.asarray(t, dtype))
         tol = 1e-12 if dtype == jnp.float64 else 2e-5
         for a, b in zip(jax.tree_util.tree_leaves(once), jax.tree_util.tree_leaves(moving)):
             assert a.dtype == b.dtype == dtype
