@@ -5,10 +5,13 @@
 
 From a state some steps after rest (``--warm`` steps), each piece is compiled, called
 ``--calls`` times and its minimum and median printed (ms): one right-hand side; of it the
-fields (the ghost values by MLS at the mirror points) and the fluid rows' pair pass; the
-walls' contact force; the step's check; the neighbour list's update when nothing moved (the
-test alone) and its rebuild; the diagnostics and the observables of a state; and one step
-of a compiled chunk (the chunk's time over its length), which is what a run pays.
+fields (the ghost values by MLS at the mirror points) and the fluid rows' pair pass (with
+``--slots``, that pass reading only the positions, then the kernel too: a slot's cost
+before its terms); the walls' contact force; the step's check; the neighbour list's update
+when nothing moved (the test alone) and its rebuild; the diagnostics and the observables of
+a state; and one step of a compiled chunk (the chunk's time over its length), which is what
+a run pays. (The update compiled alone costs more than its test: it returns a copy of the
+list, which the chunk's compiled program does not make.)
 """
 
 from __future__ import annotations
@@ -52,6 +55,12 @@ def main(argv=None) -> int:
     parser.add_argument("--calls", type=int, default=30)
     parser.add_argument("--warm", type=int, default=20, help="steps from rest before timing")
     parser.add_argument("--chunk", type=int, default=20, help="steps of the timed chunk")
+    parser.add_argument(
+        "--slots",
+        action="store_true",
+        help="also time the fluid rows' pass reading only the positions (and r), then with the kernel: what a "
+        "pair slot costs before its terms",
+    )
     args = parser.parse_args(argv)
 
     from jsph import scenes
@@ -108,7 +117,9 @@ def main(argv=None) -> int:
             return wl.contact_acceleration(m.walls, ws_t, s.x, params.physics.c0)
         return wl.contact_acceleration(ws_t, s.x, m.walls.dx, params.physics.c0)  # before walls were chains
 
-    shift = jnp.zeros_like(state.x).at[:, 0].add(0.6 * m.neighbours.skin)
+    # the fluid moved by 1.2 skins against the walls: a rebuild under every commit's rule (half
+    # a skin of any point's displacement before commit bc45118, a skin of two points' after)
+    shift = jnp.zeros_like(state.x).at[:, 0].add(1.2 * m.neighbours.skin)
     pieces = {
         "right-hand side": (jax.jit(lambda s, i: rhs(m, t, s, (params, i))), state, nbrs.idx),
         "  fields and ghost values": (jax.jit(lambda s, i: fields(m, t, s, params, i)[0]), state, nbrs.idx),
@@ -125,6 +136,26 @@ def main(argv=None) -> int:
         "diagnostics": (jax.jit(lambda s: diagnostics(s, t, params, m.gravity, 0)), state),
         "observables": (jax.jit(lambda s: observables(m, t, s, params)), state),
     }
+    if args.slots:
+        from jsph.pairs import pair_sum
+        from jsph.terms import point_values
+
+        def slots_only(fn):
+            def go(s, i):
+                f, _ = fields(m, t, s, params, i)
+                pts = point_values(f)
+                rec = {k: a[:n] for k, a in pts.items()}
+                return pair_sum(pairs_of(m.neighbours, i, 0, n, n + g), rec, pts, m.kernel, params.physics.eps, fn)
+
+            return jax.jit(go)
+
+        # the fields these read are the positions only: XLA leaves the ghost values out
+        pieces["  fluid slots: x, y and r"] = (slots_only(lambda v: v.dx * v.dy + v.r), state, nbrs.idx)
+        pieces["  fluid slots: and the kernel"] = (slots_only(lambda v: (v.w, v.grad)), state, nbrs.idx)
+    if hasattr(nbrs, "rebuilds"):  # jsph's cell list counts its builds: the rebuild must be one
+        f, *a = pieces["list rebuild"]
+        if int(f(*a).rebuilds) != int(nbrs.rebuilds) + 1:
+            raise SystemExit("the timed 'list rebuild' did not rebuild the list")
     print(f"{'piece':34s} {'min ms':>8s} {'median ms':>10s}")
     for name, (f, *a) in pieces.items():
         lo, med = timed(f, *a, calls=args.calls)

@@ -31,7 +31,8 @@ class NeighbourSpec(NamedTuple):
     Attributes:
       format: "dense" ([M, K] table) or "sparse" ([2, P] pairs).
       cutoff: interaction radius (m), the kernel's support.
-      skin: extra radius (m); the list is rebuilt when a point moved skin/2.
+      skin: extra radius (m); the list is rebuilt once two points may have neared each
+        other by the skin (jax-md's lists: once a point moved skin/2).
       lower: lower corner of the box that holds every point (m).
       size: side lengths of that box (m).
       capacity_multiplier: head-room of the allocated list over the current occupancy.

@@ -109,6 +109,12 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     bed = float(np.sum(rx[steps, REACTION.index("bottom")])) * dt
     piston = float(np.sum(rx[steps, REACTION.index("piston")] + r_still)) * dt
     r_excess = moving_average(t, rx[:, end], SENSOR_S) - r_still
+    # what the pressure line reads above the reaction, before the wave and after it has left
+    # the wall: the part of the line's impulse that is no load on the wall
+    line_over = o["force"] / rho0 - rx[:, end]
+    after = t > t_b
+    over_before = float(np.median(line_over[still])) / hydrostatic
+    over_after = float(np.median(line_over[after])) / hydrostatic if after.any() else float("nan")
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
     n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
@@ -169,7 +175,8 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
             "m³/s",
             "momentum conservation: the x-momentum Σ m u_x / ρ the fluid loses meanwhile",
             0.05,
-            note=f"{h / dx:.0f} particles over the depth",
+            note=f"{h / dx:.0f} particles over the depth; the line reads {over_after:+.1%} of ρ g h²/2 above "
+            f"the reaction after the wave, {over_before:+.1%} before",
         ),
         within(
             "wall impulse from its reaction, ∫(R_x - R_still) dt / ρ, over the same window (m³/s)",
@@ -205,6 +212,13 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
         reported("wall impulse against SGN's (m³/s)", impulse, ref_impulse, "m³/s", sgn_src),
         reported("still-water wall force / (ρ g h²/2) - 1", f_still / hydrostatic - 1, 0, "-", "hydrostatics"),
         reported("still-water wall reaction / (ρ g h²/2) - 1", r_still / hydrostatic - 1, 0, "-", "hydrostatics"),
+        reported(
+            "pressure line above the reaction after the reflection, (F - R_x) / (ρ g h²/2)",
+            over_after,
+            over_before,
+            "-",
+            "the same before the wave (the still-water window): what the line reads that the fluid's momentum does not",
+        ),
     )
     k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
     point = (e, eps, runup / h, f_max / unit_f, f_ref / unit_f)
