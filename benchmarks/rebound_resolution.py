@@ -28,6 +28,7 @@ COLUMNS = (
     ("largest wall reaction", "largest reaction / SGN's - 1", "ratio"),
     ("wall impulse from its reaction", "reaction impulse / momentum lost - 1", "ratio"),
     ("still-water wall force", "still-water force / (ρ g h²/2) - 1", "percent"),
+    ("pressure line above the reaction", "line - reaction after the wave (before) / (ρ g h²/2)", "percents"),
 )
 
 
@@ -43,6 +44,8 @@ def cell(m: dict | None, how: str) -> str:
         return f"{m['value'] / m['reference'] - 1:+.1%}"
     if how == "percent":
         return f"{m['value']:+.2%}"
+    if how == "percents":
+        return f"{m['value']:+.2%} ({m['reference']:+.2%})"
     if how == "pair":
         return f"{m['value']:.3f} ({m['reference']:.3f})"
     return f"{m['value']:.4g}"
