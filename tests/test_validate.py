@@ -157,6 +157,35 @@ def test_rebound_reads_the_reflection_window_and_the_momentum_lost():
     assert rebound.momentum_lost(snaps, mass, 1000.0, 3.0, 9.0)[1] == 4.0  # the run ended first
 
 
+def test_rebound_judges_the_twins_mean_and_notes_their_spread():
+    """Two twins whose largest force lies 6 % and 16 % above the reference: their mean (11 %)
+    fails the 10 % criterion, which the first alone passes; each judged measure's note gives
+    the sd and range over the twins, a ratio less one in that same form."""
+    from jsph.validate import rebound
+
+    h, g = 0.1, 9.81
+    unit_f, hydrostatic = g * h**2, 0.5 * g * h**2
+    q = {"runup": 0.02, "r2": 0.0196, "r3": 0.0197, "runup_sgn": 0.0196, "eps": 0.096, "f_ref": 0.2 * unit_f,
+         "p_max": 0.18 * g * h, "p_ref": 0.18 * g * h, "dip": 0.98, "dip_ref": 1.0, "n_peaks": 1, "n_ref": 1,
+         "impulse": 0.0151, "lost": 0.015, "impulse_r": 0.0151, "bed": 0.0, "piston": 0.0, "impulse_all": 0.015,
+         "r_max": 0.2 * unit_f, "ref_impulse": 0.0155, "r_still": hydrostatic, "over_after": 0.01,
+         "over_before": 0.001}  # fmt: skip
+    runs = [
+        rebound.Quantities(0.1, 0.01, 0.005, {**q, "f_max": 0.212 * unit_f, "f_still": 1.01 * hydrostatic}),
+        rebound.Quantities(0.1, 0.01, 0.005, {**q, "f_max": 0.232 * unit_f, "f_still": 1.03 * hydrostatic}),
+    ]
+    one = {m.name: m for m in rebound.judged(runs[0])}
+    force = "largest wall force above still water / ρ g h²"
+    assert one[force].passed and one[force].value == pytest.approx(0.212)
+    mean, spread = rebound.mean_over_twins(runs)
+    both = {m.name: m for m in rebound.judged(mean, spread, 2)}
+    assert both[force].value == pytest.approx(0.222) and not both[force].passed
+    assert both[force].note.startswith(f"sd {np.std([0.212, 0.232], ddof=1):.3g} over 2 twins, 0.212–0.232")
+    still = both["still-water wall force / (ρ g h²/2) - 1"]
+    assert still.value == pytest.approx(0.02) and "0.01–0.03" in still.note
+    assert both["run-up R (m)"].passed and "sd 0 over 2 twins" in both["run-up R (m)"].note
+
+
 def test_impact_ensemble_judges_the_twins_mean_within_its_standard_error():
     """The impact case's row over its twins: at 73 mm the mean first peak must lie in the
     measured 170 to the paper's highest computed 265 mbar and the mean plateau within 50 % of

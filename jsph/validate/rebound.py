@@ -9,11 +9,11 @@ gauge before the wall)."""
 from __future__ import annotations
 
 from functools import partial
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 
-from jsph import analysis, sgn
+from jsph import analysis, ensemble, sgn
 from jsph import wavemaker as wm
 from jsph.validate.core import Case, Measure, register, reported, row, two_panels, within
 from jsph.validate.soliton import soliton_run
@@ -24,6 +24,7 @@ SENSOR_S = 0.01  # s: the wall's records are read through a 10 ms moving average
 STILL_S = (0.2, 0.8)  # s: the wall's still-water load is the median over this time, before any wave is there
 # the walls whose reaction is recorded: the wall, and what else acts on the fluid
 REACTION = ("end", "bottom", "piston")
+TWINS = 4  # round-off twins (ρ0 × (1 + k 10⁻⁶)) a ratio's measures are the mean of, beyond the smoke size
 
 
 def moving_average(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
@@ -37,18 +38,32 @@ def rebound(tier: str) -> Case:
     """Run-up within 0.5 δx + 10 % of the third order, the largest wall force and foot
     pressure within 10 % of SGN's (the run-up's tolerance), the foot pressure's dip within
     0.05 of SGN's, the wall's impulse within 5 % of the momentum the fluid loses, and that of
-    its reaction (the force its ghosts exert) within 5 % too."""
+    its reaction (the force its ghosts exert) within 5 % too: each judged on the mean over
+    :data:`TWINS` round-off twins (one at the smoke size), its spread in the note. At h/10
+    one run's largest force and the line's impulse move by as much as their tolerance between
+    runs that differ by round-off alone (a/h = 0.1: +7.8 to +14.0 % of SGN's and +10.5 to
+    +13.7 % of the momentum lost over a ρ0 twin and a neighbour list rebuilt at other steps):
+    one run cannot be judged."""
     six = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
     ratios = {"smoke": [0.3], "quick": [0.1, 0.3, 0.5], "standard": six, "paper": six}
     dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
     length = SMOKE_LENGTH if tier == "smoke" else LENGTH
-    case = Case("rebound", f"Soliton run-up and wall load, δx = {dx} m, {length:g} m flume")
+    n = 1 if tier == "smoke" else TWINS
+    case = Case("rebound", f"Soliton run-up and wall load, δx = {dx} m, {length:g} m flume, {n} round-off twins")
     pts, records = [], []
     for e in ratios[tier]:
-        measures, base, point, record = reflection(e, dx, length, short=tier == "smoke")
-        case.rows.append(row(case.name, f"a/h = {e}", base, *measures))
-        pts.append(point)
-        records.append(record)
+        runs, bases = [], []
+        for k, extra in enumerate(ensemble.twins({}, n)):
+            run, base, point, record = reflection_run(e, dx, length, short=tier == "smoke", extra=extra)
+            runs.append(run)
+            bases.append(base)
+            if k == 0:  # the figure shows the first twin
+                pts.append(point)
+                records.append(record)
+        mean, spread = mean_over_twins(runs)
+        base = {**bases[0], "measures": [m for b in bases for m in b["measures"]]}
+        variant = f"a/h = {e}" + (f", mean over {n} twins" if n > 1 else "")
+        case.rows.append(row(case.name, variant, base, *judged(mean, spread, n)))
     case.figure = partial(plot, pts=pts, records=records)
     return case
 
@@ -58,6 +73,13 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     (m), with the configuration keys ``extra`` on top of the case's: (its measures, the run's
     figures, the figure's point, the force records). ``short`` ends the run 0.6 s after the
     crest's arrival (the smoke tier's), not once the reflection is over."""
+    run, base, point, record = reflection_run(e, dx, length, short, extra)
+    return judged(run), base, point, record
+
+
+def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = False, extra: Optional[dict] = None):
+    """:func:`reflection`'s run and what it measures: (its :class:`Quantities`, the run's
+    figures, the figure's point, the force records)."""
     h, g = 0.1, wm.G  # the depth of soliton_run's flume
     a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
     t_wall = wm.goring_crest_time(length, a, h)
@@ -121,108 +143,224 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     # the foot pressure's dip at the run-up's top, as a fraction of its largest
     top = int(np.argmax(moving_average(t, o["runup"], SENSOR_S)))
     dip, dip_ref = float(p_excess[top] / p_max), float(ref_p[np.argmax(ref.runup)] / p_ref)
+    q = {
+        "runup": runup, "r2": r2, "r3": r3, "runup_sgn": float(np.max(ref.runup)), "eps": eps,
+        "f_max": f_max, "f_ref": f_ref, "p_max": p_max, "p_ref": p_ref, "dip": dip, "dip_ref": dip_ref,
+        "n_peaks": n_peaks, "n_ref": n_ref, "impulse": impulse, "lost": lost, "impulse_r": impulse_r,
+        "bed": bed, "piston": piston, "impulse_all": impulse_all, "r_max": float(np.max(r_excess)),
+        "ref_impulse": ref_impulse, "f_still": f_still, "r_still": r_still,
+        "over_after": over_after, "over_before": over_before,
+    }  # fmt: skip
+    k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
+    point = (e, eps, runup / h, f_max / (g * h**2), f_ref / (g * h**2))
+    return (
+        Quantities(e, dx, y_foot, q),
+        base,
+        point,
+        (e, t - t[k0], excess / (g * h**2), ref.t - ref.t[k1], ref_excess / (g * h**2)),
+    )
+
+
+class Quantities(NamedTuple):
+    """What one reflection measures (``q``: name -> number), for a/h ``e`` at ``dx`` (m), the
+    foot's reading at ``y_foot`` (m); a mean over round-off twins has the same form."""
+
+    e: float
+    dx: float
+    y_foot: float
+    q: dict
+
+
+def mean_over_twins(runs: list) -> tuple[Quantities, dict]:
+    """The twins' mean :class:`Quantities` and each quantity's (sd, min, max) over them."""
+    keys = runs[0].q
+    values = {k: np.array([r.q[k] for r in runs], float) for k in keys}
+    spread = {
+        k: (float(np.std(v, ddof=1)) if len(v) > 1 else 0.0, float(np.min(v)), float(np.max(v)))
+        for k, v in values.items()
+    }
+    return runs[0]._replace(q={k: float(np.mean(v)) for k, v in values.items()}), spread
+
+
+def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tuple:
+    """The case's measures of one reflection's quantities, or of the twins' mean (``spread``
+    from :func:`mean_over_twins`: each measure's note then gives its sd and range over the
+    ``twins``)."""
+    q, e, dx, y_foot = run.q, run.e, run.dx, run.y_foot
+    h, g = 0.1, wm.G
     unit_f, unit_p = g * h**2, g * h
+    hydrostatic = 0.5 * g * h**2
     sgn_src = "Serre–Green–Naghdi reflection of Rayleigh's wave of the arriving crest (jsph.sgn, Δ = h/20)"
+    depth = f"{h / dx:.0f} particles over the depth"
     measures = (
         # judged against the third order: the second order leaves out 3ε³/4, which at
         # ε = 0.5 is 0.09 h, as large as the 10 % tolerance itself
-        Measure(
-            "run-up R (m)",
-            runup,
-            r3,
-            "m",
-            "Su & Mirie (1980), third order R/h = 2ε + ε²/2 + 3ε³/4, arriving crest (sech² fit, 2 m gauge)",
-            "within 0.5 δx + 10 %",
-            abs(runup - r3) < 0.5 * dx + 0.1 * r3,
+        (
+            "runup",
+            1.0,
+            Measure(
+                "run-up R (m)",
+                q["runup"],
+                q["r3"],
+                "m",
+                "Su & Mirie (1980), third order R/h = 2ε + ε²/2 + 3ε³/4, arriving crest (sech² fit, 2 m gauge)",
+                "within 0.5 δx + 10 %",
+                abs(q["runup"] - q["r3"]) < 0.5 * dx + 0.1 * q["r3"],
+            ),
         ),
-        reported("run-up against second order (m)", runup, r2, "m", "R/h = 2ε + ε²/2 (Su & Mirie 1980)"),
-        reported("run-up against SGN (m)", runup, float(np.max(ref.runup)), "m", sgn_src),
-        reported("arriving crest a/h", eps, e, "-", "the wave made"),
-        within(
-            "largest wall force above still water / ρ g h²",
-            f_max / unit_f,
-            f_ref / unit_f,
-            "-",
-            sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
-            0.10,
-            note=f"{h / dx:.0f} particles over the depth",
+        (
+            "runup",
+            1.0,
+            reported("run-up against second order (m)", q["runup"], q["r2"], "m", "R/h = 2ε + ε²/2 (Su & Mirie 1980)"),
         ),
-        within(
-            f"largest pressure at the wall's foot (y = {y_foot:g} m) above still water / ρ g h",
-            p_max / unit_p,
-            p_ref / unit_p,
-            "-",
-            sgn_src,
-            0.10,
-            note=f"{h / dx:.0f} particles over the depth",
+        ("runup", 1.0, reported("run-up against SGN (m)", q["runup"], q["runup_sgn"], "m", sgn_src)),
+        ("eps", 1.0, reported("arriving crest a/h", q["eps"], e, "-", "the wave made")),
+        (
+            "f_max",
+            unit_f,
+            within(
+                "largest wall force above still water / ρ g h²",
+                q["f_max"] / unit_f,
+                q["f_ref"] / unit_f,
+                "-",
+                sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
+                0.10,
+                note=depth,
+            ),
         ),
-        Measure(
-            "foot pressure at the run-up's top / its largest (the double peak's dip)",
-            dip,
-            dip_ref,
-            "-",
-            sgn_src + ": 0.99 at a/h = 0.3, 0.89 at 0.47, 0.77 at 0.6 (Lu et al. 2021, fig. 11b: "
-            "a double peak from a/h ≥ 0.4)",
-            "within 0.05 (half the dip at a/h = 0.5)",
-            abs(dip - dip_ref) < 0.05,
-            "" if abs(dip - dip_ref) < 0.05 else "the record rings (the column's acoustic modes)",
+        (
+            "p_max",
+            unit_p,
+            within(
+                f"largest pressure at the wall's foot (y = {y_foot:g} m) above still water / ρ g h",
+                q["p_max"] / unit_p,
+                q["p_ref"] / unit_p,
+                "-",
+                sgn_src,
+                0.10,
+                note=depth,
+            ),
         ),
-        reported("peaks of the foot pressure (dips of 5 % of its largest)", n_peaks, n_ref, "-", sgn_src),
-        within(
-            "wall impulse ∫(F - F_still) dt / ρ while F - F_still > 5 % of its largest (m³/s)",
-            impulse,
-            lost,
-            "m³/s",
-            "momentum conservation: the x-momentum Σ m u_x / ρ the fluid loses meanwhile",
-            0.05,
-            note=f"{h / dx:.0f} particles over the depth; the line reads {over_after:+.1%} of ρ g h²/2 above "
-            f"the reaction after the wave, {over_before:+.1%} before",
+        (
+            "dip",
+            1.0,
+            Measure(
+                "foot pressure at the run-up's top / its largest (the double peak's dip)",
+                q["dip"],
+                q["dip_ref"],
+                "-",
+                sgn_src + ": 0.99 at a/h = 0.3, 0.89 at 0.47, 0.77 at 0.6 (Lu et al. 2021, fig. 11b: "
+                "a double peak from a/h ≥ 0.4)",
+                "within 0.05 (half the dip at a/h = 0.5)",
+                abs(q["dip"] - q["dip_ref"]) < 0.05,
+                "" if abs(q["dip"] - q["dip_ref"]) < 0.05 else "the record rings (the column's acoustic modes)",
+            ),
         ),
-        within(
-            "wall impulse from its reaction, ∫(R_x - R_still) dt / ρ, over the same window (m³/s)",
-            impulse_r,
-            lost,
-            "m³/s",
-            "momentum conservation, as above; the reaction is the force the wall's ghosts exert on the fluid",
-            0.05,
-            note="the bed's and the piston's share, below, is the difference",
+        (
+            "n_peaks",
+            1.0,
+            reported("peaks of the foot pressure (dips of 5 % of its largest)", q["n_peaks"], q["n_ref"], "-", sgn_src),
         ),
-        reported(
-            "the bed's and the piston's reaction, ∫(R_x - R_still) dt / ρ, over the same window (m³/s)",
-            bed + piston,
-            0.0,
-            "m³/s",
-            "a level slip bed pushes no water along it; the piston has all but stopped "
-            f"(bed {bed:.3g}, piston {piston:.3g})",
+        (
+            "impulse",
+            1.0,
+            within(
+                "wall impulse ∫(F - F_still) dt / ρ while F - F_still > 5 % of its largest (m³/s)",
+                q["impulse"],
+                q["lost"],
+                "m³/s",
+                "momentum conservation: the x-momentum Σ m u_x / ρ the fluid loses meanwhile",
+                0.05,
+                note=f"{depth}; the line reads {q['over_after']:+.1%} of ρ g h²/2 above the reaction after the "
+                f"wave, {q['over_before']:+.1%} before",
+            ),
         ),
-        reported(
-            "the walls' reactions together, Σ_w ∫R_x dt / ρ, against the momentum lost (m³/s)",
-            impulse_all,
-            lost,
-            "m³/s",
-            "Newton's third law: exact to round-off (the x-weight is zero)",
+        (
+            "impulse_r",
+            1.0,
+            within(
+                "wall impulse from its reaction, ∫(R_x - R_still) dt / ρ, over the same window (m³/s)",
+                q["impulse_r"],
+                q["lost"],
+                "m³/s",
+                "momentum conservation, as above; the reaction is the force the wall's ghosts exert on the fluid",
+                0.05,
+                note="the bed's and the piston's share, below, is the difference",
+            ),
         ),
-        reported(
-            "largest wall reaction above still water / ρ g h²",
-            float(np.max(r_excess)) / unit_f,
-            f_ref / unit_f,
-            "-",
-            sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
+        (
+            None,
+            1.0,
+            reported(
+                "the bed's and the piston's reaction, ∫(R_x - R_still) dt / ρ, over the same window (m³/s)",
+                q["bed"] + q["piston"],
+                0.0,
+                "m³/s",
+                "a level slip bed pushes no water along it; the piston has all but stopped "
+                f"(bed {q['bed']:.3g}, piston {q['piston']:.3g})",
+            ),
         ),
-        reported("wall impulse against SGN's (m³/s)", impulse, ref_impulse, "m³/s", sgn_src),
-        reported("still-water wall force / (ρ g h²/2) - 1", f_still / hydrostatic - 1, 0, "-", "hydrostatics"),
-        reported("still-water wall reaction / (ρ g h²/2) - 1", r_still / hydrostatic - 1, 0, "-", "hydrostatics"),
-        reported(
-            "pressure line above the reaction after the reflection, (F - R_x) / (ρ g h²/2)",
-            over_after,
-            over_before,
-            "-",
-            "the same before the wave (the still-water window): what the line reads that the fluid's momentum does not",
+        (
+            "impulse_all",
+            1.0,
+            reported(
+                "the walls' reactions together, Σ_w ∫R_x dt / ρ, against the momentum lost (m³/s)",
+                q["impulse_all"],
+                q["lost"],
+                "m³/s",
+                "Newton's third law: exact to round-off (the x-weight is zero)",
+            ),
+        ),
+        (
+            "r_max",
+            unit_f,
+            reported(
+                "largest wall reaction above still water / ρ g h²",
+                q["r_max"] / unit_f,
+                q["f_ref"] / unit_f,
+                "-",
+                sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
+            ),
+        ),
+        (
+            "impulse",
+            1.0,
+            reported("wall impulse against SGN's (m³/s)", q["impulse"], q["ref_impulse"], "m³/s", sgn_src),
+        ),
+        (
+            "f_still",
+            hydrostatic,
+            reported("still-water wall force / (ρ g h²/2) - 1", q["f_still"] / hydrostatic - 1, 0, "-", "hydrostatics"),
+        ),
+        (
+            "r_still",
+            hydrostatic,
+            reported(
+                "still-water wall reaction / (ρ g h²/2) - 1", q["r_still"] / hydrostatic - 1, 0, "-", "hydrostatics"
+            ),
+        ),
+        (
+            "over_after",
+            1.0,
+            reported(
+                "pressure line above the reaction after the reflection, (F - R_x) / (ρ g h²/2)",
+                q["over_after"],
+                q["over_before"],
+                "-",
+                "the same before the wave (the still-water window): what the line reads that the fluid's momentum does "
+                "not",
+            ),
         ),
     )
-    k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
-    point = (e, eps, runup / h, f_max / unit_f, f_ref / unit_f)
-    return measures, base, point, (e, t - t[k0], excess / unit_f, ref.t - ref.t[k1], ref_excess / unit_f)
+    out = []
+    for key, scale, m in measures:
+        if spread is not None and key is not None and twins > 1:
+            sd, lo, hi = (v / scale for v in spread[key])
+            shift = -1.0 if m.name.endswith("- 1") else 0.0  # a ratio less one: its range the same way
+            text = f"sd {sd:.3g} over {twins} twins, {lo + shift:.4g}–{hi + shift:.4g}"
+            m.note = f"{text}; {m.note}" if m.note else text
+        out.append(m)
+    return tuple(out)
 
 
 def reflection_window(t: np.ndarray, excess: np.ndarray, level: float = 0.05) -> tuple[float, float]:
