@@ -24,6 +24,7 @@ SENSOR_S = 0.01  # s: the wall's records are read through a 10 ms moving average
 STILL_S = (0.2, 0.8)  # s: the wall's still-water load is the median over this time, before any wave is there
 # the walls whose reaction is recorded: the wall, and what else acts on the fluid
 REACTION = ("end", "bottom", "piston")
+H = 0.1  # m: the still-water depth of soliton_run's flume
 TWINS = 4  # round-off twins (ρ0 × (1 + k 10⁻⁶)) a ratio's measures are the mean of, beyond the smoke size
 
 
@@ -80,7 +81,7 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
 def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = False, extra: Optional[dict] = None):
     """:func:`reflection`'s run and what it measures: (its :class:`Quantities`, the run's
     figures, the figure's point, the force records)."""
-    h, g = 0.1, wm.G  # the depth of soliton_run's flume
+    h, g = H, wm.G
     a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
     t_wall = wm.goring_crest_time(length, a, h)
     euler = _euler_table()
@@ -152,12 +153,13 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
         "over_after": over_after, "over_before": over_before,
     }  # fmt: skip
     k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
-    point = (e, eps, runup / h, f_max / (g * h**2), f_ref / (g * h**2))
+    unit_f = g * h**2
+    point = (e, eps, runup / h, f_max / unit_f, f_ref / unit_f)
     return (
         Quantities(e, dx, y_foot, q),
         base,
         point,
-        (e, t - t[k0], excess / (g * h**2), ref.t - ref.t[k1], ref_excess / (g * h**2)),
+        (e, t - t[k0], excess / unit_f, ref.t - ref.t[k1], ref_excess / unit_f),
     )
 
 
@@ -187,7 +189,7 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
     from :func:`mean_over_twins`: each measure's note then gives its sd and range over the
     ``twins``)."""
     q, e, dx, y_foot = run.q, run.e, run.dx, run.y_foot
-    h, g = 0.1, wm.G
+    h, g = H, wm.G
     unit_f, unit_p = g * h**2, g * h
     hydrostatic = 0.5 * g * h**2
     sgn_src = "Serre–Green–Naghdi reflection of Rayleigh's wave of the arriving crest (jsph.sgn, Δ = h/20)"
@@ -356,7 +358,7 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
     for key, scale, m in measures:
         if spread is not None and key is not None and twins > 1:
             sd, lo, hi = (v / scale for v in spread[key])
-            shift = -1.0 if m.name.endswith("- 1") else 0.0  # a ratio less one: its range the same way
+            shift = m.value - q[key] / scale  # a measure that is the quantity less one: its range the same way
             text = f"sd {sd:.3g} over {twins} twins, {lo + shift:.4g}–{hi + shift:.4g}"
             m.note = f"{text}; {m.note}" if m.note else text
         out.append(m)
