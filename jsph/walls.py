@@ -740,3 +740,34 @@ def ghost_values(
     un = jnp.sum((u_m - ws_t.u_wall) * ws_t.normal, axis=-1, keepdims=True)
     u_g = u_m - 2.0 * un * ws_t.normal
     return u_g, rho_g, p_g, wetness
+
+
+def kernel_completeness(ws: WallSet, wall: int, x, vol, kernel: Kernel, eps: float, span: tuple[float, float]) -> float:
+    """The fraction of a uniform pressure that a straight wall's ghosts pass to the wall
+    over ``span`` = (s0, s1) (m along the wall from its first vertex, at rest), for fluid
+    at ``x`` [n, 2] (m) of volumes ``vol`` [n] (m²):
+
+      G = 2 Σ_i Σ_g V_i V_g (-∇_i W_ig · n) / (s1 - s0),
+
+    the sum over the ghosts behind the wall whose foot on it lies in the span, n the wall's
+    normal into the fluid. With the pressure force (P_i + P_j) ∇W, a pressure P held by
+    the fluid and its ghosts pushes that part of the wall with G P (s1 - s0): on the
+    particles' lattice G = 1 (to 10⁻⁴), and it falls as the first particles leave the wall
+    (continuum, Gaussian kernel: erfc(δ/ε) with the fluid a gap δ further off). A pressure
+    read from the particles (the wall's line, its probes) reads 1/G of the load its ghosts
+    take where the pressure is uniform across the kernel. Host side, float64."""
+    a, b = (np.asarray(v, float) for v in ws.walls[wall].vertices[:2])
+    tangent = (b - a) / np.linalg.norm(b - a)
+    normal = np.asarray(_left_normal(a, b))
+    reach = kernel.support * eps
+    g = np.asarray(ws.ghost_base, float)
+    depth, along = (g - a) @ normal, (g - a) @ tangent
+    g = g[(depth < 0) & (depth > -reach - ws.dx) & (along >= span[0]) & (along < span[1])]
+    x, vol = np.asarray(x, float), np.asarray(vol, float)
+    depth_x, along_x = (x - a) @ normal, (x - a) @ tangent
+    near = (depth_x < reach) & (along_x > span[0] - reach) & (along_x < span[1] + reach)
+    d = x[near, None, :] - g[None, :, :]  # [i, g, 2]
+    with jax.enable_x64(True):
+        factor = np.asarray(kernel.grad_factor(jnp.asarray(np.sqrt(np.sum(d**2, axis=-1))), eps))
+    push = vol[near, None] * ws.dx**2 * factor * (d @ normal)  # -∇_i W · n V_i V_g, [i, g]
+    return float(2.0 * np.sum(push) / (span[1] - span[0]))

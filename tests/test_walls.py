@@ -233,3 +233,26 @@ def test_walls_at_rest_are_computed_once_and_equal_their_moving_computation():
             assert a.dtype == b.dtype == dtype
             np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=0, atol=tol)
     assert scenes.build("impact", {"dx": 0.08}).model.walls.at_rest is None
+
+
+def test_kernel_completeness_is_one_on_the_lattice_and_falls_as_the_fluid_leaves_the_wall():
+    """A uniform pressure P held by the fluid and its ghosts pushes the wall with G P per
+    metre: G = 1 with the particles on their lattice (to the kernel's 10⁻⁴ truncation), and
+    with the fluid a gap δ further off, the continuum's erfc(δ/ε) for the Gaussian kernel
+    (its deficit 1 - G within 15 %: the lattice's sum over 1.33 particles per ε, 11 % at
+    δ = 0.05 δx); the end wall of the soliton flume, over its depth's middle."""
+    import math
+
+    dx = 0.01
+    cfg = {"dx": dx, "length": 2.5, "a": 0.001, "h": 0.1, "t_end": 0.1, "gauges": [0.5], "probes": []}
+    s = scenes.build("soliton", cfg)
+    ws, eps = s.model.walls, float(s.params.physics.eps)
+    x, vol = np.asarray(s.state.x, float), np.asarray(s.params.mass / s.state.rho, float)
+
+    def completeness(gap):
+        return wl.kernel_completeness(ws, ws.index("end"), x - [gap, 0.0], vol, s.model.kernel, eps, (0.02, 0.07))
+
+    assert completeness(0.0) == pytest.approx(1.0, abs=3e-4)
+    for gap in (0.05 * dx, 0.1 * dx):
+        continuum = 1.0 - math.erfc(gap / eps)
+        assert 1.0 - completeness(gap) == pytest.approx(continuum, rel=0.15)

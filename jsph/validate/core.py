@@ -87,9 +87,9 @@ def register(name: str):
     return add
 
 
-def reported(name: str, value: float, reference: Optional[float], unit: str, source: str) -> Measure:
+def reported(name: str, value: float, reference: Optional[float], unit: str, source: str, note: str = "") -> Measure:
     """A measure reported beside its reference, with no pass criterion."""
-    return Measure(name, value, reference, unit, source, "reported", None)
+    return Measure(name, value, reference, unit, source, "reported", None, note)
 
 
 def within(

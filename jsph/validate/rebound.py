@@ -14,6 +14,7 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from jsph import analysis, ensemble, sgn
+from jsph import walls as wl
 from jsph import wavemaker as wm
 from jsph.validate.core import Case, Measure, register, reported, row, two_panels, within
 from jsph.validate.soliton import soliton_run
@@ -26,6 +27,7 @@ STILL_S = (0.2, 0.8)  # s: the wall's still-water load is the median over this t
 REACTION = ("end", "bottom", "piston")
 H = 0.1  # m: the still-water depth of soliton_run's flume
 TWINS = 4  # round-off twins (ρ0 × (1 + k 10⁻⁶)) a ratio's measures are the mean of, beyond the smoke size
+LAYER = (0.2, 0.7)  # heights (in h) the wall's kernel completeness is read over: clear of its foot and the surface
 
 
 def moving_average(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
@@ -38,13 +40,16 @@ def moving_average(t: np.ndarray, x: np.ndarray, window: float) -> np.ndarray:
 def rebound(tier: str) -> Case:
     """Run-up within 0.5 δx + 10 % of the third order, the largest wall force and foot
     pressure within 10 % of SGN's (the run-up's tolerance), the foot pressure's dip within
-    0.05 of SGN's, the wall's impulse within 5 % of the momentum the fluid loses, and that of
-    its reaction (the force its ghosts exert) within 5 % too: each judged on the mean over
+    0.05 of SGN's, the wall's impulse within 5 % of the momentum the fluid loses, and its
+    reaction's (the force its ghosts exert: the load the fluid's momentum takes) largest value
+    within 10 % of SGN's force and its impulse within 5 % of the momentum lost: each judged on the mean over
     :data:`TWINS` round-off twins (one at the smoke size), its spread in the note. At h/10
     one run's largest force and the line's impulse move by as much as their tolerance between
     runs that differ by round-off alone (a/h = 0.1: +7.8 to +14.0 % of SGN's and +10.5 to
     +13.7 % of the momentum lost over a ρ0 twin and a neighbour list rebuilt at other steps):
-    one run cannot be judged."""
+    one run cannot be judged. The line reads the particles' pressure; the ghosts pass the part
+    G of it to the wall (:func:`jsph.walls.kernel_completeness`, reported: 1 on the lattice,
+    0.98 at h/10 once the wave has disordered the particles by the wall)."""
     six = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
     ratios = {"smoke": [0.3], "quick": [0.1, 0.3, 0.5], "standard": six, "paper": six}
     dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
@@ -138,6 +143,7 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
     after = t > t_b
     over_before = float(np.median(line_over[still])) / hydrostatic
     over_after = float(np.median(line_over[after])) / hydrostatic if after.any() else float("nan")
+    g_still, g_wave, g_after = layer_completeness(s, r.snapshots, (STILL_S, (t_a, t_b), (t_b, np.inf)))
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
     n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
@@ -151,6 +157,7 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
         "bed": bed, "piston": piston, "impulse_all": impulse_all, "r_max": float(np.max(r_excess)),
         "ref_impulse": ref_impulse, "f_still": f_still, "r_still": r_still,
         "over_after": over_after, "over_before": over_before,
+        "g_still": g_still, "g_wave": g_wave, "g_after": g_after,
     }  # fmt: skip
     k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
     unit_f = g * h**2
@@ -274,7 +281,8 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
                 "momentum conservation: the x-momentum Σ m u_x / ρ the fluid loses meanwhile",
                 0.05,
                 note=f"{depth}; the line reads {q['over_after']:+.1%} of ρ g h²/2 above the reaction after the "
-                f"wave, {q['over_before']:+.1%} before",
+                f"wave, {q['over_before']:+.1%} before; the wall's ghosts pass {q['g_wave']:.3f} of the particles' "
+                "pressure to it during the reflection (kernel completeness, 1 on the lattice)",
             ),
         ),
         (
@@ -316,12 +324,27 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
         (
             "r_max",
             unit_f,
-            reported(
+            within(
                 "largest wall reaction above still water / ρ g h²",
                 q["r_max"] / unit_f,
                 q["f_ref"] / unit_f,
                 "-",
                 sgn_src + f"; the record through a {SENSOR_S * 1e3:g} ms average",
+                0.10,
+                note=f"{depth}; the reaction is the load the fluid's momentum takes from the wall",
+            ),
+        ),
+        (
+            "g_wave",
+            1.0,
+            reported(
+                f"the wall's kernel completeness over {LAYER[0]:g}–{LAYER[1]:g} h during the reflection (the part "
+                "of the particles' pressure its ghosts pass to the wall)",
+                q["g_wave"],
+                1.0,
+                "-",
+                "the particles' lattice: 1 (jsph.walls.kernel_completeness)",
+                note=f"{q['g_still']:.4f} in still water, {q['g_after']:.4f} after the wave",
             ),
         ),
         (
@@ -362,6 +385,24 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
             text = f"sd {sd:.3g} over {twins} twins, {lo + shift:.4g}–{hi + shift:.4g}"
             m.note = f"{text}; {m.note}" if m.note else text
         out.append(m)
+    return tuple(out)
+
+
+def layer_completeness(s, snapshots: list, windows) -> tuple[float, ...]:
+    """The end wall's kernel completeness over :data:`LAYER` (:func:`jsph.walls.kernel_completeness`),
+    the median over the kept snapshots in each (t0, t1) of ``windows`` (s); nan where none is."""
+    ws, eps = s.model.walls, float(s.params.physics.eps)
+    wall, span = ws.index("end"), tuple(f * H for f in LAYER)
+    times = np.array([sn["t"] for sn in snapshots])
+    mass = np.asarray(s.params.mass, float)
+    out = []
+    for t0, t1 in windows:
+        g = [
+            wl.kernel_completeness(ws, wall, sn["x"], mass / np.asarray(sn["rho"]), s.model.kernel, eps, span)
+            for sn, t in zip(snapshots, times)
+            if t0 <= t <= t1
+        ]
+        out.append(float(np.median(g)) if g else float("nan"))
     return tuple(out)
 
 
