@@ -29,6 +29,7 @@ COLUMNS = (
     ("wall impulse from its reaction", "reaction impulse / momentum lost - 1", "ratio"),
     ("still-water wall force", "still-water force / (ρ g h²/2) - 1", "percent"),
     ("pressure line above the reaction", "line - reaction after the wave (before) / (ρ g h²/2)", "percents"),
+    ("the wall's kernel completeness", "the wall's kernel completeness during the reflection", "value"),
 )
 
 

@@ -169,7 +169,7 @@ def test_rebound_judges_the_twins_mean_and_notes_their_spread():
          "p_max": 0.18 * g * h, "p_ref": 0.18 * g * h, "dip": 0.98, "dip_ref": 1.0, "n_peaks": 1, "n_ref": 1,
          "impulse": 0.0151, "lost": 0.015, "impulse_r": 0.0151, "bed": 0.0, "piston": 0.0, "impulse_all": 0.015,
          "r_max": 0.2 * unit_f, "ref_impulse": 0.0155, "r_still": hydrostatic, "over_after": 0.01,
-         "over_before": 0.001, "g_still": 0.999, "g_wave": 0.98, "g_after": 0.982}  # fmt: skip
+         "over_before": 0.001, "g_still": 0.999, "g_wave": 0.98, "g_after": 0.982, "impulse_rg": 0.0152}  # fmt: skip
     runs = [
         rebound.Quantities(0.1, 0.01, 0.005, {**q, "f_max": 0.212 * unit_f, "f_still": 1.01 * hydrostatic}),
         rebound.Quantities(0.1, 0.01, 0.005, {**q, "f_max": 0.232 * unit_f, "f_still": 1.03 * hydrostatic}),

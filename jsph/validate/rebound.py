@@ -143,7 +143,12 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
     after = t > t_b
     over_before = float(np.median(line_over[still])) / hydrostatic
     over_after = float(np.median(line_over[after])) / hydrostatic if after.any() else float("nan")
-    g_still, g_wave, g_after = layer_completeness(s, r.snapshots, (STILL_S, (t_a, t_b), (t_b, np.inf)))
+    # the line reads the particles' pressure, the ghosts pass the part G of it to the wall:
+    # the line is the reaction over G, and its impulse that of R / G
+    times, g_t = layer_completeness(s, r.snapshots)
+    g_still, g_wave, g_after = (median_between(times, g_t, *w) for w in (STILL_S, (t_a, t_b), (t_b, np.inf)))
+    g_obs = np.interp(t, times, g_t)
+    impulse_rg = float(np.trapezoid(rx[over, end] / g_obs[over] - r_still / g_still, t[over]))
     f_max, f_ref = float(np.max(excess)), float(np.max(ref_excess))
     p_max, p_ref = float(np.max(p_excess)), float(np.max(ref_p))
     n_peaks, n_ref = len(sgn.peaks(t, p_excess)), len(sgn.peaks(ref.t, ref_p))
@@ -157,7 +162,7 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
         "bed": bed, "piston": piston, "impulse_all": impulse_all, "r_max": float(np.max(r_excess)),
         "ref_impulse": ref_impulse, "f_still": f_still, "r_still": r_still,
         "over_after": over_after, "over_before": over_before,
-        "g_still": g_still, "g_wave": g_wave, "g_after": g_after,
+        "g_still": g_still, "g_wave": g_wave, "g_after": g_after, "impulse_rg": impulse_rg,
     }  # fmt: skip
     k0, k1 = int(np.argmax(excess)), int(np.argmax(ref_excess))
     unit_f = g * h**2
@@ -335,6 +340,17 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
             ),
         ),
         (
+            "impulse_rg",
+            1.0,
+            reported(
+                "wall impulse from its reaction over the kernel completeness, ∫(R_x/G - R_still/G_still) dt / ρ (m³/s)",
+                q["impulse_rg"],
+                q["impulse"],
+                "m³/s",
+                "the line's impulse, above: the line reads the particles' pressure, of which the ghosts pass G",
+            ),
+        ),
+        (
             "g_wave",
             1.0,
             reported(
@@ -388,22 +404,23 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
     return tuple(out)
 
 
-def layer_completeness(s, snapshots: list, windows) -> tuple[float, ...]:
-    """The end wall's kernel completeness over :data:`LAYER` (:func:`jsph.walls.kernel_completeness`),
-    the median over the kept snapshots in each (t0, t1) of ``windows`` (s); nan where none is."""
+def layer_completeness(s, snapshots: list) -> tuple[np.ndarray, np.ndarray]:
+    """The end wall's kernel completeness over :data:`LAYER` (:func:`jsph.walls.kernel_completeness`)
+    at each kept snapshot: (their times (s), G)."""
     ws, eps = s.model.walls, float(s.params.physics.eps)
     wall, span = ws.index("end"), tuple(f * H for f in LAYER)
-    times = np.array([sn["t"] for sn in snapshots])
     mass = np.asarray(s.params.mass, float)
-    out = []
-    for t0, t1 in windows:
-        g = [
-            wl.kernel_completeness(ws, wall, sn["x"], mass / np.asarray(sn["rho"]), s.model.kernel, eps, span)
-            for sn, t in zip(snapshots, times)
-            if t0 <= t <= t1
-        ]
-        out.append(float(np.median(g)) if g else float("nan"))
-    return tuple(out)
+    g = [
+        wl.kernel_completeness(ws, wall, sn["x"], mass / np.asarray(sn["rho"]), s.model.kernel, eps, span)
+        for sn in snapshots
+    ]
+    return np.array([sn["t"] for sn in snapshots], float), np.array(g)
+
+
+def median_between(t: np.ndarray, x: np.ndarray, t0: float, t1: float) -> float:
+    """The median of ``x`` over t0 ≤ t ≤ t1 (nan where no t is)."""
+    inside = (t >= t0) & (t <= t1)
+    return float(np.median(x[inside])) if inside.any() else float("nan")
 
 
 def reflection_window(t: np.ndarray, excess: np.ndarray, level: float = 0.05) -> tuple[float, float]:
