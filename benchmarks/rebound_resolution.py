@@ -30,6 +30,7 @@ COLUMNS = (
     ("still-water wall force", "still-water force / (ρ g h²/2) - 1", "percent"),
     ("pressure line above the reaction", "line - reaction after the wave (before) / (ρ g h²/2)", "percents"),
     ("the wall's kernel completeness", "the wall's kernel completeness during the reflection", "value"),
+    ("wall impulse from its reaction over", "impulse of the reaction / G over the line's - 1", "ratio"),
 )
 
 
