@@ -1,7 +1,7 @@
 """The end wall's kernel completeness G in the rebound case's flume at rest, against time.
 
     python benchmarks/wall_completeness.py [--dx 0.01] [--t-end 2] [--every 0.25] \\
-        [--variant diffusion=\\"delta-sph\\" ...]
+        [--variant diffusion=\\"delta-sph\\" ...] [--record benchmarks/results/wall_completeness.json]
 
 G (:func:`jsph.walls.kernel_completeness`, over 0.2–0.7 h of the end wall) is the part of the
 particles' pressure the wall's ghosts pass to it: 1 on the particles' lattice, less as the
@@ -9,7 +9,8 @@ particles by the wall disorder, and what the wall's pressure line over-reads its
 (1/G; docs/wall-loads.md). The flume is the ``rebound`` case's (2.5 m, h = 0.1 m) with the
 piston all but still (a = 10⁻⁶ h): any fall of G is the model's own. Each ``--variant`` is a
 set of configuration keys (KEY=VALUE, JSON values, comma-separated) run beside the scene's
-defaults; one row per kept snapshot.
+defaults; one row per kept snapshot. ``--record`` writes the table with the command's
+provenance.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ import json
 
 import numpy as np
 
-from jsph.validate.rebound import H, layer_completeness
+from jsph import provenance
+from jsph.validate.rebound import LAYER, H, layer_completeness
 from jsph.validate.soliton import soliton_run
 
 
@@ -42,6 +44,7 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=2.0)
     ap.add_argument("--every", type=float, default=0.25)
     ap.add_argument("--variant", action="append", default=[], help="KEY=VALUE,... (JSON values)")
+    ap.add_argument("--record", help="write the table and its provenance to this JSON file")
     args = ap.parse_args()
     variants = [""] + args.variant
     columns = {}
@@ -55,6 +58,16 @@ def main() -> None:
     times = columns[names[0]][0]
     for k, t in enumerate(times):
         print(f"| {t:.2f} | " + " | ".join(f"{columns[n][1][k]:.4f}" for n in names) + " |")
+    if args.record:
+        rec = {
+            "dx": args.dx,
+            "span_over_h": list(LAYER),
+            "t": [float(t) for t in times],
+            "completeness": {n: [float(g) for g in columns[n][1]] for n in names},
+            "provenance": provenance.record(),
+        }
+        with open(args.record, "w") as f:
+            json.dump(rec, f, indent=1)
 
 
 if __name__ == "__main__":
