@@ -52,7 +52,8 @@ def main() -> None:
         t, g = completeness_in_still_water(args.dx, args.t_end, args.every, parse_variant(v))
         columns[v or "the scene's defaults"] = (t, g)
     names = list(columns)
-    print(f"δx = {args.dx} m (h/{H / args.dx:.0f}), the flume at rest; G over 0.2-0.7 h of the end wall")
+    span = f"{LAYER[0]:g}-{LAYER[1]:g} h"
+    print(f"δx = {args.dx} m (h/{H / args.dx:.0f}), the flume at rest; G over {span} of the end wall")
     print("| t (s) | " + " | ".join(names) + " |")
     print("|---|" + "---|" * len(names))
     times = columns[names[0]][0]

@@ -756,7 +756,9 @@ def kernel_completeness(ws: WallSet, wall: int, x, vol, kernel: Kernel, eps: flo
     (continuum, Gaussian kernel: erfc(δ/ε) with the fluid a gap δ further off). A pressure
     read from the particles (the wall's line, its probes) reads 1/G of the load its ghosts
     take where the pressure is uniform across the kernel. Host side, float64."""
-    a, b = (np.asarray(v, float) for v in ws.walls[wall].vertices[:2])
+    if len(ws.walls[wall].vertices) != 2:
+        raise ValueError(f"wall {ws.walls[wall].name!r}: the kernel completeness needs a straight wall (two vertices)")
+    a, b = (np.asarray(v, float) for v in ws.walls[wall].vertices)
     tangent = (b - a) / np.linalg.norm(b - a)
     normal = np.asarray(_left_normal(a, b))
     reach = kernel.support * eps

@@ -256,3 +256,9 @@ def test_kernel_completeness_is_one_on_the_lattice_and_falls_as_the_fluid_leaves
     for gap in (0.05 * dx, 0.1 * dx):
         continuum = 1.0 - math.erfc(gap / eps)
         assert 1.0 - completeness(gap) == pytest.approx(continuum, rel=0.15)
+
+
+def test_kernel_completeness_refuses_a_wall_that_is_not_straight():
+    ws = wl.make_wall_set((wl.wall("bed", [(0.0, 0.0), (1.0, 0.0), (2.0, 0.5)]),), [], 0.1)
+    with pytest.raises(ValueError, match="'bed'.*straight wall"):
+        wl.kernel_completeness(ws, 0, [[0.5, 0.1]], [0.01], None, 0.1, (0.0, 1.0))
