@@ -41,7 +41,7 @@ from jsph.solver import (
     check,
     observables,
     point_positions,
-    reaction_walls,
+    reaction_zeros,
     step_with_walls,
 )
 
@@ -143,12 +143,12 @@ def make_chunk(model: Model, length: int, *, remat_steps: bool = False, donate_l
             t = t0 + carry[2] * dt
             d = diagnostics(carry[0], t, params, model.gravity, jnp.where(taken, carry[4], 0))
             obs = observables(model, t, carry[0], params)
-            if carry[5].shape[0]:
-                obs = {**obs, "reaction": carry[5]}  # over the step that ended at t
+            if carry[5]["reaction"].shape[0]:
+                obs = {**obs, **carry[5]}  # over the step that ended at t
             return carry, (d, obs, taken)
 
         fail0 = Failure(jnp.int32(OK), t0, jnp.int32(0), state.x[0])
-        reaction0 = jnp.zeros((len(reaction_walls(model)), 3), state.x.dtype)
+        reaction0 = reaction_zeros(model, state.x.dtype)
         carry0 = (state, nbrs, jnp.int32(0), fail0, jnp.int32(0), reaction0)
         body = jax.checkpoint(one) if remat_steps else one
         (state, nbrs, steps, fail, _, _), (diag, obs, valid) = lax.scan(

@@ -13,6 +13,9 @@ Layout (later versions add groups, never rename)::
                                                      sensor's face (size m); p is the moving
                                                      average when one is asked for, p_raw
                                                      the per-step reading
+  /probes/NAME/{p_reaction, [p_reaction_raw]}        when the wall's reaction is recorded:
+                                                     the face's share of it (Pa), averaged
+                                                     alike
   /runup/{t, eta}                                    run-up above still water (m)
   /wall/{t, force, p_max, moment}  attrs y_bottom, y_top, wall
                                                      force (N/m), maximum pressure (Pa),

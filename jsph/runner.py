@@ -158,7 +158,7 @@ class Recorder:
             state = State(*(jax.numpy.asarray(ck[k], dtype) for k in ("x", "u", "rho")))
             step, next_snap, mult = ck["step"], ck["next_snapshot_step"], ck["capacity_multiplier"]
             if obs is not None and obs.probes:  # a scene without probes keeps its empty tail
-                tail = ck["probe_tail"].reshape((-1, len(obs.probes)))
+                tail = ck["probe_tail"].reshape((-1, obs.probe_columns))
             f.truncate(step)
         elif out is not None:
             f = RunFile(
@@ -255,8 +255,9 @@ def completed_run(setup, path: Optional[str]):
     if run_file_difference(setup, attrs) is not None or attrs.get("status") != "completed":
         return None
     obs = read_observed(path, observables.layout(setup.model.observers, setup.dt))
-    if "probes" in obs and "probes_raw" not in obs:  # not averaged (one step): the file keeps one
-        obs["probes_raw"] = obs["probes"]
+    for key in ("probes", "reaction_probes"):  # not averaged (one step): the file keeps one
+        if key in obs and f"{key}_raw" not in obs:
+            obs[f"{key}_raw"] = obs[key]
     last = read_final_state(path)
     dtype = setup.state.x.dtype
     state = State(*(np.asarray(last[k], dtype) for k in ("x", "u", "rho")))

@@ -625,7 +625,14 @@ def _observers(
         wall_names=tuple(names),
         reach=reach,
         reaction_walls=reaction,
+        probe_wall_ends=_ends(walls[probe_wall]) if probes else None,
     )
+
+
+def _ends(w) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The two ends (m, at rest) of the straight wall ``w``."""
+    (xa, ya), (xb, yb) = w.vertices
+    return ((float(xa), float(ya)), (float(xb), float(yb)))
 
 
 def _load_segment(sc: Scene, w, ghost_top: float):

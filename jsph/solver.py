@@ -27,6 +27,7 @@ from jsph.integrate import rk4_step
 from jsph.kernels import Kernel
 from jsph.neighbours import NeighbourSpec, outside_box, pairs_of
 from jsph.observables import Observers, observe
+from jsph.observables.probes import reaction_reading
 from jsph.terms import Fields, Physics, sum_rates
 from jsph.wavemaker import damping_factor
 
@@ -178,12 +179,15 @@ def wall_split(model: Model, walls: tuple[int, ...]) -> WallSplit:
 def rhs_and_reaction(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> tuple[State, Array]:
     """Time derivative of the fluid state and the reaction of the recorded walls.
 
-    ``args = (params, neighbour idx)``. The reaction of wall k, [K, 3], is the force the
-    fluid exerts on it (N/m, x and y) and that force's moment about the wall's foot
-    (N m/m, anticlockwise positive): minus the force its ghosts and its contact force exert
-    on the fluid, -Σ_i m_i a_i(wall k). It is what changes the fluid's momentum: summed over
-    all the walls, with the fluid's weight, it is dΣ m u/dt exactly (to round-off; outside a
-    damping zone, whose factor scales the accelerations after). [0, 3] when none is recorded.
+    ``args = (params, neighbour idx)``. The reaction, a dict (:func:`reaction_zeros`):
+    ``reaction`` [K, 3], of wall k the force the fluid exerts on it (N/m, x and y) and that
+    force's moment about the wall's foot (N m/m, anticlockwise positive): minus the force its
+    ghosts and its contact force exert on the fluid, -Σ_i m_i a_i(wall k). It is what changes
+    the fluid's momentum: summed over all the walls, with the fluid's weight, it is dΣ m u/dt
+    exactly (to round-off; outside a damping zone, whose factor scales the accelerations
+    after). [0, 3] when none is recorded. With the probes' wall among them,
+    ``reaction_probes`` [P] (Pa): each probe's share of that wall's normal reaction
+    (:func:`jsph.observables.probes.reaction_reading`).
     """
     params, idx = args
     n, g = model.n_fluid, model.n_ghosts
@@ -209,11 +213,27 @@ def rhs_and_reaction(model: Model, t: Array, state: State, args: tuple[Params, A
         arm = state.x[:, None, :] - wall_pivots(model, walls, t, params, dtype)[None, :, :]
         moment = jnp.sum(arm[..., 0] * on_fluid[..., 1] - arm[..., 1] * on_fluid[..., 0], axis=0)
         reaction = -jnp.concatenate([jnp.sum(on_fluid, axis=0), moment[:, None]], axis=-1)
+    out = {"reaction": reaction}
+    obs = model.observers
+    if obs is not None and obs.reads_reaction:
+        k = walls.index(obs.probe_wall)
+        load = -on_fluid[:, k, :] @ jnp.asarray(obs.wall_normal, dtype)
+        offset, _ = wl.wall_motion(model.walls.walls, t, params.walls, dtype)
+        out["reaction_probes"] = reaction_reading(obs, state.x, load, params.physics.eps, offset[obs.probe_wall])
     if model.damping is not None:
         end, length = model.damping
         du = du * damping_factor(state.x[:, 0], end, length)[:, None]
     velocity = state.u if rates.shift is None else state.u + rates.shift
-    return State(velocity, du, rates.drho), reaction
+    return State(velocity, du, rates.drho), out
+
+
+def reaction_zeros(model: Model, dtype) -> dict:
+    """The reaction :func:`rhs_and_reaction` returns, zero: ``reaction`` [K, 3] and, when the
+    probes read it, ``reaction_probes`` [P]."""
+    out = {"reaction": jnp.zeros((len(reaction_walls(model)), 3), dtype)}
+    if model.observers is not None and model.observers.reads_reaction:
+        out["reaction_probes"] = jnp.zeros((len(model.observers.probes),), dtype)
+    return out
 
 
 def rhs(model: Model, t: Array, state: State, args: tuple[Params, Array]) -> State:
@@ -246,17 +266,17 @@ def step_with_walls(
     """:func:`step`, the recorded walls' reaction, and the walls at the step's end (which
     :func:`check` then reads instead of computing them again).
 
-    The reaction (:func:`rhs_and_reaction`) is averaged over the step with the step's own
-    weights, [K, 3]: times δt it is the impulse that the step's momentum update holds, so
+    The reaction (:func:`rhs_and_reaction`, a dict) is averaged over the step with the
+    step's own weights: times δt it is the impulse that the step's momentum update holds, so
     the fluid's momentum changes by exactly what the walls and gravity give it.
     """
 
     def with_impulse(tt, y, a):  # y = (state, the reaction's impulse so far)
         return rhs_and_reaction(model, tt, y[0], a)
 
-    y0 = (state, jnp.zeros((len(reaction_walls(model)), 3), state.x.dtype))
+    y0 = (state, reaction_zeros(model, state.x.dtype))
     new, impulse = rk4_step(with_impulse, t, y0, params.dt, (params, idx))
-    reaction = impulse / params.dt
+    reaction = {k: v / params.dt for k, v in impulse.items()}
     ws_t = wl.wall_state(model.walls, t + params.dt, params.walls, state.x.dtype)
     x, u, hit = wl.reflect_into_domain(model.walls, ws_t, new.x, new.u)
     return State(x, u, new.rho), jnp.sum(hit).astype(jnp.int32), reaction, ws_t

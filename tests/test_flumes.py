@@ -112,6 +112,7 @@ def test_resume_gives_the_same_records(tmp_path):
         "gauges": [0.4],
         "probes": [0.02],
         "probe_average": 5,
+        "reaction": "end",  # the probes read it too, averaged alike
     }
     whole = tmp_path / "whole.h5"
     runner.run(scenes.build("soliton", cfg), out=str(whole))
@@ -131,7 +132,14 @@ def test_resume_gives_the_same_records(tmp_path):
     assert res.status == "completed"
     with h5py.File(whole, "r") as a, h5py.File(part, "r") as b:
         assert b.attrs["status"] == "completed"
-        for path in ("diagnostics/t", "diagnostics/kinetic_energy", "gauges/G1/eta", "probes/P1/p", "runup/eta"):
+        for path in (
+            "diagnostics/t",
+            "diagnostics/kinetic_energy",
+            "gauges/G1/eta",
+            "probes/P1/p",
+            "probes/P1/p_reaction",
+            "runup/eta",
+        ):
             np.testing.assert_allclose(b[path][()], a[path][()], rtol=1e-9, atol=1e-12, err_msg=path)
         assert sorted(a["snapshots"]) == sorted(b["snapshots"])
         last = sorted(a["snapshots"])[-1]

@@ -133,3 +133,47 @@ def test_the_reaction_is_recorded_and_a_bad_wall_is_named(tmp_path):
     assert scenes.build(sc, {"dx": 0.05}).model.observers.reaction_walls == (2,)
     with pytest.raises(ConfigError, match=r"\[reaction\] walls"):
         dataclasses.replace(scenes.load("still-water"), reaction={"walls": ["right", "right"]})
+
+
+def reflected_hydrostatics(y: np.ndarray, h: float, sigma: float) -> np.ndarray:
+    """What a point probe at height ``y`` (m) of a vertical wall reads of still water's
+    reaction (over ρ g h) when the load, ρ g (h - y) per metre of height, is spread by a normal
+    distribution of deviation ``sigma`` (m) reflected at the wall's foot: the load's even
+    extension (h - |u|)/h against the normal density about y, integrated numerically (far
+    below the surface)."""
+    u = np.linspace(-8.0 * sigma, h, 200001)
+    out = []
+    for yk in np.atleast_1d(y):
+        density = np.exp(-0.5 * ((u - yk) / sigma) ** 2) / (np.sqrt(2.0 * np.pi) * sigma)
+        out.append(np.trapezoid((h - np.abs(u)) / h * density, u))
+    return np.asarray(out)
+
+
+def test_the_probes_read_the_reaction_of_still_water_as_hydrostatics_spread_along_the_wall():
+    """Point probes on the right wall of the dam-break-wall tank filled and at rest (H/20),
+    reading the wall's reaction (``reaction_probes``): after 20 steps, each reads ρ g (H - y)
+    spread by the kernel's deviation along a line, σ = ε/√2, reflected at the foot
+    (:func:`reflected_hydrostatics`) within 0.005 ρ g H (the whole reaction is 0.2 % above
+    ρ g H²/2 at H/20, 0.5 % at H/10, where the readings' excess reaches 0.0044); and probes
+    every σ/2 up the wall, summed over their spacing, give the wall's normal reaction to
+    float32's round-off (10⁻⁵)."""
+    H, dx = 0.6, 0.03
+    spacing = 0.5 * (1.33 * dx) / np.sqrt(2.0)
+    heights = list(np.arange(0.5, 1.6 / spacing) * spacing)
+    s = scenes.build(
+        "dam-break-wall",
+        {"width": 5.366 * H, "dx": dx, "probes": heights, "probe_size": 0.0, "reaction": "right"},
+    )
+    obs = s.model.observers
+    assert obs.reads_reaction and obs.probe_columns == 2 * len(heights)
+    sigma = float(s.params.physics.eps) / np.sqrt(2.0)
+    assert sigma == pytest.approx(2.0 * spacing, rel=1e-3)
+    out = Driver.start(s.model, s.params, s.dt, s.state, length=20).advance(s.state, 0, 20)
+    rho_g = float(s.params.physics.rho0) * float(s.params.physics.g)
+    p = np.asarray(out.obs["reaction_probes"])[-1] / (rho_g * H)
+    fx = float(np.asarray(out.obs["reaction"])[-1, 0, 0])
+    assert abs(np.sum(p) * spacing * rho_g * H / fx - 1.0) < 1e-5  # float32 sums
+    y = np.asarray(heights)
+    below = y < H - 3.0 * sigma
+    err = p[below] - reflected_hydrostatics(y[below], H, sigma)
+    assert np.max(np.abs(err)) < 0.005, err

@@ -200,10 +200,14 @@ def test_impact_ensemble_judges_the_twins_mean_within_its_standard_error():
 
     heights = [0.053, 0.073, 0.093]
 
-    def members(peaks, plateaus):
+    def members(peaks, plateaus, reaction_peaks=(0.0,) * 4):
+        """Per member, both readings: the fitted pressure's and the reaction's (its own peaks)."""
         return [
-            {z: {"first_peak": 100.0 * pk, "plateau": 100.0 * pl, "impulse": 300.0} for z in heights}
-            for pk, pl in zip(peaks, plateaus)
+            {
+                tag: {z: {"first_peak": 100.0 * pk, "plateau": 100.0 * pl, "impulse": 300.0} for z in heights}
+                for tag, pk in (("", pk), (" (reaction)", rk))
+            }
+            for pk, pl, rk in zip(peaks, plateaus, reaction_peaks)
         ]
 
     base = {"dx": 0.02, "n_particles": 10, "steps": 5, "wall_time_s": 2.0, "steps_per_s": 2.5, "measures": []}
@@ -214,22 +218,29 @@ def test_impact_ensemble_judges_the_twins_mean_within_its_standard_error():
         return {m.name: m for m in r["measures"] if m.passed is not None}
 
     # mean 165, sd 12.9: 2 sd/√4 = 12.9 widens 170 down to 157.1; plateau mean 30 within 25 + 12.9 of 50
-    ok = judged(members([150, 160, 170, 180], [20, 30, 30, 40]))
+    # (the reaction's reading: peaks 50 mbar lower, 115 ± 12.9 mbar, which fail)
+    ok = judged(members([150, 160, 170, 180], [20, 30, 30, 40], [100, 110, 120, 130]))
     assert set(ok) == {
         "first peak at 73 mm, mean over the twins (mbar)",
         "plateau at 73 mm, mean over the twins (mbar)",
+        "first peak at 73 mm (reaction), mean over the twins (mbar)",
+        "plateau at 73 mm (reaction), mean over the twins (mbar)",
     }
-    assert all(m.passed for m in ok.values())
+    assert [name for name, m in ok.items() if not m.passed] == [
+        "first peak at 73 mm (reaction), mean over the twins (mbar)"
+    ]
     assert ok["first peak at 73 mm, mean over the twins (mbar)"].value == pytest.approx(165.0)
+    assert ok["first peak at 73 mm (reaction), mean over the twins (mbar)"].value == pytest.approx(115.0)
     # the same spread 50 mbar lower, and a plateau of 10 ± 1: both fail
     bad = judged(members([100, 110, 120, 130], [9, 10, 10, 11]))
     assert not any(m.passed for m in bad.values())
     # the figure: each probe's band over the twins, each from its own impact
     t = np.linspace(-0.01, 0.05, 61)
-    traces = [{z: (t, 1e4 * np.exp(-(((t - 0.002 * k) / 0.01) ** 2))) for z in heights} for k in range(4)]
+    each = [{z: (t, 1e4 * np.exp(-(((t - 0.002 * k) / 0.01) ** 2))) for z in heights} for k in range(4)]
     fig, ax = plt.subplots()
-    impact.plot(ax, traces, heights)
-    assert len(ax.collections) == 3 and len(ax.lines) == 5
+    impact.plot(ax, [{"": tr, " (reaction)": tr} for tr in each], heights)
+    assert len(fig.axes) == 2  # the fitted pressure's panel and the reaction's
+    assert all(len(a.collections) == 3 and len(a.lines) == 5 for a in fig.axes)
     plt.close(fig)
 
 

@@ -91,6 +91,9 @@ class Observers:
       reaction_walls: indices of the walls whose reaction — the force and moment the fluid
         exerts on them through their ghosts and contact force, the step's mean — is recorded
         (:func:`jsph.solver.rhs_and_reaction`; computed in the step, not here).
+      probe_wall_ends: the ends ((x, y), (x, y)) (m, at rest) of the probes' straight wall, or
+        None; when that wall's reaction is recorded, the probes also read it (see
+        :attr:`reads_reaction`).
     """
 
     h: float
@@ -110,6 +113,19 @@ class Observers:
     wall_names: tuple[str, ...] = ()
     reach: float = 0.0
     reaction_walls: tuple[int, ...] = ()
+    probe_wall_ends: Optional[tuple[tuple[float, float], tuple[float, float]]] = None
+
+    @property
+    def reads_reaction(self) -> bool:
+        """Whether the probes also read the wall's reaction (``reaction_probes``, see
+        :func:`jsph.observables.probes.reaction_reading`): they have a wall whose reaction is
+        recorded."""
+        return bool(self.probes) and self.probe_wall_ends is not None and self.probe_wall in self.reaction_walls
+
+    @property
+    def probe_columns(self) -> int:
+        """The probes' averaged columns: the fit's reading per probe, then the reaction's."""
+        return len(self.probes) * (2 if self.reads_reaction else 1)
 
     def near_wall_capacity(self, n_fluid: int) -> int:
         """How many particles the probes' and the wall load's sums take (see

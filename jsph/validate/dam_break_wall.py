@@ -25,6 +25,12 @@ the largest half-unit difference from De Courcy's is 0.03 ρgH at 0.06 m and 0.0
 with it, 0.11 and 0.08 without, and at H/80 0.01 and 0.01 against 0.03 and 0.01
 (``docs/dam-break-wall.md``).
 
+Each probe is read twice, and each reading judged alike: the wall's fitted pressure over the
+sensor's face (``probes``) and its share of the wall's reaction (``reaction_probes``, the
+run records the right wall's reaction; :func:`jsph.observables.probes.reaction_reading`),
+the load that changes the fluid's momentum, which the fitted pressure reads over the kernel
+completeness of the wall's layer (docs/wall-loads.md).
+
 Beyond the quick tier the run has :data:`TWINS` - 1 round-off twins (ρ0 × (1 + k 10⁻⁶)),
 and P1's first peak and plateau are reported as the ensemble's mean and standard deviation."""
 
@@ -34,7 +40,7 @@ from functools import partial
 
 import numpy as np
 
-from jsph.validate.core import Case, Measure, reference_csv, register, reported, row, run_scene
+from jsph.validate.core import Case, Measure, reference_csv, register, reported, row, run_scene, two_panels
 
 LAB = "dam_break_buchner_2002/pressure_p1.csv"
 SOURCE = f"Buchner (2002), jsph/data/{LAB}"
@@ -108,18 +114,23 @@ def rms_difference(t, p, t_lab, p_lab) -> float:
     return float(np.sqrt(np.mean((p[w] - np.interp(t[w], t_lab, p_lab)) ** 2))) if w.any() else float("nan")
 
 
+READINGS = {"": "probes", " (reaction)": "reaction_probes"}  # name tag: the record each reading is in
+
+
 @register("dam-break-wall")
 def dam_break_wall(tier: str) -> Case:
-    """The probes of one run (and its twins) against the laboratory's P1 and De Courcy's sensors."""
+    """The probes of one run (and its twins) against the laboratory's P1 and De Courcy's
+    sensors, each probe read twice: the wall's fitted pressure (``probes``) and its share of
+    the wall's reaction (``reaction_probes``, tagged "(reaction)")."""
     H = 0.6
     dx = {"smoke": H / 10, "quick": H / 20, "standard": H / 40, "paper": H / 80}[tier]
     t_end = {"smoke": 0.3, "quick": 1.8, "standard": 1.8, "paper": 1.8}[tier]
     case = Case("dam-break-wall", f"Dam break on a wall, H = {H} m, δx = H/{H / dx:.0f}, {t_end:g} s")
     t_lab, p_lab = laboratory()
     members = 1 if tier in ("smoke", "quick") else TWINS
-    records = []
+    records = []  # per twin: (t, {tag: {probe: p}})
     for k in range(members):
-        cfg = {"dx": dx, "t_end": t_end, "snapshot_every": t_end, "probes": list(SENSORS.values())}
+        cfg = {"dx": dx, "t_end": t_end, "snapshot_every": t_end, "probes": list(SENSORS.values()), "reaction": "right"}
         if k:
             cfg["rho0"] = 1000.0 * (1.0 + k * 1e-6)
         s, r, base_k = run_scene("dam-break-wall", cfg)
@@ -127,23 +138,51 @@ def dam_break_wall(tier: str) -> Case:
         scale = np.sqrt(float(s.config.g) / H)
         t = np.asarray(o["t"]) * scale
         # in the laboratory's ρgH (ρ = 1000 kg/m³) for every twin, whose ρ0 differs by 10⁻⁶
-        p = np.asarray(o["probes"]).reshape(len(t), -1) / (1000.0 * float(s.config.g) * H)
-        records.append((t, dict(zip(SENSORS, p.T))))
+        read = {
+            tag: dict(zip(SENSORS, (np.asarray(o[key]).reshape(len(t), -1) / (1000.0 * float(s.config.g) * H)).T))
+            for tag, key in READINGS.items()
+        }
+        records.append((t, read))
         if k == 0:
             base = base_k
-    t, p = records[0]
-    mine, lab = readings(t, p["P1"]), readings(t_lab, p_lab)
-    rms = rms_difference(t, p["P1"], t_lab, p_lab)
     resolution = int(round(H / dx))
-    theirs = readings(*peer(resolution)) if resolution in PEER_RESOLUTIONS else None
     # Ritter's depth of the surge where it meets the wall, (2√(gH) - x/t)²/(9g) at x = 3.366 H
     # from the gate (the column's front face) at t √(g/H) = 3.5: 0.12 H
     layer = (2.0 - 3.366 / 3.5) ** 2 / 9.0 * H
     why = f"δx = H/{resolution}: the surge meets the wall {layer / dx:.1f} δx deep (Ritter)"
+    measures = []
+    for tag in READINGS:
+        measures += reading_measures(records, tag, t_lab, p_lab, why)
+    theirs = readings(*peer(resolution)) if resolution in PEER_RESOLUTIONS else None
+    if theirs is not None:  # Marrone's δ-SPH at the same δx, reported beside
+        lab = readings(t_lab, p_lab)
+        measures += [
+            reported(
+                f"{name} at P1, δ-SPH at H/{resolution} (reference: the laboratory's)",
+                theirs[name],
+                lab[name],
+                "-",
+                PEER_SOURCE,
+            )
+            for name in ("plateau mean", "plateau sd", "second peak time")
+        ]
+    shifting = f", shifting A = {s.config.shift:g}" if s.config.shifting else ""
+    case.rows.append(row(case.name, "Rusanov + Δρ" + shifting, base, *measures))
+    label = f"jsph, δx = H/{resolution}"
+    twin = peer(resolution) if theirs is not None else None
+    case.figure = partial(plot, records=records, peer=twin, t_lab=t_lab, p_lab=p_lab, label=label)
+    return case
+
+
+def reading_measures(records: list, tag: str, t_lab, p_lab, why: str) -> list[Measure]:
+    """The judged and reported measures of one reading of the probes (``tag``: "" for the
+    fitted pressure, " (reaction)" for the reaction's) over the run and its twins."""
+    t, p = records[0][0], records[0][1][tag]
+    mine, lab = readings(t, p["P1"]), readings(t_lab, p_lab)
     ok = abs(mine["arrival"] - lab["arrival"]) < 0.1
     measures = [
         Measure(
-            "arrival at P1, t √(g/H) of the first p > 0.1 ρgH",
+            f"arrival at P1{tag}, t √(g/H) of the first p > 0.1 ρgH",
             mine["arrival"],
             lab["arrival"],
             "-",
@@ -165,7 +204,7 @@ def dam_break_wall(tier: str) -> Case:
             note = "" if ok else f"{gap[k]:+.3f} over {WINDOWS[k][0]:g}-{WINDOWS[k][1]:g}; {why}"
         measures.append(
             Measure(
-                f"{name} ({height:g} m): largest difference of the half-unit means over t √(g/H) = "
+                f"{name} ({height:g} m){tag}: largest difference of the half-unit means over t √(g/H) = "
                 f"{WINDOWS[0][0]:g}-{WINDOWS[-1][1]:g} / ρgH",
                 worst,
                 0.0,
@@ -177,86 +216,79 @@ def dam_break_wall(tier: str) -> Case:
             )
         )
     measures += [
-        reported("first peak at P1 / ρgH (one run)", mine["first peak"], lab["first peak"], "-", SOURCE),
+        reported(f"first peak at P1{tag} / ρgH (one run)", mine["first peak"], lab["first peak"], "-", SOURCE),
         reported(
-            "plateau at P1, mean p / ρgH over t √(g/H) = 3.5-5.0",
+            f"plateau at P1{tag}, mean p / ρgH over t √(g/H) = 3.5-5.0",
             mine["plateau mean"],
             lab["plateau mean"],
             "-",
             SOURCE,
         ),
-        reported("plateau at P1, standard deviation / ρgH", mine["plateau sd"], lab["plateau sd"], "-", SOURCE),
+        reported(f"plateau at P1{tag}, standard deviation / ρgH", mine["plateau sd"], lab["plateau sd"], "-", SOURCE),
         reported(
-            "second peak at P1 (the jet's return), t √(g/H)",
+            f"second peak at P1{tag} (the jet's return), t √(g/H)",
             mine["second peak time"],
             lab["second peak time"],
             "-",
             SOURCE,
         ),
         reported(
-            f"RMS difference at P1 from the record over t √(g/H) = {RMS_WINDOW[0]:g}-{RMS_WINDOW[1]:g} / ρgH",
-            rms,
+            f"RMS difference at P1{tag} from the record over t √(g/H) = {RMS_WINDOW[0]:g}-{RMS_WINDOW[1]:g} / ρgH",
+            rms_difference(t, p["P1"], t_lab, p_lab),
             0.0,
             "-",
             SOURCE,
         ),
     ]
+    members = len(records)
     if members > 1:
-        each = [readings(tk, pk["P1"]) for tk, pk in records]
+        twins = "round-off twins ρ0 × (1 + k 10⁻⁶)"
+        each = [readings(tk, rk[tag]["P1"]) for tk, rk in records]
         for name in ("first peak", "plateau mean"):
             v = np.array([e[name] for e in each])
             measures += [
-                reported(f"{name} at P1 / ρgH, mean of {members} twins", float(v.mean()), lab[name], "-", SOURCE),
+                reported(f"{name} at P1{tag} / ρgH, mean of {members} twins", float(v.mean()), lab[name], "-", SOURCE),
                 reported(
-                    f"{name} at P1 / ρgH, standard deviation of {members} twins",
-                    float(v.std(ddof=1)),
-                    None,
-                    "-",
-                    "round-off twins ρ0 × (1 + k 10⁻⁶)",
-                ),
-            ]
-        for name in COMPUTED_AT:
-            v = np.array([np.max(np.abs(gaps(tk, pk[name], SENSORS[name]))) for tk, pk in records])
-            twins = "round-off twins ρ0 × (1 + k 10⁻⁶)"
-            measures += [
-                reported(
-                    f"{name}: largest difference from De Courcy's, mean of {members} twins",
-                    float(v.mean()),
-                    0.0,
-                    "-",
-                    COMPUTED_SOURCE,
-                ),
-                reported(
-                    f"{name}: largest difference, standard deviation of {members} twins",
+                    f"{name} at P1{tag} / ρgH, standard deviation of {members} twins",
                     float(v.std(ddof=1)),
                     None,
                     "-",
                     twins,
                 ),
             ]
-    if theirs is not None:  # Marrone's δ-SPH at the same δx, reported beside
-        measures += [
-            reported(
-                f"{name} at P1, δ-SPH at H/{resolution} (reference: the laboratory's)",
-                theirs[name],
-                lab[name],
-                "-",
-                PEER_SOURCE,
-            )
-            for name in ("plateau mean", "plateau sd", "second peak time")
-        ]
-    shifting = f", shifting A = {s.config.shift:g}" if s.config.shifting else ""
-    case.rows.append(row(case.name, "Rusanov + Δρ" + shifting, base, *measures))
-    label = f"jsph, δx = H/{resolution}"
-    twin = peer(resolution) if theirs is not None else None
-    case.figure = partial(plot, records=records, peer=twin, t_lab=t_lab, p_lab=p_lab, label=label)
-    return case
+        for name in COMPUTED_AT:
+            v = np.array([np.max(np.abs(gaps(tk, rk[tag][name], SENSORS[name]))) for tk, rk in records])
+            measures += [
+                reported(
+                    f"{name}{tag}: largest difference from De Courcy's, mean of {members} twins",
+                    float(v.mean()),
+                    0.0,
+                    "-",
+                    COMPUTED_SOURCE,
+                ),
+                reported(
+                    f"{name}{tag}: largest difference, standard deviation of {members} twins",
+                    float(v.std(ddof=1)),
+                    None,
+                    "-",
+                    twins,
+                ),
+            ]
+    return measures
 
 
 def plot(ax, records, t_lab, p_lab, label, peer=None) -> None:
-    """The probes' pressure against time: P1 (its twins' band, where there are twins) with the
-    laboratory and Marrone's δ-SPH at the same δx (where there is one), and P2, P3 with De
-    Courcy's δ-SPH at their heights."""
+    """The probes' pressure against time, the fitted pressure on the left and the reaction's
+    reading on the right: P1 (its twins' band, where there are twins) with the laboratory
+    and Marrone's δ-SPH at the same δx (where there is one), and P2, P3 with De Courcy's
+    δ-SPH at their heights."""
+    for ax_k, (tag, title) in zip(two_panels(ax), (("", "fitted pressure"), (" (reaction)", "the reaction's reading"))):
+        draw_reading(ax_k, [(tk, rk[tag]) for tk, rk in records], t_lab, p_lab, label, peer)
+        ax_k.set_title(f"probes: {title}", fontsize=9)
+
+
+def draw_reading(ax, records, t_lab, p_lab, label, peer=None) -> None:
+    """One reading of the probes (``records``: per twin, (t, {probe: p})) against time."""
     t, p = records[0]
     if len(records) > 1:
         n = min(len(tk) for tk, _ in records)

@@ -12,8 +12,10 @@ to its gauge there); over the members, at 73 mm (the paper's sec. 5.4 compares t
 mean first peak between the measured 170 mbar and the paper's highest computed 265 mbar and
 the mean plateau within ±50 % of the measured 50 mbar, each band widened by two standard
 errors of the ensemble's mean (sd / √n): the spread of the twins is the criterion's basis.
-The smoke size (one run, 0.3 s) ends long before the crest reaches the gauge: only its
-gauge is read, not judged."""
+Each probe is read twice, each reading judged alike: the wall's fitted pressure over the
+sensor's face and its share of the end wall's reaction (the run records it;
+:func:`jsph.observables.probes.reaction_reading`), tagged "(reaction)". The smoke size (one
+run, 0.3 s) ends long before the crest reaches the gauge: only its gauge is read, not judged."""
 
 from __future__ import annotations
 
@@ -23,13 +25,14 @@ import numpy as np
 
 from jsph import analysis, ensemble
 from jsph import wavemaker as wm
-from jsph.validate.core import Case, Measure, kept_run, register, reported, row, run_scene, within
+from jsph.validate.core import Case, Measure, kept_run, register, reported, row, run_scene, two_panels, within
 
 PAPER_IMPACT = {"first_peak_mbar": 170.0, "plateau_mbar": 50.0}  # measured (Lu et al. 2021, sec. 5.4)
 PAPER_COMPUTED_MAX = 265.0  # mbar, the paper's highest computed first peak (175-265 mbar)
 PAPER = "Lu et al. (2021) sec. 5.4, measured at 73 mm"
 SENSOR_WINDOW = 0.0006  # s: the paper's 5 δt at δx = 2.5 mm
 TRACE = (-0.01, 0.05)  # s about each member's own impact, for the figure
+READINGS = {"": "probes_raw", " (reaction)": "reaction_probes_raw"}  # name tag: each reading's raw record
 
 
 @register("impact")
@@ -39,28 +42,30 @@ def impact(tier: str) -> Case:
     t_end = {"smoke": 0.3, "quick": 9.5, "standard": 9.5, "paper": 9.5}[tier]  # the impact is over by 9.0 s
     n = 1 if tier == "smoke" else 4
     case = Case("impact", f"Wave impact, δx = {dx} m, {t_end:g} s, {n} round-off twin{'s' if n > 1 else ''}")
-    readings = []  # per member: {height: impact_pressure dict}
-    traces = []  # per member: {height: (t - t_impact, p)}
+    readings = []  # per member: {tag: {height: impact_pressure dict}}
+    traces = []  # per member: {tag: {height: (t - t_impact, p)}}
     heights, bases = [], []
-    for k, cfg in enumerate(ensemble.twins({"dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0}, n)):
+    run = {"dx": dx, "t_end": t_end, "snapshot_every": t_end, "cfl": 1.0, "reaction": "end"}
+    for k, cfg in enumerate(ensemble.twins(run, n)):
         s, r, base = run_scene("impact", cfg, out=kept_run(f"impact_{tier}_{k:03d}"))
         bases.append(base)
         o = r.observables
         t = np.asarray(o["t"])
         g_crest = analysis.crest(t, np.asarray(o["eta"])[:, 0])[1]
-        raw = np.asarray(o["probes_raw"]).reshape(len(t), -1)  # Pa, every step
-        p = analysis.sensor_average(raw, float(s.dt), SENSOR_WINDOW)
         heights = list(s.config.probes)
-        reads = {z: analysis.impact_pressure(t, p[:, j]) for j, z in enumerate(heights)}
-        readings.append(reads)
-        traces.append(
-            {
+        reads, near_impact = {}, {}
+        for tag, key in READINGS.items():
+            raw = np.asarray(o[key]).reshape(len(t), -1)  # Pa, every step
+            p = analysis.sensor_average(raw, float(s.dt), SENSOR_WINDOW)
+            reads[tag] = {z: analysis.impact_pressure(t, p[:, j]) for j, z in enumerate(heights)}
+            near_impact[tag] = {
                 z: (t[near] - rd["t_impact"], p[near, j])
-                for j, (z, rd) in enumerate(reads.items())
+                for j, (z, rd) in enumerate(reads[tag].items())
                 if np.isfinite(rd["t_impact"])
                 for near in [(t >= rd["t_impact"] + TRACE[0]) & (t <= rd["t_impact"] + TRACE[1])]
             }
-        )
+        readings.append(reads)
+        traces.append(near_impact)
         coarse = f"δx = {dx} m: {s.config.h / dx:.0f} particles over the depth"
         x_gauge = float(np.atleast_1d(s.config.gauges)[0])
         passes = wm.goring_crest_time(x_gauge, s.config.a, s.config.h) + 0.2 < t_end
@@ -76,17 +81,18 @@ def impact(tier: str) -> Case:
                 note=f"{coarse}: the wave loses height between the piston and the gauge",
             )
         ]
-        for z, rd in reads.items():
-            mm = f"{z * 1000:.0f} mm"
-            ref, src = (PAPER_IMPACT, PAPER) if abs(z - 0.073) < 1e-9 else ({}, "-")
-            measures += [
-                reported(f"impact time at {mm} (s)", rd["t_impact"], None, "s", "-"),
-                reported(
-                    f"first peak at {mm} (mbar)", rd["first_peak"] / 100.0, ref.get("first_peak_mbar"), "mbar", src
-                ),
-                reported(f"plateau at {mm} (mbar)", rd["plateau"] / 100.0, ref.get("plateau_mbar"), "mbar", src),
-                reported(f"pressure impulse over 50 ms at {mm} (Pa s)", rd["impulse"], None, "Pa s", "-"),
-            ]
+        for tag in READINGS:
+            for z, rd in reads[tag].items():
+                mm = f"{z * 1000:.0f} mm{tag}"
+                ref, src = (PAPER_IMPACT, PAPER) if abs(z - 0.073) < 1e-9 else ({}, "-")
+                measures += [
+                    reported(f"impact time at {mm} (s)", rd["t_impact"], None, "s", "-"),
+                    reported(
+                        f"first peak at {mm} (mbar)", rd["first_peak"] / 100.0, ref.get("first_peak_mbar"), "mbar", src
+                    ),
+                    reported(f"plateau at {mm} (mbar)", rd["plateau"] / 100.0, ref.get("plateau_mbar"), "mbar", src),
+                    reported(f"pressure impulse over 50 ms at {mm} (Pa s)", rd["impulse"], None, "Pa s", "-"),
+                ]
         label = "Rusanov + Δρ" + (f", twin {k}: ρ0 × (1 + {k}·10⁻⁶)" if k else "")
         case.rows.append(row(case.name, label, base, *measures))
     if n > 1:
@@ -102,12 +108,24 @@ def _not_judged(name, value, reference, unit, source, rel, note=""):
 
 def _ensemble_row(name: str, bases: list, readings: list, heights: list, dx: float, h: float) -> dict:
     """Over the members (their runs' rows ``bases``): each probe's first peak, plateau and
-    impulse, their mean and spread; at 73 mm the mean first peak and plateau judged, the
-    bands widened by 2 sd / √n. The row's steps and wall time are the members' sums."""
+    impulse in each reading (:data:`READINGS`), their mean and spread; at 73 mm the mean
+    first peak and plateau judged, the bands widened by 2 sd / √n. The row's steps and wall
+    time are the members' sums."""
     n = len(readings)
     measures = []
+    for tag in READINGS:
+        measures += _ensemble_measures([rd[tag] for rd in readings], heights, dx, h, tag)
+    steps, wall = sum(b["steps"] for b in bases), sum(b["wall_time_s"] for b in bases)
+    summary = {**bases[-1], "measures": [], "steps": steps, "wall_time_s": wall, "steps_per_s": steps / max(wall, 1e-9)}
+    return row(name, f"ensemble of {n} round-off twins", summary, *measures)
+
+
+def _ensemble_measures(readings: list, heights: list, dx: float, h: float, tag: str) -> list[Measure]:
+    """:func:`_ensemble_row`'s measures of one reading (``readings``: per member, {height:
+    impact_pressure dict}; ``tag`` names it)."""
+    measures = []
     for z in heights:
-        mm = f"{z * 1000:.0f} mm"
+        mm = f"{z * 1000:.0f} mm{tag}"
         at_73 = abs(z - 0.073) < 1e-9
         for key, what, scale, unit in (
             ("first_peak", "first peak", 0.01, "mbar"),
@@ -153,14 +171,20 @@ def _ensemble_row(name: str, bases: list, readings: list, heights: list, dx: flo
             else:
                 measures.append(reported(f"{what} at {mm}, mean over the twins ({unit})", mean, None, unit, "-"))
             measures.append(reported(f"{what} at {mm}, sd over the twins ({unit})", sd, None, unit, "-"))
-    steps, wall = sum(b["steps"] for b in bases), sum(b["wall_time_s"] for b in bases)
-    summary = {**bases[-1], "measures": [], "steps": steps, "wall_time_s": wall, "steps_per_s": steps / max(wall, 1e-9)}
-    return row(name, f"ensemble of {n} round-off twins", summary, *measures)
+    return measures
 
 
 def plot(ax, traces: list, heights: list) -> None:
-    """Each probe's pressure about each member's own impact: the twins' band (least to
-    largest) and their mean, with the measured first peak and plateau at 73 mm."""
+    """Each probe's pressure about each member's own impact, the fitted pressure on the left
+    and the reaction's reading on the right: the twins' band (least to largest) and their
+    mean, with the measured first peak and plateau at 73 mm."""
+    for ax_k, (tag, title) in zip(two_panels(ax), (("", "fitted pressure"), (" (reaction)", "the reaction's reading"))):
+        draw_reading(ax_k, [tr[tag] for tr in traces], heights)
+        ax_k.set_title(f"probes: {title}", fontsize=9)
+
+
+def draw_reading(ax, traces: list, heights: list) -> None:
+    """One reading's traces (per member, {height: (t - t_impact, p)}) about the impacts."""
     if not any(traces):
         ax.text(0.5, 0.5, "no probe wetted", transform=ax.transAxes, ha="center")
         return

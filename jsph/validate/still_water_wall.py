@@ -9,10 +9,17 @@ second half of the run (the lattice settles in the first): each probe's mean wit
 pressures, since the probe's linear fit is exact for a linear field and only the density
 field's departure from hydrostatics is left), the force's and the moment's means within 1 %
 and the force's fluctuation (standard deviation) below 1 % of ρ0 g H² / 2.
+
+The probes also read the wall's reaction (``reaction_probes``): each particle's load spread
+along the wall by σ = ε/√2 and reflected at its foot, which reads hydrostatics less
+2σ [φ(z) - z Φ(-z)] ρ0 g, z = y/σ, near the foot (the reflection folds the load's kink
+there; 1.3 % of ρ0 g H at 20 mm and H/20, 0.2 % at H/40). Each probe's mean is judged
+within 0.01 ρ0 g H of that, as the fitted reading is of hydrostatics.
 """
 
 from __future__ import annotations
 
+import math
 from functools import partial
 
 import numpy as np
@@ -40,6 +47,7 @@ def still_water_wall(tier: str) -> Case:
         "probes": list(HEIGHTS),
         "probe_size": SENSOR,
         "probe_window": 0.005,
+        "reaction": "right",
     }
     s, r, base = run_scene("dam-break-wall", cfg)
     o = r.observables
@@ -49,6 +57,9 @@ def still_water_wall(tier: str) -> Case:
     p = np.asarray(o["probes"]).reshape(len(t), -1)
     ys = np.array([pr.y for pr in s.model.observers.probes])
     err = (p[late].mean(axis=0) - rho_g * (H - ys)) / (rho_g * H)
+    sigma = float(s.params.physics.eps) / math.sqrt(2.0)
+    p_reaction = np.asarray(o["reaction_probes"]).reshape(len(t), -1)
+    err_reaction = p_reaction[late].mean(axis=0) / (rho_g * H) - spread_hydrostatics(ys, sigma)
     force = np.asarray(o["force"])
     f0 = rho_g * H**2 / 2
     f_err = float(force[late].mean() / f0 - 1.0)
@@ -65,6 +76,18 @@ def still_water_wall(tier: str) -> Case:
             abs(e) < 0.01,
         )
         for y, e in zip(HEIGHTS, err)
+    ]
+    measures += [
+        Measure(
+            f"probe at {y * 1000:.0f} mm, the reaction's reading: mean error / ρ0 g H",
+            e,
+            0.0,
+            "-",
+            f"{SOURCE}, spread by σ = ε/√2 reflected at the foot",
+            "|·| < 0.01",
+            abs(e) < 0.01,
+        )
+        for y, e in zip(HEIGHTS, err_reaction)
     ]
     measures += [
         Measure("wall force: mean / (ρ0 g H²/2) - 1", f_err, 0.0, "-", SOURCE, "|·| < 0.01", abs(f_err) < 0.01),
@@ -90,6 +113,16 @@ def still_water_wall(tier: str) -> Case:
     case.rows.append(row(case.name, "Rusanov + Δρ" + shifting, base, *measures))
     case.figure = partial(plot, t=t, p=p / (rho_g * H), ys=ys, force=force / f0)
     return case
+
+
+def spread_hydrostatics(y: np.ndarray, sigma: float) -> np.ndarray:
+    """Hydrostatics over ρ0 g H at heights ``y`` (m) as the reaction's reading sees it: the
+    load ρ0 g (H - y) spread by a normal distribution of deviation ``sigma`` (m) reflected at
+    the foot, (H - y)/H - 2σ [φ(z) - z Φ(-z)] / H, z = y/σ (far below the surface)."""
+    z = np.asarray(y, float) / sigma
+    pdf = np.exp(-0.5 * z**2) / math.sqrt(2.0 * math.pi)
+    tail = np.array([0.5 * math.erfc(v / math.sqrt(2.0)) for v in z])
+    return (H - np.asarray(y)) / H - 2.0 * sigma / H * (pdf - z * tail)
 
 
 def plot(ax, t, p, ys, force) -> None:
