@@ -346,7 +346,7 @@ def test_a_new_kind_of_record_is_one_registered_object(tmp_path):
 
 def test_the_reaction_reading_spreads_each_load_along_the_wall_and_keeps_it_on_the_wall():
     """:func:`jsph.observables.probes.reaction_reading` on made-up loads by a wall 1 m long:
-    faces 2 cm across tiling the wall read, summed over their size, the whole load (none
+    faces 5 cm across tiling the wall read, summed over their size, the whole load (none
     leaves the wall: the spread is reflected at its ends), one load far from the ends reads
     its normal density spread over the face, and a moved wall carries the reading with it."""
     from math import erf
@@ -354,8 +354,8 @@ def test_the_reaction_reading_spreads_each_load_along_the_wall_and_keeps_it_on_t
     from jsph.observables import Observers, Probe
     from jsph.observables.probes import reaction_reading
 
-    size = 0.02
-    probes = tuple(Probe(f"P{k}", 2.0, (k + 0.5) * size, size) for k in range(50))
+    size = 0.05
+    probes = tuple(Probe(f"P{k}", 2.0, (k + 0.5) * size, size) for k in range(20))
     obs = Observers(h=0.5, dx=0.01, probes=probes, probe_wall=0, probe_wall_ends=((2.0, 0.0), (2.0, 1.0)))
     rng = np.random.default_rng(0)
     x = np.stack([np.full(200, 1.99), rng.uniform(0.0, 1.0, 200)], axis=1)
@@ -367,7 +367,7 @@ def test_the_reaction_reading_spreads_each_load_along_the_wall_and_keeps_it_on_t
     sigma = eps / np.sqrt(2.0)
     want = [
         (erf((0.5 - a) / (sigma * np.sqrt(2))) - erf((0.5 - a - size) / (sigma * np.sqrt(2)))) / (2 * size)
-        for a in np.arange(50) * size
+        for a in np.arange(20) * size
     ]
     np.testing.assert_allclose(one, want, atol=1e-4)
     moved = reaction_reading(obs, jnp.asarray([[2.29, 0.6]]), jnp.asarray([1.0]), eps, jnp.asarray([0.3, 0.1]))

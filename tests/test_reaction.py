@@ -150,7 +150,7 @@ def reflected_hydrostatics(y: np.ndarray, h: float, sigma: float) -> np.ndarray:
 
 
 def test_the_probes_read_the_reaction_of_still_water_as_hydrostatics_spread_along_the_wall():
-    """Point probes on the right wall of the dam-break-wall tank filled and at rest (H/20),
+    """Point probes on the right wall of the dam-break-wall tank, 2H long, filled and at rest (H/20),
     reading the wall's reaction (``reaction_probes``): after 20 steps, each reads ρ g (H - y)
     spread by the kernel's deviation along a line, σ = ε/√2, reflected at the foot
     (:func:`reflected_hydrostatics`) within 0.005 ρ g H (the whole reaction is 0.2 % above
@@ -162,7 +162,7 @@ def test_the_probes_read_the_reaction_of_still_water_as_hydrostatics_spread_alon
     heights = list(np.arange(0.5, 1.6 / spacing) * spacing)
     s = scenes.build(
         "dam-break-wall",
-        {"width": 5.366 * H, "dx": dx, "probes": heights, "probe_size": 0.0, "reaction": "right"},
+        {"length": 2.0 * H, "width": 2.0 * H, "dx": dx, "probes": heights, "probe_size": 0.0, "reaction": "right"},
     )
     obs = s.model.observers
     assert obs.reads_reaction and obs.probe_columns == 2 * len(heights)
