@@ -13,7 +13,11 @@
 # resume (jsph ensemble --resume: finished members read back, an interrupted one continued
 # from its last checkpoint, written every 0.5 s of simulated time).
 #
-#   sh benchmarks/window_ensemble.sh DIR FINE COARSE [TWINS [START]]     (run files go to DIR)
+# With READING=reaction in the environment the twins also record the end wall's reaction and
+# their probes read it (`--set reaction=end`: /probes/NAME/p_reaction beside p), in a folder of
+# their own (twins_..._reaction); benchmarks/impact_ensemble.py reads both.
+#
+#   [READING=reaction] sh benchmarks/window_ensemble.sh DIR FINE COARSE [TWINS [START]]     (run files go to DIR)
 set -e
 dir=${1:?give a folder for the run files}
 fine=${2:?give the dx of the window (m)}
@@ -28,12 +32,17 @@ drive="$dir/full_${coarse}_row_${start}.h5"
   --out "$drive"
 # the piston's stroke from the driving run (written beside the first window's file), then the twins with it
 name="${fine}_from_${coarse}_at_${start}"
+case "${READING:-}" in
+  "") reading="" suffix="" ;;
+  reaction) reading="--set reaction=end" suffix="_reaction" ;;
+  *) echo "READING=$READING: allowed reaction (or unset)" >&2; exit 2 ;;
+esac
 first="$dir/window_$name.h5"
 jsph run impact --dx "$fine" --t-end 0.01 --snapshot-every 0.01 --set cfl=1.0 --set "gauges=[13.5]" --set "window_start=$start" \
   --set window_t0=0 --coarse "$drive" --out "$first"
 jsph ensemble impact --twins "$twins" --dx "$fine" --t-end 9.5 --snapshot-every 9.5 --set cfl=1.0 --set "gauges=[13.5]" \
   --set "window_start=$start" --set window_t0=0 --set "window_stroke=$dir/window_$name.stroke.csv" \
-  --set checkpoint_every=0.5 --out-dir "$dir/twins_$name" --resume
+  --set checkpoint_every=0.5 $reading --out-dir "$dir/twins_$name$suffix" --resume
 root=$(cd "$(dirname "$0")/.." && pwd)  # the record goes to the repository's results, from any folder
-python "$root/benchmarks/impact_ensemble.py" "$dir/twins_$name" --driven-by "$coarse" \
+python "$root/benchmarks/impact_ensemble.py" "$dir/twins_$name$suffix" --driven-by "$coarse" \
   --record "$root/benchmarks/results/impact_ensemble.jsonl"
