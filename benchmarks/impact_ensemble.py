@@ -12,7 +12,10 @@ reads its sensors (:func:`jsph.analysis.impact_pressure`: the first peak within 
 wetting, the plateau's median 5–25 ms after it, the pressure impulse over 50 ms) from the raw
 per-step reading (``p_raw``) moving-averaged over a fixed time, ``--window-ms`` (default 0.6
 ms: the paper's 5 δt at its δx = 2.5 mm), so that every δx is read through the same sensor
-time; a window shorter than one step reads the raw record. Printed and recorded per probe: the
+time; a window shorter than one step reads the raw record. Where the members recorded the end
+wall's reaction (``--set reaction=end``), their probes' reading of it (``p_reaction_raw``:
+:func:`jsph.observables.probes.reaction_reading`) is read the same way, recorded beside
+(``probes_reaction``) and shown in rows and a panel of its own. Printed and recorded per probe: the
 members' mean, standard deviation, least and largest value; per member its wall time and the
 crest at the gauge nearest 2.8 m (a window's: its gauge). ``--summary`` writes the page of all records (a table per
 δx and probe, against the measured 170 / 50 mbar at 73 mm) and the figure of the 73 mm probe:
@@ -34,25 +37,44 @@ READINGS = ("t_impact", "first_peak", "plateau", "impulse", "max")
 TRACE = (-0.005, 0.05)  # s about each member's impact: the stored trace of the 73 mm probe
 
 
+# each reading: (the record's key, the HDF5 series of its raw and averaged record, its label)
+READING_SERIES = (("probes", "p_raw", "p", "fitted"), ("probes_reaction", "p_reaction_raw", "p_reaction", "reaction"))
+
+
+def read_probe(g: dict, raw: str, averaged: str, height: float, dt: float, window_s: float) -> tuple[dict, dict | None]:
+    """One probe's readings from its ``raw`` record (or ``averaged``, for files without it),
+    moving-averaged over ``window_s``: (the readings, the trace about the impact at 73 mm or None)."""
+    from jsph import analysis
+
+    p = analysis.sensor_average(g.get(raw, g[averaged]), dt, window_s)
+    rd = analysis.impact_pressure(g["t"], p)
+    out = {"height_mm": round(1000 * float(height), 3), **{key: float(rd[key]) for key in READINGS}}
+    trace = None
+    if abs(height - 0.073) < 1e-9 and np.isfinite(rd["t_impact"]):
+        near = (g["t"] >= rd["t_impact"] + TRACE[0]) & (g["t"] <= rd["t_impact"] + TRACE[1])
+        trace = {"t": (g["t"][near] - rd["t_impact"]).tolist(), "p": p[near].tolist()}
+    return out, trace
+
+
 def read_member(path: Path, window_s: float) -> dict:
     """One member's probe readings (:func:`jsph.analysis.impact_pressure`, pressures in Pa,
-    times in s), its 73 mm probe's trace about its impact, and its crest at the gauge nearest 2.8 m."""
+    times in s) in each reading it recorded (:data:`READING_SERIES`), its 73 mm probe's trace
+    about its impact, and its crest at the gauge nearest 2.8 m."""
     from jsph import analysis
     from jsph.io import read_attrs, read_series
 
     attrs = read_attrs(str(path))
     dt = float(attrs["dt"])
     probes = read_series(str(path), "probes")
-    out, trace = {}, None
     heights = attrs["config"]["probes"]
-    for k, name in enumerate(sorted(probes)):
-        g = probes[name]
-        p = analysis.sensor_average(g.get("p_raw", g["p"]), dt, window_s)
-        rd = analysis.impact_pressure(g["t"], p)
-        out[name] = {"height_mm": round(1000 * float(heights[k]), 3), **{key: float(rd[key]) for key in READINGS}}
-        if abs(heights[k] - 0.073) < 1e-9 and np.isfinite(rd["t_impact"]):
-            near = (g["t"] >= rd["t_impact"] + TRACE[0]) & (g["t"] <= rd["t_impact"] + TRACE[1])
-            trace = {"t": (g["t"][near] - rd["t_impact"]).tolist(), "p": p[near].tolist()}
+    readings = {}
+    for key, raw, averaged, _ in READING_SERIES:
+        names = [n for n in sorted(probes) if raw in probes[n] or averaged in probes[n]]
+        if not names:
+            continue
+        read = [read_probe(probes[n], raw, averaged, heights[k], dt, window_s) for k, n in enumerate(names)]
+        readings[key] = {n: r[0] for n, r in zip(names, read)}
+        readings["trace_73mm" + key[len("probes") :]] = next((r[1] for r in read if r[1] is not None), None)
     gauges = read_series(str(path), "gauges")
     near_28 = min(gauges, key=lambda key: abs(gauges[key]["attrs"]["x"] - 2.8))
     _, crest = analysis.crest(gauges[near_28]["t"], gauges[near_28]["eta"])
@@ -65,8 +87,7 @@ def read_member(path: Path, window_s: float) -> dict:
         "average_steps": max(1, int(round(window_s / dt))),
         "crest_x": float(gauges[near_28]["attrs"]["x"]),
         "crest_m": float(crest),
-        "probes": out,
-        "trace_73mm": trace,
+        **readings,
     }
 
 
@@ -86,13 +107,16 @@ def record(folder: str, window_s: float, command: str, driven_by: float | None =
         raise SystemExit(f"{folder}: no member_KKK.h5 (a folder of 'jsph ensemble impact --twins N --out-dir DIR')")
     members = [read_member(p, window_s) for p in files]
     first = read_attrs(str(files[0]))
-    names = sorted(members[0]["probes"])
-    per_probe = {
-        name: {
-            "height_mm": members[0]["probes"][name]["height_mm"],
-            **{key: spread([m["probes"][name][key] for m in members]) for key in READINGS},
+    per_reading = {
+        key: {
+            name: {
+                "height_mm": members[0][key][name]["height_mm"],
+                **{q: spread([m[key][name][q] for m in members]) for q in READINGS},
+            }
+            for name in sorted(members[0][key])
         }
-        for name in names
+        for key, *_ in READING_SERIES
+        if all(key in m for m in members)
     }
     return {
         "scene": meta["scene"],
@@ -103,7 +127,7 @@ def record(folder: str, window_s: float, command: str, driven_by: float | None =
         "driven_by_dx": driven_by,
         "window_ms": 1000 * window_s,
         "members": members,
-        "probes": per_probe,
+        **per_reading,
         "crest": spread([m["crest_m"] for m in members]),
         "wall_time_s": spread([m["wall_time_s"] for m in members]),
         "ensemble_provenance": meta["provenance"],
@@ -162,21 +186,28 @@ def summary(path: str, out: str, figure: str | None) -> None:
         f"{MEASURED['plateau']:g} mbar; the paper computed {PAPER_COMPUTED[0]:g}–{PAPER_COMPUTED[1]:g} "
         "mbar at δx = 2.5 mm.",
         "",
-        "| δx (m) | run | members | probe | first peak (mbar) | plateau (mbar) | impulse over 50 ms (Pa s) "
-        "| impact time: mean (s), sd (ms) | sensor average (ms) | commit | date |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "Where the members recorded the end wall's reaction, the probes' reading of it (its normal "
+        "load per particle spread along the wall by the kernel's σ and averaged over each sensor's "
+        "face, [wall-loads.md](wall-loads.md#the-probes-reading-of-the-reaction)) has rows of its own, "
+        "reading `reaction`; `fitted` is the wall pressure fitted from the particles.",
+        "",
+        "| δx (m) | run | members | probe | reading | first peak (mbar) | plateau (mbar) | impulse over 50 ms "
+        "(Pa s) | impact time: mean (s), sd (ms) | sensor average (ms) | commit | date |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in recs:
         prov = r["ensemble_provenance"]
         commit = (prov.get("commit") or "?")[:7] + ("+" if prov.get("dirty") else "")
-        for name, p in r["probes"].items():
-            ti = p["t_impact"]
-            sd_ms = "–" if ti["sd"] is None else f"{ti['mean']:.3f}, {1000 * ti['sd']:.1f}"
-            lines.append(
-                f"| {r['dx']:g} | {run_label(r)} | {p['first_peak']['n']} | {name}, {p['height_mm']:g} mm | "
-                f"{_pm(p['first_peak'], 0.01)} | {_pm(p['plateau'], 0.01)} | {_pm(p['impulse'], 1.0)} | "
-                f"{sd_ms} | {r['window_ms']:.2g} | {commit} | {prov.get('date', '')[:10]} |"
-            )
+        for key, _, _, label in READING_SERIES:
+            for name, p in r.get(key, {}).items():
+                ti = p["t_impact"]
+                sd_ms = "–" if ti["sd"] is None else f"{ti['mean']:.3f}, {1000 * ti['sd']:.1f}"
+                lines.append(
+                    f"| {r['dx']:g} | {run_label(r)} | {p['first_peak']['n']} | {name}, {p['height_mm']:g} mm | "
+                    f"{label} | {_pm(p['first_peak'], 0.01)} | {_pm(p['plateau'], 0.01)} | "
+                    f"{_pm(p['impulse'], 1.0)} | {sd_ms} | {r['window_ms']:.2g} | {commit} | "
+                    f"{prov.get('date', '')[:10]} |"
+                )
     lines += [
         "",
         "| δx (m) | run | particles | members | crest at the gauge / a | wall s per run | device |",
@@ -203,7 +234,8 @@ def summary(path: str, out: str, figure: str | None) -> None:
 
 def plot(recs: list, path: str) -> None:
     """The 73 mm probe at each δx: the band from the least to the largest member (each from its
-    own impact, on a common grid of 0.1 ms) and the members' mean, with the measured values."""
+    own impact, on a common grid of 0.1 ms) and the members' mean, with the measured values; a
+    second panel for the reaction's reading where a record has it."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -211,23 +243,31 @@ def plot(recs: list, path: str) -> None:
 
     from jsph.analysis import band
 
-    fig, ax = plt.subplots(figsize=(7, 4))
+    panels = [
+        (key, label)
+        for key, _, _, label in READING_SERIES
+        if any(m.get("trace_73mm" + key[len("probes") :]) for r in recs for m in r["members"])
+    ]
+    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 4), squeeze=False)
     grid = np.arange(TRACE[0], TRACE[1], 1e-4)
-    for k, r in enumerate(recs):
-        traces = [m["trace_73mm"] for m in r["members"] if m["trace_73mm"]]
-        if not traces:
-            continue
-        t, lo, mean, hi = band([(np.asarray(tr["t"]), np.asarray(tr["p"]) / 100.0) for tr in traces], grid)
-        t = 1000 * t
-        ax.fill_between(t, lo, hi, color=f"C{k}", alpha=0.25, lw=0)
-        label = f"δx = {r['dx']:g} m, {run_label(r)}, {len(traces)} twins"
-        ax.plot(t, mean, color=f"C{k}", lw=1.2, ls="-" if r.get("window_start") is None else "--", label=label)
-    ax.axhline(MEASURED["first_peak"], color="k", ls=":", lw=0.8, label="measured first peak")
-    ax.axhline(MEASURED["plateau"], color="k", ls="-.", lw=0.8, label="measured plateau")
-    ax.axhspan(*PAPER_COMPUTED, color="0.85", zorder=0, label="the paper's computed first peaks")
-    ax.set_xlabel("t − t_impact (ms), each member from its own impact")
-    ax.set_ylabel("pressure at 73 mm (mbar)")
-    ax.legend(fontsize=7)
+    for ax, (key, label) in zip(axes[0], panels):
+        for k, r in enumerate(recs):
+            traces = [m.get("trace_73mm" + key[len("probes") :]) for m in r["members"]]
+            traces = [tr for tr in traces if tr]
+            if not traces:
+                continue
+            t, lo, mean, hi = band([(np.asarray(tr["t"]), np.asarray(tr["p"]) / 100.0) for tr in traces], grid)
+            t = 1000 * t
+            ax.fill_between(t, lo, hi, color=f"C{k}", alpha=0.25, lw=0)
+            name = f"δx = {r['dx']:g} m, {run_label(r)}, {len(traces)} twins"
+            ax.plot(t, mean, color=f"C{k}", lw=1.2, ls="-" if r.get("window_start") is None else "--", label=name)
+        ax.axhline(MEASURED["first_peak"], color="k", ls=":", lw=0.8, label="measured first peak")
+        ax.axhline(MEASURED["plateau"], color="k", ls="-.", lw=0.8, label="measured plateau")
+        ax.axhspan(*PAPER_COMPUTED, color="0.85", zorder=0, label="the paper's computed first peaks")
+        ax.set_title("fitted pressure" if label == "fitted" else "the reaction's reading", fontsize=9)
+        ax.set_xlabel("t − t_impact (ms), each member from its own impact")
+        ax.set_ylabel("pressure at 73 mm (mbar)")
+        ax.legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -257,11 +297,12 @@ def main(argv=None) -> int:
         print(
             f"δx = {rec['dx']:g} m, {run_label(rec)}, {len(rec['members'])} members, sensor {rec['window_ms']:.2g} ms"
         )
-        for name, p in rec["probes"].items():
-            print(
-                f"  {name} ({p['height_mm']:g} mm): first peak {_pm(p['first_peak'], 0.01)} mbar, "
-                f"plateau {_pm(p['plateau'], 0.01)} mbar, impulse {_pm(p['impulse'], 1.0, 1)} Pa s"
-            )
+        for key, _, _, label in READING_SERIES:
+            for name, p in rec.get(key, {}).items():
+                print(
+                    f"  {name} ({p['height_mm']:g} mm, {label}): first peak {_pm(p['first_peak'], 0.01)} mbar, "
+                    f"plateau {_pm(p['plateau'], 0.01)} mbar, impulse {_pm(p['impulse'], 1.0, 1)} Pa s"
+                )
         print(
             f"  crest at {rec['members'][0]['crest_x']:g} m {_pm(rec['crest'], 1000.0, 1)} mm; "
             f"wall time per run {_pm(rec['wall_time_s'], 1.0)} s"
