@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -101,7 +102,10 @@ def completeness_at_probes(path: str, t_from: float, t_to: float) -> dict:
         for key, r in (("fitted", fit), ("reaction", react))
     }
     return {
-        "file": path,
+        "file": Path(path).name,
+        "run_provenance": json.loads(attrs["provenance"])
+        if isinstance(attrs["provenance"], str)
+        else attrs["provenance"],
         "dx": dx,
         "eps": eps,
         "t_impact": t_impact,
