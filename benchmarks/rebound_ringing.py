@@ -1,0 +1,113 @@
+"""The rebound case's foot pressure: what it oscillates by, at what period, against the sound
+speed, and its dip read through sensors of several lengths, the model and SGN's alike.
+
+    python benchmarks/rebound_ringing.py --ratio 0.5 --dx 0.0125 --c0-factor 10 20 40 [--twin K] \\
+        [--record benchmarks/results/rebound_ringing.jsonl]
+
+Each run is the ``rebound`` case's reflection (:mod:`jsph.validate.rebound`: a soliton a/h in
+the 2.5 m flume, h = 0.1 m) at the sound speed c0 = FACTOR √(g (h + a)). The foot pressure
+above still water (the wall line's lowest point) is read through the case's 10 ms sensor; its
+oscillation is that record less its 80 ms moving average over ±0.3 s about its largest value:
+printed are its RMS over the largest value, the period of its strongest component between 5
+and 100 Hz, and beside it the column's acoustic period 4 d / c0 (d the depth at the wall at
+that time, and h). The dip (the foot pressure at the run-up's top over its largest) is read
+through moving averages of 10-80 ms, SGN's reflection of a wave of the arriving height read
+through the same ones. ``--twin K`` runs the round-off twin ρ0 × (1 + K 10⁻⁶).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from jsph import analysis, provenance, sgn
+from jsph import wavemaker as wm
+from jsph.validate import rebound as rb
+from jsph.validate.soliton import soliton_run
+
+SENSORS = (0.01, 0.02, 0.04, 0.06, 0.08)  # s: the moving averages the dip is read through
+SMOOTH = 0.08  # s: the moving average the oscillation is taken about
+SPAN = 0.3  # s either side of the foot pressure's largest value
+
+
+def ringing(e: float, dx: float, c0_factor: float, twin: int = 0) -> dict:
+    """One reflection's foot-pressure oscillation and dips (see the module's docstring)."""
+    h, g = rb.H, wm.G
+    a = round(e * h, 12)
+    t_wall = wm.goring_crest_time(rb.LENGTH, a, h)
+    euler = rb._euler_table()
+    half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
+    extra = {"c0_factor": c0_factor, **({"rho0": 1000.0 * (1.0 + twin * 1e-6)} if twin else {})}
+    s, r, base, gauges = soliton_run(a, dx, rb.LENGTH, t_wall + half + 0.1, extra)
+    o = r.observables
+    t = np.asarray(o["t"])
+    arrive = analysis.sech2_fit(t, o["eta"][:, len(gauges) - 2], h, before=t_wall)[0]
+    ref = sgn.reflect(arrive, h, g=g)
+    y_foot = float(s.model.observers.wall_line_y()[0])
+    p = np.asarray(o["p_max"]) / float(s.config.rho0)
+    still = (t > rb.STILL_S[0]) & (t < rb.STILL_S[1])
+    p = p - np.median(p[still])
+    ref_p = ref.pressure(y_foot) - g * (h - y_foot)
+    runup = np.asarray(o["runup"])
+    sensed = rb.moving_average(t, p, rb.SENSOR_S)
+    k = int(np.argmax(sensed))
+    span = (t > t[k] - SPAN) & (t < t[k] + SPAN)
+    wiggle = (sensed - rb.moving_average(t, p, SMOOTH))[span]
+    wiggle = wiggle - wiggle.mean()
+    freq = np.fft.rfftfreq(len(wiggle), float(np.median(np.diff(t))))
+    power = np.abs(np.fft.rfft(wiggle * np.hanning(len(wiggle)))) ** 2
+    band = (freq > 5.0) & (freq < 100.0)
+    period = 1.0 / float(freq[band][np.argmax(power[band])])
+    depth = h + float(np.interp(t[k], t, runup))
+    top = int(np.argmax(rb.moving_average(t, runup, rb.SENSOR_S)))
+    dips = {}
+    for w in SENSORS:
+        pm, rm = rb.moving_average(t, p, w), rb.moving_average(ref.t, ref_p, w)
+        dips[f"{1000 * w:g} ms"] = [float(pm[top] / pm.max()), float(rm[np.argmax(ref.runup)] / rm.max())]
+    return {
+        "a_over_h": e,
+        "dx": dx,
+        "c0_factor": c0_factor,
+        "twin": twin,
+        "c0": float(s.c0),
+        "arriving_a_over_h": float(arrive / h),
+        "oscillation_rms_over_largest": float(np.std(wiggle) / sensed[k]),
+        "oscillation_period_s": period,
+        "acoustic_period_depth_s": 4.0 * depth / float(s.c0),
+        "acoustic_period_h_s": 4.0 * h / float(s.c0),
+        "dip_model_sgn": dips,
+        "wall_time_s": float(base["wall_time_s"]),
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ratio", type=float, default=0.5, help="a/h")
+    ap.add_argument("--dx", type=float, default=0.0125)
+    ap.add_argument("--c0-factor", dest="c0_factor", type=float, nargs="+", default=[10.0])
+    ap.add_argument("--twin", type=int, default=0)
+    ap.add_argument("--record", help="append one JSON line per run, with the command's provenance")
+    args = ap.parse_args(argv)
+    command = " ".join(["python", "benchmarks/rebound_ringing.py", *(argv if argv is not None else sys.argv[1:])])
+    for c0_factor in args.c0_factor:
+        rec = ringing(args.ratio, args.dx, c0_factor, args.twin)
+        dips = ", ".join(f"{w}: {m:.3f} ({r:.3f})" for w, (m, r) in rec["dip_model_sgn"].items())
+        ms = {k: 1000 * rec[k] for k in ("oscillation_period_s", "acoustic_period_depth_s", "acoustic_period_h_s")}
+        print(
+            f"a/h = {rec['a_over_h']:g}, δx = {rec['dx']:g} m, c0 = {rec['c0']:.3g} m/s (factor {c0_factor:g}), "
+            f"twin {rec['twin']}: arriving a/h {rec['arriving_a_over_h']:.3f}; oscillation RMS "
+            f"{rec['oscillation_rms_over_largest']:.3f} of the largest, period {ms['oscillation_period_s']:.0f} ms "
+            f"(4d/c0 {ms['acoustic_period_depth_s']:.0f}, 4h/c0 {ms['acoustic_period_h_s']:.0f}); "
+            f"dip (SGN's) through {dips}"
+        )
+        if args.record:
+            with open(args.record, "a") as f:
+                f.write(json.dumps({**rec, "provenance": provenance.record(command=command)}) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
