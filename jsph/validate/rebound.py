@@ -267,7 +267,7 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
                 "a double peak from a/h ≥ 0.4)",
                 "within 0.05 (half the dip at a/h = 0.5)",
                 abs(q["dip"] - q["dip_ref"]) < 0.05,
-                "" if abs(q["dip"] - q["dip_ref"]) < 0.05 else "the record rings (the column's acoustic modes)",
+                "" if abs(q["dip"] - q["dip_ref"]) < 0.05 else "the record rings (benchmarks/rebound_ringing.py)",
             ),
         ),
         (
