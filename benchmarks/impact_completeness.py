@@ -1,7 +1,8 @@
 """The end wall's kernel completeness G at each probe of the impact flume, about the impact.
 
     jsph run impact --dx 0.02 --set window_start=8 --set window_t0=0 --set window_stroke=STROKE.csv \\
-        --set reaction=end --set snapshot_every=0.002 --set "gauges=[13.5]" --set cfl=1.0 --out run.h5
+        --set reaction=end --set snapshot_every=0.002 [--set snapshot_start=8.8] --set "gauges=[13.5]" \
+        --set cfl=1.0 --out run.h5
     python benchmarks/impact_completeness.py run.h5 [--from -0.005] [--to 0.03] \\
         [--record benchmarks/results/impact_completeness.json]
 
@@ -12,7 +13,8 @@ G (:func:`jsph.walls.kernel_completeness`) the part of a uniform pressure the wa
 pass to the wall over a span; where only a thin sheet touches the wall G falls, and the fit
 (which reads a sheet's pressure as a full wall's) reads more than the sheet pushes. Read from
 a run that recorded the reaction (``--set reaction=end``) with snapshots close in time about
-its impact: per snapshot from ``--from`` to ``--to`` (s about the 73 mm probe's impact: its
+its impact (``snapshot_start`` keeps them to the impact's time: at 0.01 m a snapshot every 2 ms
+over the whole run would hold 1.6 GB): per snapshot from ``--from`` to ``--to`` (s about the 73 mm probe's impact: its
 reaction reading's first exceeding 1000 Pa), each probe's G over its height ± δx, both
 readings (the raw per-step record at the snapshot's step) and their ratio; then, over the
 window, each probe's impulse in both readings, their ratio, and the mean of 1/G weighted by

@@ -91,12 +91,15 @@ class Schedule:
       per_snapshot: steps between snapshots.
       per_checkpoint: steps between checkpoints.
       length: steps of a compiled chunk (:func:`chunk_length`).
+      first_snapshot: the step of the first snapshot after the initial one
+        (``snapshot_start``; default ``per_snapshot``).
     """
 
     n_total: int
     per_snapshot: int
     per_checkpoint: int
     length: int
+    first_snapshot: int
 
     @classmethod
     def of(cls, setup: Setup) -> Schedule:
@@ -105,7 +108,9 @@ class Schedule:
         ckpt_every = setup.config.checkpoint_every or setup.snapshot_every
         per_ckpt = max(1, int(round(ckpt_every / dt)))
         length = chunk_length(setup.config.chunk_steps, min(per_snap, per_ckpt))
-        return cls(int(round(setup.t_end / dt)), per_snap, per_ckpt, length)
+        start = setup.config.snapshot_start
+        first = per_snap if start is None else max(1, int(round(start / dt)))
+        return cls(int(round(setup.t_end / dt)), per_snap, per_ckpt, length, first)
 
     def next_chunk(self, step: int, next_snapshot: int, next_checkpoint: int) -> int:
         """Steps of the chunk from ``step``: up to the chunk's length, the end, or the next
@@ -146,7 +151,7 @@ class Recorder:
         model = setup.model
         obs = model.observers
         state, step, mult = setup.state, 0, model.neighbours.capacity_multiplier
-        next_snap = Schedule.of(setup).per_snapshot
+        next_snap = Schedule.of(setup).first_snapshot
         tail = None
         f = None
         if resume:

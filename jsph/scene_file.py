@@ -87,6 +87,15 @@ NUMERICS: dict[str, Param] = {
             lo_open=True,
         ),
         Param(
+            "snapshot_start",
+            "float",
+            None,
+            "s",
+            "time of the first snapshot after the initial one, then every snapshot_every "
+            "(default: snapshot_every; e.g. close snapshots about an impact only)",
+            lo=0.0,
+        ),
+        Param(
             "checkpoint_every",
             "float",
             None,

@@ -78,3 +78,18 @@ def test_file_layout(tmp_h5):
         assert snap["x"].shape == (n, 2) and snap["u"].shape == (n, 2) and snap["rho"].shape == (n,)
         assert snap["p"].shape == (n,) and snap.attrs["t"] == 0.0
     assert io.read_attrs(tmp_h5)["config"]["dx"] == 0.025
+
+
+def test_snapshots_start_at_snapshot_start_and_follow_every_snapshot_every(tmp_h5):
+    """Close snapshots about one moment only: the initial one, then from ``snapshot_start``
+    every ``snapshot_every``, and the last step's."""
+    cfg = {"length": 0.3, "h": 0.2, "dx": 0.025, "t_end": 0.02, "snapshot_every": 0.004, "snapshot_start": 0.012}
+    s = scenes.build("still-water", cfg)
+    runner.run(s, out=tmp_h5)
+    with h5py.File(tmp_h5) as f:
+        times = sorted(float(g.attrs["t"]) for g in f["snapshots"].values())
+    dt = s.dt
+    expected = [0.0] + [k * dt for k in range(int(round(0.012 / dt)), int(round(0.02 / dt)), int(round(0.004 / dt)))]
+    expected.append(int(round(0.02 / dt)) * dt)
+    np.testing.assert_allclose(times, sorted(set(np.round(expected, 12))), atol=1e-9)
+    assert times[1] == pytest.approx(0.012, abs=dt)
