@@ -1,7 +1,7 @@
 """The end wall's kernel completeness G at each probe of the impact flume, about the impact.
 
     jsph run impact --dx 0.02 --set window_start=8 --set window_t0=0 --set window_stroke=STROKE.csv \\
-        --set reaction=end --set snapshot_every=0.002 [--set snapshot_start=8.8] --set "gauges=[13.5]" \
+        --set reaction=end --set snapshot_every=0.002 [--set snapshot_start=8.8] --set "gauges=[13.5]" \\
         --set cfl=1.0 --out run.h5
     python benchmarks/impact_completeness.py run.h5 [--from -0.005] [--to 0.03] \\
         [--record benchmarks/results/impact_completeness.json]
