@@ -34,8 +34,6 @@ from jsph import analysis, provenance, scenes
 from jsph import walls as wl
 from jsph.io import read_attrs, read_series
 
-IMPACT_LEVEL = 1000.0  # Pa: a probe's impact, as jsph.analysis.impact_pressure reads it
-
 
 def snapshots_between(path: str, t0: float, t1: float):
     """The run file's snapshots with t0 ≤ t ≤ t1 (s), one at a time: dicts of t, x, rho."""
@@ -66,12 +64,10 @@ def completeness_at_probes(path: str, t_from: float, t_to: float) -> dict:
     fit = {n: np.asarray(probes[n]["p_raw"]) for n in names}
     react = {n: np.asarray(probes[n]["p_reaction_raw"]) for n in names}
     k73 = min(range(len(heights)), key=lambda k: abs(heights[k] - 0.073))
-    wet = np.flatnonzero(react[names[k73]] > IMPACT_LEVEL)
-    if not len(wet):
-        raise SystemExit(
-            f"{path}: the {heights[k73] * 1000:g} mm probe's reaction reading never exceeds {IMPACT_LEVEL} Pa"
-        )
-    t_impact = float(t[wet[0]])
+    at_73 = {key: analysis.impact_pressure(t, r[names[k73]]) for key, r in (("fitted", fit), ("reaction", react))}
+    t_impact = at_73["reaction"]["t_impact"]
+    if not np.isfinite(t_impact):
+        raise SystemExit(f"{path}: the 73 mm probe's reaction reading never reaches an impact's pressure")
     rows = []
     for sn in snapshots_between(path, t_impact + t_from, t_impact + t_to):
         ts = float(sn["t"]) - t_impact
@@ -99,10 +95,6 @@ def completeness_at_probes(path: str, t_from: float, t_to: float) -> dict:
             "inverse_G_weighted": inv_g,
             "G_min": float(g.min()) if len(g) else float("nan"),
         }
-    first = {
-        key: float(analysis.impact_pressure(t, r[names[k73]])["first_peak"])
-        for key, r in (("fitted", fit), ("reaction", react))
-    }
     return {
         "file": Path(path).name,
         "run_provenance": json.loads(attrs["provenance"])
@@ -112,7 +104,7 @@ def completeness_at_probes(path: str, t_from: float, t_to: float) -> dict:
         "eps": eps,
         "t_impact": t_impact,
         "window": [t_from, t_to],
-        "first_peak_73mm": first,
+        "first_peak_73mm": {key: float(rd["first_peak"]) for key, rd in at_73.items()},
         "rows": rows,
         "probes": summary,
     }
@@ -130,7 +122,8 @@ def main(argv=None) -> int:
     rec = completeness_at_probes(args.run, args.t_from, args.t_to)
     names = list(rec["probes"])
     print(
-        f"δx = {rec['dx']:g} m, impact at 73 mm (reaction reading > {IMPACT_LEVEL:g} Pa) at t = {rec['t_impact']:.4f} s"
+        f"δx = {rec['dx']:g} m, the 73 mm probe's impact (its reaction reading, jsph.analysis.impact_pressure) "
+        f"at {rec['t_impact']:.4f} s"
     )
     print("| t - t_impact (ms) | " + " | ".join(f"{n}: G, fitted / reaction (mbar)" for n in names) + " |")
     print("|---|" + "---|" * len(names))

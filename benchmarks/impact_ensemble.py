@@ -28,6 +28,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -37,8 +38,21 @@ READINGS = ("t_impact", "first_peak", "plateau", "impulse", "max")
 TRACE = (-0.005, 0.05)  # s about each member's impact: the stored trace of the 73 mm probe
 
 
-# each reading: (the record's key, the HDF5 series of its raw and averaged record, its label)
-READING_SERIES = (("probes", "p_raw", "p", "fitted"), ("probes_reaction", "p_reaction_raw", "p_reaction", "reaction"))
+class Reading(NamedTuple):
+    """One way the probes read the wall: the record's key, the HDF5 series of its raw and
+    averaged record, its label, and the member's key of its 73 mm trace."""
+
+    key: str
+    raw: str
+    averaged: str
+    label: str
+    trace: str
+
+
+READING_SERIES = (
+    Reading("probes", "p_raw", "p", "fitted", "trace_73mm"),
+    Reading("probes_reaction", "p_reaction_raw", "p_reaction", "reaction", "trace_73mm_reaction"),
+)
 
 
 def read_probe(g: dict, raw: str, averaged: str, height: float, dt: float, window_s: float) -> tuple[dict, dict | None]:
@@ -66,15 +80,15 @@ def read_member(path: Path, window_s: float) -> dict:
     attrs = read_attrs(str(path))
     dt = float(attrs["dt"])
     probes = read_series(str(path), "probes")
-    heights = attrs["config"]["probes"]
+    height = dict(zip(sorted(probes), attrs["config"]["probes"]))  # P1, P2, ... in the config's order
     readings = {}
-    for key, raw, averaged, _ in READING_SERIES:
-        names = [n for n in sorted(probes) if raw in probes[n] or averaged in probes[n]]
+    for rd in READING_SERIES:
+        names = [n for n in sorted(probes) if rd.raw in probes[n] or rd.averaged in probes[n]]
         if not names:
             continue
-        read = [read_probe(probes[n], raw, averaged, heights[k], dt, window_s) for k, n in enumerate(names)]
-        readings[key] = {n: r[0] for n, r in zip(names, read)}
-        readings["trace_73mm" + key[len("probes") :]] = next((r[1] for r in read if r[1] is not None), None)
+        read = [read_probe(probes[n], rd.raw, rd.averaged, height[n], dt, window_s) for n in names]
+        readings[rd.key] = {n: r[0] for n, r in zip(names, read)}
+        readings[rd.trace] = next((r[1] for r in read if r[1] is not None), None)
     gauges = read_series(str(path), "gauges")
     near_28 = min(gauges, key=lambda key: abs(gauges[key]["attrs"]["x"] - 2.8))
     _, crest = analysis.crest(gauges[near_28]["t"], gauges[near_28]["eta"])
@@ -115,7 +129,7 @@ def record(folder: str, window_s: float, command: str, driven_by: float | None =
             }
             for name in sorted(members[0][key])
         }
-        for key, *_ in READING_SERIES
+        for key in (rd.key for rd in READING_SERIES)
         if all(key in m for m in members)
     }
     return {
@@ -198,13 +212,13 @@ def summary(path: str, out: str, figure: str | None) -> None:
     for r in recs:
         prov = r["ensemble_provenance"]
         commit = (prov.get("commit") or "?")[:7] + ("+" if prov.get("dirty") else "")
-        for key, _, _, label in READING_SERIES:
-            for name, p in r.get(key, {}).items():
+        for rd in READING_SERIES:
+            for name, p in r.get(rd.key, {}).items():
                 ti = p["t_impact"]
                 sd_ms = "–" if ti["sd"] is None else f"{ti['mean']:.3f}, {1000 * ti['sd']:.1f}"
                 lines.append(
                     f"| {r['dx']:g} | {run_label(r)} | {p['first_peak']['n']} | {name}, {p['height_mm']:g} mm | "
-                    f"{label} | {_pm(p['first_peak'], 0.01)} | {_pm(p['plateau'], 0.01)} | "
+                    f"{rd.label} | {_pm(p['first_peak'], 0.01)} | {_pm(p['plateau'], 0.01)} | "
                     f"{_pm(p['impulse'], 1.0)} | {sd_ms} | {r['window_ms']:.2g} | {commit} | "
                     f"{prov.get('date', '')[:10]} |"
                 )
@@ -243,17 +257,12 @@ def plot(recs: list, path: str) -> None:
 
     from jsph.analysis import band
 
-    panels = [
-        (key, label)
-        for key, _, _, label in READING_SERIES
-        if any(m.get("trace_73mm" + key[len("probes") :]) for r in recs for m in r["members"])
-    ]
+    panels = [rd for rd in READING_SERIES if any(m.get(rd.trace) for r in recs for m in r["members"])]
     fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 4), squeeze=False)
     grid = np.arange(TRACE[0], TRACE[1], 1e-4)
-    for ax, (key, label) in zip(axes[0], panels):
+    for ax, rd in zip(axes[0], panels):
         for k, r in enumerate(recs):
-            traces = [m.get("trace_73mm" + key[len("probes") :]) for m in r["members"]]
-            traces = [tr for tr in traces if tr]
+            traces = [m[rd.trace] for m in r["members"] if m.get(rd.trace)]
             if not traces:
                 continue
             t, lo, mean, hi = band([(np.asarray(tr["t"]), np.asarray(tr["p"]) / 100.0) for tr in traces], grid)
@@ -264,7 +273,7 @@ def plot(recs: list, path: str) -> None:
         ax.axhline(MEASURED["first_peak"], color="k", ls=":", lw=0.8, label="measured first peak")
         ax.axhline(MEASURED["plateau"], color="k", ls="-.", lw=0.8, label="measured plateau")
         ax.axhspan(*PAPER_COMPUTED, color="0.85", zorder=0, label="the paper's computed first peaks")
-        ax.set_title("fitted pressure" if label == "fitted" else "the reaction's reading", fontsize=9)
+        ax.set_title("fitted pressure" if rd.label == "fitted" else "the reaction's reading", fontsize=9)
         ax.set_xlabel("t − t_impact (ms), each member from its own impact")
         ax.set_ylabel("pressure at 73 mm (mbar)")
         ax.legend(fontsize=6)
@@ -297,10 +306,10 @@ def main(argv=None) -> int:
         print(
             f"δx = {rec['dx']:g} m, {run_label(rec)}, {len(rec['members'])} members, sensor {rec['window_ms']:.2g} ms"
         )
-        for key, _, _, label in READING_SERIES:
-            for name, p in rec.get(key, {}).items():
+        for rd in READING_SERIES:
+            for name, p in rec.get(rd.key, {}).items():
                 print(
-                    f"  {name} ({p['height_mm']:g} mm, {label}): first peak {_pm(p['first_peak'], 0.01)} mbar, "
+                    f"  {name} ({p['height_mm']:g} mm, {rd.label}): first peak {_pm(p['first_peak'], 0.01)} mbar, "
                     f"plateau {_pm(p['plateau'], 0.01)} mbar, impulse {_pm(p['impulse'], 1.0, 1)} Pa s"
                 )
         print(

@@ -36,12 +36,9 @@ SPAN = 0.3  # s either side of the foot pressure's largest value
 def ringing(e: float, dx: float, c0_factor: float, twin: int = 0) -> dict:
     """One reflection's foot-pressure oscillation and dips (see the module's docstring)."""
     h, g = rb.H, wm.G
-    a = round(e * h, 12)
-    t_wall = wm.goring_crest_time(rb.LENGTH, a, h)
-    euler = rb._euler_table()
-    half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
+    a, t_wall, t_end = rb.reflection_times(e)
     extra = {"c0_factor": c0_factor, **({"rho0": 1000.0 * (1.0 + twin * 1e-6)} if twin else {})}
-    s, r, base, gauges = soliton_run(a, dx, rb.LENGTH, t_wall + half + 0.1, extra)
+    s, r, base, gauges = soliton_run(a, dx, rb.LENGTH, t_end, extra)
     o = r.observables
     t = np.asarray(o["t"])
     arrive = analysis.sech2_fit(t, o["eta"][:, len(gauges) - 2], h, before=t_wall)[0]

@@ -83,16 +83,24 @@ def reflection(e: float, dx: float, length: float = LENGTH, short: bool = False,
     return judged(run), base, point, record
 
 
+def reflection_times(e: float, length: float = LENGTH, short: bool = False) -> tuple[float, float, float]:
+    """(a (m), the crest's arrival at the wall (s), the run's end (s)) of a soliton a/h = ``e``
+    in a ``length`` (m) flume: the end a passage after the arrival (twice the time from the
+    crest to the 5 % level of the exact wave, sech²'s tail beyond it 3·10⁻⁴) and 0.1 s more,
+    or 0.6 s after it when ``short``."""
+    h = H
+    a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
+    t_wall = wm.goring_crest_time(length, a, h)
+    euler = _euler_table()
+    half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(wm.G * (h + a))
+    return a, t_wall, t_wall + (0.6 if short else half + 0.1)
+
+
 def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = False, extra: Optional[dict] = None):
     """:func:`reflection`'s run and what it measures: (its :class:`Quantities`, the run's
     figures, the figure's point, the force records)."""
     h, g = H, wm.G
-    a = round(e * h, 12)  # 0.78 * 0.1 is 0.07800000000000001 in floating point
-    t_wall = wm.goring_crest_time(length, a, h)
-    euler = _euler_table()
-    # a passage: twice the time from the crest to the 5 % level of the exact wave (sech²'s tail beyond it 3·10⁻⁴)
-    half = 2.0 * float(np.interp(e, euler["a_over_h"], euler["x5"])) * h / np.sqrt(g * (h + a))
-    t_end = t_wall + (0.6 if short else half + 0.1)
+    a, t_wall, t_end = reflection_times(e, length, short)
     s, r, base, gauges = soliton_run(a, dx, length, t_end, {**(extra or {}), "reaction": ",".join(REACTION)}, keep=True)
     rho0 = float(s.config.rho0)
     o = r.observables
