@@ -12,6 +12,10 @@ old / new (> 1: the new code is faster)::
         --record benchmarks/results/side_by_side.jsonl -- \\
         bench dam-break --format cells --cfl 1.2 --sim-time 0.6
 
+``--new-set KEY=VALUE`` (repeatable) adds ``--set KEY=VALUE`` to the newer code's command only:
+the older commit's defaults against a choice of the newer code's (e.g. ``kernel=wendland``),
+still in one sitting.
+
 Which code runs is set by ``PYTHONPATH`` (the checkout's own editable install is shadowed by
 it), so the older commit needs no install of its own.
 """
@@ -91,6 +95,13 @@ def main(argv=None) -> int:
     parser.add_argument("--old", required=True, help="the older commit (any git revision)")
     parser.add_argument("--repeats", type=int, default=3, help="runs of each code, alternated (default 3)")
     parser.add_argument("--record", help="append the comparison, with provenance, to this JSONL file")
+    parser.add_argument(
+        "--new-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a --set added to the newer code's command only (repeatable)",
+    )
     parser.add_argument("jsph_args", nargs=argparse.REMAINDER, help="-- then the jsph command, e.g. bench dam-break")
     args = parser.parse_args(argv)
     jsph_args = args.jsph_args[1:] if args.jsph_args[:1] == ["--"] else args.jsph_args
@@ -99,11 +110,12 @@ def main(argv=None) -> int:
     if args.repeats < 1:
         parser.error(f"--repeats {args.repeats}: must be at least 1")
     old_code = worktree(args.old)
+    new_args = [*jsph_args, *(a for kv in args.new_set for a in ("--set", kv))]
     runs = {"old": [], "new": []}
     for i in range(args.repeats):
-        for which, code in (("old", old_code), ("new", ROOT)):
-            print(f"[{i + 1}/{args.repeats}] {which}: jsph {' '.join(jsph_args)}", flush=True)
-            runs[which].append(run_once(code, jsph_args))
+        for which, code, cmd in (("old", old_code, jsph_args), ("new", ROOT, new_args)):
+            print(f"[{i + 1}/{args.repeats}] {which}: jsph {' '.join(cmd)}", flush=True)
+            runs[which].append(run_once(code, cmd))
     old, new = medians(runs["old"]), medians(runs["new"])
     print(f"\nmedians of {args.repeats} alternated runs; ratio = old / new (> 1: faster now)")
     print(f"{'case':10s} {'format':6s} {'N':>8s} {'measure':18s} {'old':>10s} {'new':>10s} {'ratio':>7s}")
@@ -123,6 +135,8 @@ def main(argv=None) -> int:
             ["git", "-C", str(old_code), "rev-parse", "HEAD"], capture_output=True, text=True, check=True
         ).stdout.strip()
         entry = {"old_commit": old_commit, "repeats": args.repeats, "jsph_command": ["jsph", *jsph_args]}
+        if args.new_set:
+            entry["new_jsph_command"] = ["jsph", *new_args]
         write_records(args.record, [{**entry, "old": old, "new": new}])
         print(f"appended to {args.record}")
     return 0

@@ -29,8 +29,13 @@ def read_records(path: Path) -> list:
     return sorted(out, key=lambda r: r.get("provenance", {}).get("date", ""))
 
 
+def _settings(r: dict) -> str:
+    """The scene keys a record's run set (``jsph bench --set``), e.g. ``kernel=wendland``; "" if none."""
+    return ", ".join(f"{k}={v}" for k, v in sorted((r.get("overrides") or {}).items()))
+
+
 def _key(r: dict) -> tuple:
-    return (r["case"], r["n_particles"], r["format"], r.get("row_devices"), r.get("sim_time") is not None)
+    return (r["case"], r["n_particles"], r["format"], r.get("row_devices"), r.get("sim_time") is not None, _settings(r))
 
 
 def _g(v, spec: str) -> str:
@@ -39,6 +44,7 @@ def _g(v, spec: str) -> str:
 
 COLUMNS = (
     ("case", lambda r: r["case"] + (f", whole run to {r['sim_time']:g} s" if r.get("sim_time") else "")),
+    ("set", lambda r: _settings(r) or "–"),
     ("N", lambda r: f"{r['n_particles']:,}"),
     ("list", lambda r: r["format"]),
     ("devices", lambda r: _g(r.get("row_devices"), "d")),
@@ -75,7 +81,7 @@ def error_against_cost(records: list, reference: dict | None) -> list:
     runs = {}
     for r in records:
         if r["case"] == "soliton" and r.get("sim_time") and r.get("crest_2m_over_a") is not None:
-            runs[(r["dx"], r.get("row_devices"))] = r
+            runs[(r["dx"], r.get("row_devices"), _settings(r))] = r
     if not runs:
         return []
     lines = [
@@ -91,10 +97,11 @@ def error_against_cost(records: list, reference: dict | None) -> list:
         "| commit |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for (dx, _), r in sorted(runs.items(), key=lambda kv: -kv[0][0]):
+    for (dx, _, settings), r in sorted(runs.items(), key=lambda kv: (-kv[0][0], kv[0][2])):
         wall = r["wall_s_per_sim_s"] * r["sim_time"]
+        code = f"jsph ({settings})" if settings else "jsph"
         lines.append(
-            f"| jsph | {dx:g} | {0.1 / dx:.0f} | {r['n_particles']:,} | {wall:.0f} | {r['wall_s_per_sim_s']:.4g} | "
+            f"| {code} | {dx:g} | {0.1 / dx:.0f} | {r['n_particles']:,} | {wall:.0f} | {r['wall_s_per_sim_s']:.4g} | "
             f"{r['crest_2m_over_a']:.3f} | {_pct(r.get('celerity_error'))} | "
             f"{(r.get('provenance', {}).get('commit') or '–')[:7]} |"
         )

@@ -70,3 +70,15 @@ def test_the_soliton_error_against_cost_table_sits_beside_the_reference(tmp_path
     text = out.read_text()
     assert "| jsph | 0.01 | 10 | 5,000 | 140 | 40 | 0.957 | -0.4 % | ccccccc |" in text
     assert "| Other 1.0 | 0.01 | 10 | – | 45 | 12.86 | 0.760 | – | – |" in text
+
+
+def test_a_run_with_other_settings_keeps_its_own_row(tmp_path):
+    gauss = _record(0.06, "2026-01-01 00:00:00 UTC", "a" * 40)
+    wendland = {**_record(0.03, "2026-02-01 00:00:00 UTC", "b" * 40), "overrides": {"kernel": "wendland"}}
+    f = tmp_path / "cpu-2core.jsonl"
+    f.write_text(json.dumps(gauss) + "\n" + json.dumps(wendland) + "\n")
+    out = tmp_path / "performance.md"
+    assert main(["bench", "--summary", str(f), "--summary-to", str(out)]) == 0
+    newest = out.read_text().split("### Earlier records")[0]
+    assert "| kernel=wendland | 20,000 |" in newest and "0.03" in newest
+    assert "| – | 20,000 |" in newest and "0.06" in newest
