@@ -1,5 +1,5 @@
 """Still water (δx = H/20, 2 s): hydrostatic pressure, spurious speed, mass, no particle lost
-(also with the particle shifting on).
+(also with the particle shifting on, and with the Wendland kernel as wide as the Gaussian).
 
 The frictionless scheme grows a slow mode near the free surface where it meets the walls
 (max speed 1.4 % of sqrt(gH) at 2 s in float64 without viscosity); these runs use the
@@ -20,13 +20,17 @@ H = 0.5
         pytest.param("float64", marks=pytest.mark.slow),
         "float32",
         pytest.param("float32+shifting", marks=pytest.mark.slow),
+        "float32+wendland",
     ],
 )
 def still(request):
     """The tank run 2 s; "+shifting": with the particle shifting on, which must leave still
-    water as hydrostatic and as still as without."""
+    water as hydrostatic and as still as without; "+wendland": the Wendland C2 kernel at
+    ε = 1.8 δx (the Gaussian's rms reach, the speed option of docs/performance.md), CFL 1.0."""
     dtype, _, extra = request.param.partition("+")
+    kernel = {"kernel": "wendland", "eps_over_dx": 1.8, "cfl": 1.0} if extra == "wendland" else {}
     cfg = {
+        **kernel,
         "dtype": dtype,
         "shifting": extra == "shifting",
         "length": 0.5,
