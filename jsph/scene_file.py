@@ -69,8 +69,11 @@ from jsph.terms import TERMS
 # found by the sweep in ``benchmarks/cfl_sweep.py``: stable at 1.3 and unstable from 1.4 on
 # in both the still-water tank and the dam break; 1.2 keeps a margin. Re-measured with the
 # C² kernel by ``jsph validate cfl``: dam break δx = 0.05 m stable at 1.3, unstable at 1.4;
-# δx = 0.1 m stable at 1.4, unstable at 1.6.
+# δx = 0.1 m stable at 1.4, unstable at 1.6. With the Wendland kernel the dam break at
+# δx = 0.01 m is unstable at 1.2 and stable at 1.0 (ε = 1.33, 1.414 and 1.8 δx alike;
+# benchmarks/attempts.md, commit 51a6f44).
 STABLE_CFL = 1.2
+STABLE_CFL_BY_KERNEL = {"gaussian": STABLE_CFL, "wendland": 1.0}
 
 NUMERICS: dict[str, Param] = {
     p.name: p
@@ -104,7 +107,15 @@ NUMERICS: dict[str, Param] = {
             lo=0.0,
             lo_open=True,
         ),
-        Param("cfl", "float", 0.5, "-", f"time step as CFL = dt c0 / eps, at most {STABLE_CFL}", lo=0.0, lo_open=True),
+        Param(
+            "cfl",
+            "float",
+            0.5,
+            "-",
+            f"time step as CFL = dt c0 / eps, at most {STABLE_CFL} (1.0 with the Wendland kernel)",
+            lo=0.0,
+            lo_open=True,
+        ),
         Param("allow_unstable_cfl", "bool", False, "-", "accept a cfl above the stable limit (for stress tests)"),
         Param("kernel", "str", "gaussian", "-", "smoothing kernel", choices=tuple(KERNELS)),
         Param("eps_over_dx", "float", 1.33, "-", "smoothing length over particle spacing", lo=1.0, hi=2.5),

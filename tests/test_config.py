@@ -13,6 +13,7 @@ from jsph.config import ConfigError
         ({"h": 0.0}, ["'h'", "(0, inf)"]),
         ({"dx": 0.1}, ["'dx'", "at least 8 particles", "'h'"]),
         ({"cfl": 3.0}, ["'cfl'", "(0, 1.2]"]),
+        ({"cfl": 1.2, "kernel": "wendland"}, ["'cfl'", "(0, 1.0]", "'wendland'"]),
         ({"kernel": "cubic"}, ["'kernel'", "gaussian", "wendland"]),
         ({"viscosity": 1}, ["'viscosity'", "true or false"]),
         ({"chunk_steps": 2.5}, ["'chunk_steps'", "int"]),
