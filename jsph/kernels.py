@@ -30,12 +30,15 @@ class Kernel(NamedTuple):
       support: support radius in units of eps (W = 0 for r >= support * eps).
       w: ``w(r, eps) -> W`` (1/m²).
       grad_factor: ``grad_factor(r, eps) -> -(1/r) dW/dr`` (1/m⁴), finite at r = 0.
+      stable_cfl: the largest CFL = δt c0 / eps a run accepts with this kernel (RK4's measured
+        limit less a margin; ``allow_unstable_cfl`` overrides it).
     """
 
     name: str
     support: float
     w: Callable[[Array, float], Array]
     grad_factor: Callable[[Array, float], Array]
+    stable_cfl: float
 
 
 _GAUSS_CUT = 3.0
@@ -74,7 +77,7 @@ def truncated_gaussian() -> Kernel:
     central differences in h never converged to the derivative.) The correction is
     exp(-9) (50.5 - 10 s + s²/2) ≤ 6.2·10⁻³ of the peak.
     """
-    return Kernel("gaussian", _GAUSS_CUT, _gaussian_w, _gaussian_grad_factor)
+    return Kernel("gaussian", _GAUSS_CUT, _gaussian_w, _gaussian_grad_factor, stable_cfl=1.2)
 
 
 _WENDLAND_NORM = 7.0 / (4.0 * math.pi)
@@ -95,7 +98,7 @@ def _wendland_grad_factor(r: Array, eps: float) -> Array:
 
 def wendland_c2() -> Kernel:
     """Wendland C2 in 2D with support 2 eps: W = 7/(4π eps²) (1 - q/2)⁴ (2q + 1), q = r/eps."""
-    return Kernel("wendland", 2.0, _wendland_w, _wendland_grad_factor)
+    return Kernel("wendland", 2.0, _wendland_w, _wendland_grad_factor, stable_cfl=1.0)
 
 
 KERNELS = {"gaussian": truncated_gaussian, "wendland": wendland_c2}

@@ -71,9 +71,8 @@ from jsph.terms import TERMS
 # C² kernel by ``jsph validate cfl``: dam break δx = 0.05 m stable at 1.3, unstable at 1.4;
 # δx = 0.1 m stable at 1.4, unstable at 1.6. With the Wendland kernel the dam break at
 # δx = 0.01 m is unstable at 1.2 and stable at 1.0 (ε = 1.33, 1.414 and 1.8 δx alike;
-# benchmarks/attempts.md, commit 51a6f44).
-STABLE_CFL = 1.2
-STABLE_CFL_BY_KERNEL = {"gaussian": STABLE_CFL, "wendland": 1.0}
+# benchmarks/attempts.md, commit 51a6f44). Each kernel carries its limit (Kernel.stable_cfl).
+STABLE_CFL = KERNELS["gaussian"]().stable_cfl
 
 NUMERICS: dict[str, Param] = {
     p.name: p

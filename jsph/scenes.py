@@ -45,7 +45,6 @@ from jsph.scene_file import (
     SCENE_DIR,
     SOLITARY_LIMIT,
     STABLE_CFL,
-    STABLE_CFL_BY_KERNEL,
     Scene,
     load,
     load_all,
@@ -136,13 +135,13 @@ def _block(x0: float, width: float, height: float, dx: float, y0: float = 0.0) -
 
 def _numerics(cfg: Config):
     """(dtype, kernel, ε (m), support radius (m)) of a configuration; checks the CFL."""
-    limit = STABLE_CFL_BY_KERNEL[cfg.kernel]
-    if cfg.cfl > limit and not cfg.allow_unstable_cfl:
+    kernel = KERNELS[cfg.kernel]()
+    if cfg.cfl > kernel.stable_cfl and not cfg.allow_unstable_cfl:
         raise ConfigError(
-            f"config key 'cfl' = {cfg.cfl}: allowed (0, {limit}] with kernel {cfg.kernel!r} (stable limit of RK4)"
+            f"config key 'cfl' = {cfg.cfl}: allowed (0, {kernel.stable_cfl}] with kernel {cfg.kernel!r} "
+            "(stable limit of RK4)"
         )
     dtype = jnp.float64 if cfg.dtype == "float64" else jnp.float32
-    kernel = KERNELS[cfg.kernel]()
     eps = cfg.eps_over_dx * cfg.dx
     return dtype, kernel, eps, kernel.support * eps
 
