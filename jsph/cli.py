@@ -247,8 +247,22 @@ def cmd_validate(args) -> int:
 
     if args.summary:
         return _summary(args, lambda: val.write_summary(args.summary, args.summary_to))
+    settings = _overrides(args)
+    from jsph.scenes import NUMERICS
+
+    unknown = sorted(set(settings) - set(NUMERICS))
+    if unknown:
+        raise ConfigError(
+            f"jsph validate --set {', '.join(unknown)}: every case's runs take numerics keys only; "
+            f"allowed {', '.join(sorted(NUMERICS))}"
+        )
+    for k, v in settings.items():
+        NUMERICS[k].check(v)  # a value out of range is named before any case runs
     command = "jsph validate " + " ".join(
-        args.cases + ["--tier", args.tier, "--out", args.out] + (["--runs", args.runs] if args.runs else [])
+        args.cases
+        + ["--tier", args.tier, "--out", args.out]
+        + (["--runs", args.runs] if args.runs else [])
+        + [f"--set {item}" for item in args.set or []]
     )
 
     def progress(name, case, wall):
@@ -256,7 +270,13 @@ def cmd_validate(args) -> int:
 
     try:
         cases = val.validate(
-            args.cases, args.tier, args.out, command=command.strip(), progress=progress, runs=args.runs
+            args.cases,
+            args.tier,
+            args.out,
+            command=command.strip(),
+            progress=progress,
+            runs=args.runs,
+            settings=settings,
         )
     except ValueError as e:
         raise ConfigError(str(e)) from None
@@ -542,6 +562,12 @@ def parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="keep the impact case's run files here, and read a completed one of the same configuration "
         "instead of running it again",
+    )
+    v.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="a numerics key laid over every case's runs (e.g. kernel=wendland); the report records it",
     )
     v.add_argument(
         "--summary",

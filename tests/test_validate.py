@@ -264,3 +264,31 @@ def test_a_kept_run_is_read_back_as_it_ran(tmp_path):
     np.testing.assert_array_equal(np.asarray(read.state.rho), np.asarray(ran.state.rho))
     assert row_read["measures"][1].value == row["measures"][1].value
     assert completed_run(scenes.build("dam-break-wall", {**cfg, "rho0": 1000.001}), path) is None
+
+
+def test_settings_reach_every_run_and_keep_a_report_of_their_own(tmp_path, capsys):
+    """``jsph validate --set``: the keys are laid over each run's configuration, the record
+    carries them, a rerun with other settings does not keep the earlier cases, and the
+    summary shows the report as a tier of its own."""
+    with_wendland = {"kernel": "wendland", "eps_over_dx": 1.8}
+    token = val.SETTINGS.set(with_wendland)
+    try:
+        setup, _, _ = val.run_scene("dam-break", {"dx": 0.1, "t_end": 0.01, "snapshot_every": 0.01, "cfl": 0.8})
+    finally:
+        val.SETTINGS.reset(token)
+    assert setup.config.kernel == "wendland" and setup.config.eps_over_dx == 1.8
+    assert setup.config.cfl == 0.8  # the case's own keys stay where the settings name none
+    out = tmp_path / "w"
+    val.validate(["dam-break"], val.SMOKE, str(out), command="pytest", settings=with_wendland)
+    data = json.loads((out / "results.json").read_text())
+    assert data["meta"]["settings"] == with_wendland
+    assert "kernel=wendland, eps_over_dx=1.8" in (out / "report.md").read_text()
+    assert val.load_cases(out, val.SMOKE, with_wendland).keys() == {"dam-break"}
+    assert val.load_cases(out, val.SMOKE, {}) == {}  # another catalogue's cases are not kept
+    page = tmp_path / "validation.md"
+    assert main(["validate", "--summary", str(out), "--summary-to", str(page)]) == 0
+    assert "smoke (kernel=wendland, eps_over_dx=1.8): passed" in page.read_text()
+    assert main(["validate", "--set", "length=2", "--out", str(out)]) == 2
+    assert "numerics keys only" in capsys.readouterr().err
+    assert main(["validate", "--set", "eps_over_dx=9", "--out", str(out)]) == 2
+    assert "eps_over_dx" in capsys.readouterr().err

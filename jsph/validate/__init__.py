@@ -13,6 +13,10 @@ its case function and plotting in its ``plot``:
   still_water, still_water_wall, dam_break, dam_break_wall, regular_waves, soliton, rebound, breaking, convergence,
   soliton_width, impact, cfl, sound_speed, precision
 
+``jsph validate --set KEY=VALUE`` (repeatable) runs the catalogue with a scene or numerics
+key laid over every case's runs (``--set kernel=wendland --set eps_over_dx=1.8``): the report
+records the settings, and the summary shows such a report as a tier of its own.
+
 Tiers: ``quick`` runs in minutes on 2 CPU cores (coarse, short); ``standard`` is the CPU
 evidence (hours); ``paper`` has the paper's resolutions, for a GPU. ``smoke`` (not offered by
 the CLI) runs every case in seconds, for the tests.
@@ -46,7 +50,7 @@ from jsph.validate import (  # noqa: F401  (each registers its case: the catalog
 )
 
 # isort: on
-from jsph.validate.core import CASES, RUNS, SMOKE, TIERS, Case, Measure, register, run_scene
+from jsph.validate.core import CASES, RUNS, SETTINGS, SMOKE, TIERS, Case, Measure, register, run_scene
 from jsph.validate.report import case_passed, load_cases, write_report, write_summary
 
 QUICK = (
@@ -64,6 +68,7 @@ QUICK = (
 __all__ = [
     "CASES",
     "QUICK",
+    "SETTINGS",
     "SMOKE",
     "TIERS",
     "Case",
@@ -85,12 +90,17 @@ def validate(
     command: str = "jsph validate",
     progress: Optional[Callable[[str, Case, float], None]] = None,
     runs: Optional[str] = None,
+    settings: Optional[dict] = None,
 ) -> list:
     """Runs the named cases (default: the tier's catalogue) and writes the report to ``out``;
     a case that raises is reported as failed, with the error, and the others still run.
     With ``runs`` (a folder) the cases that keep run files (:func:`jsph.validate.core.kept_run`:
     the impact's twins) write them there, and read a completed one of the same configuration
-    instead of running it again: a catalogue stopped half way loses none of its finished runs."""
+    instead of running it again: a catalogue stopped half way loses none of its finished runs.
+    With ``settings`` (scene or numerics keys, ``jsph validate --set KEY=VALUE``) every run of
+    every case is made with them laid over the case's own configuration (e.g. another kernel);
+    the report records them, and keeps earlier cases of ``out`` only where they were made
+    with the same settings."""
     if tier not in TIERS + (SMOKE,):
         raise ValueError(f"--tier {tier!r}: allowed {', '.join(TIERS)}")
     names = list(names or (QUICK if tier == "quick" else CASES))
@@ -100,9 +110,10 @@ def validate(
     import jax
 
     jax.config.update("jax_enable_x64", True)  # float64 post-processing; each run sets its own (run_scene)
-    done = load_cases(Path(out), tier)
+    settings = dict(settings or {})
+    done = load_cases(Path(out), tier, settings)
     cases = []
-    kept = RUNS.set(runs)
+    kept, laid = RUNS.set(runs), SETTINGS.set(settings)
     try:
         for name in names:
             t0 = time.perf_counter()
@@ -127,7 +138,10 @@ def validate(
             if progress:
                 progress(name, case, case.wall_time_s)
             order = [n for n in CASES if n in done]
-            write_report([done[n] for n in order], tier, Path(out))  # keep what is done, and the earlier cases
+            write_report(
+                [done[n] for n in order], tier, Path(out), settings
+            )  # keep what is done, and the earlier cases
     finally:
         RUNS.reset(kept)
+        SETTINGS.reset(laid)
     return cases

@@ -131,6 +131,7 @@ def fluid_volume(mass, rho) -> float:
 
 
 RUNS: ContextVar[Optional[str]] = ContextVar("runs", default=None)  # jsph validate --runs DIR
+SETTINGS: ContextVar[Optional[dict]] = ContextVar("settings", default=None)  # jsph validate --set KEY=VALUE
 
 
 def kept_run(name: str) -> Optional[str]:
@@ -149,9 +150,13 @@ def run_scene(scene: str, cfg: dict, *, keep_snapshots: bool = False, out: Optio
     A float32 run is built and compiled with x64 off, exactly as ``jsph run`` does it (x64
     on is float32 arithmetic too, but compiles the loops' counters as int64, which changes
     XLA's fused code and so the last bit of some sums); the post-processing around it keeps
-    float64."""
+    float64.
+
+    The catalogue's settings (``jsph validate --set KEY=VALUE``, :data:`SETTINGS`) are laid
+    over ``cfg``: every run of every case with, e.g., another kernel."""
     import jax
 
+    cfg = {**cfg, **(SETTINGS.get() or {})}
     device, made = provenance.device_name(), None
     with jax.enable_x64(cfg.get("dtype") == "float64"):
         setup = scenes.build(scene, cfg)
