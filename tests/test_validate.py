@@ -56,7 +56,7 @@ def test_report_records_provenance_keeps_earlier_cases_and_summarises(tmp_path):
     page = tmp_path / "docs" / "validation.md"
     assert main(["validate", "--summary", str(out), "--summary-to", str(page)]) == 0
     text = page.read_text()
-    assert "largest stable CFL" in text and "≥ STABLE_CFL" in text and "kinetic energy at 0.6 s" in text
+    assert "largest stable CFL" in text and "≥ the kernel's stable_cfl" in text and "kinetic energy at 0.6 s" in text
     assert "../v/report.md" in text
     assert main(["validate", "--summary", str(tmp_path / "nothing"), "--summary-to", str(page)]) == 2
 

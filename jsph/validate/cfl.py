@@ -1,6 +1,8 @@
-"""CFL: the largest stable CFL = δt c0/ε of RK4 with the truncated Gaussian: a dam break run at
-increasing CFL; stable means it finishes (finite, in the domain, density in band). Judged:
-it is at least the run-time check's limit :data:`jsph.scenes.STABLE_CFL`."""
+"""CFL: the largest stable CFL = δt c0/ε of RK4 with the run's kernel (the truncated Gaussian
+unless ``jsph validate --set kernel=...``): a dam break run at increasing CFL; stable means
+it finishes (finite, in the domain, density in band). Judged: it is at least the run-time
+check's limit for that kernel, :attr:`jsph.kernels.Kernel.stable_cfl`
+(:data:`jsph.scenes.STABLE_CFL` for the Gaussian)."""
 
 from __future__ import annotations
 
@@ -21,10 +23,11 @@ def cfl_sweep(tier: str) -> Case:
     }[tier]
     dx = {"smoke": 0.1, "quick": 0.1, "standard": 0.05, "paper": 0.02}[tier]
     case = Case("cfl", f"CFL sweep, dam break δx = {dx} m to 0.6 s")
-    stable, reached = [], []
+    stable, reached, limit = [], [], scenes.STABLE_CFL
     for cfl in cfls:
         cfg = {"dx": dx, "t_end": 0.6, "cfl": cfl, "allow_unstable_cfl": True, "snapshot_every": 0.6}
         s, r, base = run_scene("dam-break", cfg)
+        limit = s.model.kernel.stable_cfl  # the limit the run-time check holds this kernel to
         ok = r.status == "completed"
         stable.append((cfl, ok))
         reached.append((cfl, r.steps * s.dt))  # simulated time reached (s)
@@ -40,23 +43,24 @@ def cfl_sweep(tier: str) -> Case:
                 Measure(
                     "largest stable CFL",
                     largest,
-                    scenes.STABLE_CFL,
+                    limit,
                     "-",
-                    "jsph.scenes.STABLE_CFL, the run-time check's limit",
-                    "≥ STABLE_CFL",
-                    largest >= scenes.STABLE_CFL,
+                    "the kernel's stable_cfl, the run-time check's limit (jsph.scenes.STABLE_CFL for the Gaussian)",
+                    "≥ the kernel's stable_cfl",
+                    largest >= limit,
                 )
             ],
         }
     )
-    case.figure = partial(plot, reached=reached)
+    case.figure = partial(plot, reached=reached, limit=limit)
     return case
 
 
-def plot(ax, reached: list) -> None:
-    """The simulated time each CFL reached before it went unstable (0.6 s: stable)."""
+def plot(ax, reached: list, limit: float = scenes.STABLE_CFL) -> None:
+    """The simulated time each CFL reached before it went unstable (0.6 s: stable); ``limit``:
+    the run-time check's CFL limit for the runs' kernel."""
     ax.plot([c for c, _ in reached], [t for _, t in reached], "o-")
-    ax.axvline(scenes.STABLE_CFL, color="k", ls=":", lw=0.8, label="run-time limit STABLE_CFL")
+    ax.axvline(limit, color="k", ls=":", lw=0.8, label="run-time limit (the kernel's stable_cfl)")
     ax.set_xlabel("CFL = δt c0 / ε")
     ax.set_ylabel("simulated time reached (s) of 0.6")
     ax.legend(fontsize=7)
