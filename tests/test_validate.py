@@ -292,3 +292,31 @@ def test_settings_reach_every_run_and_keep_a_report_of_their_own(tmp_path, capsy
     assert "numerics keys only" in capsys.readouterr().err
     assert main(["validate", "--set", "eps_over_dx=9", "--out", str(out)]) == 2
     assert "eps_over_dx" in capsys.readouterr().err
+
+
+def test_impact_window_keeps_its_runs_under_the_scripts_names(tmp_path):
+    """A windowed tier of the impact case (the smoke size: a window at 0.05 m driven by the
+    whole flume at 0.085 m) runs the driving flume, writes the piston's stroke and runs the
+    twins in the window, keeping them under the names ``benchmarks/window_ensemble.sh`` gives
+    them; called again it reads every run back instead of running it."""
+    from jsph.validate import impact
+
+    token = val.RUNS.set(str(tmp_path))
+    try:
+        case = impact.impact(val.SMOKE)
+        again = impact.impact(val.SMOKE)
+    finally:
+        val.RUNS.reset(token)
+    assert impact._window_start(8.0, 0.085) == 7.97076023  # 94 columns of 14.5 m / 171, as the script places it
+    start = impact._window_start(8.0, 0.05)
+    name = f"0.05_from_0.085_at_{start:.9g}"
+    assert start == 8.0 and name == "0.05_from_0.085_at_8"
+    assert (tmp_path / f"full_0.085_row_{start:.9g}.h5").is_file()
+    assert (tmp_path / f"window_{name}.stroke.csv").is_file()
+    assert (tmp_path / f"twins_{name}_reaction" / "member_000.h5").is_file()
+    drive, member = case.rows[0], case.rows[1]
+    assert drive["variant"] == "driving run: the whole flume at 0.085 m"
+    assert drive["measures"][-1].name == "crest at the 2.8 m gauge (m)"
+    assert member["measures"][2].name == "crest at the 13.5 m gauge (m)" and member["measures"][2].passed is None
+    assert "in the window from 8 m" in case.title
+    assert [r["wall_time_s"] for r in again.rows] == [r["wall_time_s"] for r in case.rows]  # read back, not run again
