@@ -138,9 +138,8 @@ def validate(
             if progress:
                 progress(name, case, case.wall_time_s)
             order = [n for n in CASES if n in done]
-            write_report(
-                [done[n] for n in order], tier, Path(out), settings
-            )  # keep what is done, and the earlier cases
+            # keep what is done, and the earlier cases
+            write_report([done[n] for n in order], tier, Path(out), settings)
     finally:
         RUNS.reset(kept)
         SETTINGS.reset(laid)

@@ -74,7 +74,7 @@ def impact(tier: str) -> Case:
             )
         for k, cfg in enumerate(ensemble.twins(members, n)):
             s, r, base = run_scene("impact", cfg, out=kept_run(named.format(k=k)))
-            _read_member(case, k, s, r, base, windowed, readings, traces, bases)
+            _read_member(case, k, s, r, base, readings, traces, bases)
             heights = list(s.config.probes)
     if n > 1:
         case.rows.append(_ensemble_row(case.name, bases, readings, heights, dx, s.config.h))
@@ -101,19 +101,7 @@ def _window_members(case: Case, tier: str, run: dict, scratch: str) -> tuple[dic
     kept = kept_run(f"full_{coarse:g}_row_{start:.9g}")
     out = kept or os.path.join(scratch, "drive.h5")
     s, r, base = run_scene("impact", drive, out=out)
-    crest = analysis.crest(np.asarray(r.observables["t"]), np.asarray(r.observables["eta"])[:, 0])[1]
-    judged = wm.goring_crest_time(2.8, s.config.a, s.config.h) + 0.2 < run["t_end"]
-    measure = within if judged else _not_judged
-    gauge = measure(
-        "crest at the 2.8 m gauge (m)",
-        crest,
-        s.config.a,
-        "m",
-        "a, the amplitude Lu et al. (2021) fitted to their gauge at 2.8 m",
-        0.02,
-        note=f"δx = {coarse} m: {s.config.h / coarse:.0f} particles over the depth: the wave loses height",
-    )
-    case.rows.append(row(case.name, f"driving run: the whole flume at {coarse} m", base, gauge))
+    case.rows.append(row(case.name, f"driving run: the whole flume at {coarse} m", base, _gauge_crest(s, r)))
     name = f"{run['dx']:g}_from_{coarse:g}_at_{start:.9g}"
     stroke = os.path.join(os.path.dirname(kept) if kept else scratch, f"window_{name}.stroke.csv")
     info = win.coupling(out, start, stroke, 0.0)
@@ -128,16 +116,35 @@ def _window_members(case: Case, tier: str, run: dict, scratch: str) -> tuple[dic
     return members, f"twins_{name}_reaction/member_{{k:03d}}"
 
 
-def _read_member(
-    case: Case, k: int, s, r, base: dict, windowed: bool, readings: list, traces: list, bases: list
-) -> None:
-    """Twin ``k``'s row into ``case`` — its gauge's crest (judged at 2.8 m in the whole flume;
-    a window's gauge by the wall only reported), each probe's impact in each reading — and its
-    readings, traces about the impact and run row appended to ``readings``, ``traces``, ``bases``."""
+def _gauge_crest(s, r) -> Measure:
+    """The crest at the run's first gauge: judged within 2 % of a at the paper's 2.8 m gauge
+    (where the run lasts until the crest has passed it), reported at any other (a window's
+    gauge by the wall)."""
+    crest = analysis.crest(np.asarray(r.observables["t"]), np.asarray(r.observables["eta"])[:, 0])[1]
+    x_gauge = float(np.atleast_1d(s.config.gauges)[0])
+    if abs(x_gauge - 2.8) > 1e-9:
+        return reported(f"crest at the {x_gauge:g} m gauge (m)", crest, None, "m", "-")
+    passes = wm.goring_crest_time(x_gauge, s.config.a, s.config.h) + 0.2 < float(s.config.t_end)
+    dx = float(s.config.dx)
+    return (within if passes else _not_judged)(
+        "crest at the 2.8 m gauge (m)",
+        crest,
+        s.config.a,
+        "m",
+        "a, the amplitude Lu et al. (2021) fitted to their gauge at 2.8 m",
+        0.02,
+        note=f"δx = {dx} m: {s.config.h / dx:.0f} particles over the depth: "
+        "the wave loses height between the piston and the gauge",
+    )
+
+
+def _read_member(case: Case, k: int, s, r, base: dict, readings: list, traces: list, bases: list) -> None:
+    """Twin ``k``'s row into ``case`` — its gauge's crest (:func:`_gauge_crest`), each probe's
+    impact in each reading — and its readings, traces about the impact and run row appended
+    to ``readings``, ``traces``, ``bases``."""
     bases.append(base)
     o = r.observables
     t = np.asarray(o["t"])
-    g_crest = analysis.crest(t, np.asarray(o["eta"])[:, 0])[1]
     heights = list(s.config.probes)
     reads, near_impact = {}, {}
     for tag, key in READINGS.items():
@@ -152,25 +159,7 @@ def _read_member(
         }
     readings.append(reads)
     traces.append(near_impact)
-    x_gauge = float(np.atleast_1d(s.config.gauges)[0])
-    if windowed:
-        measures = [reported(f"crest at the {x_gauge:g} m gauge (m)", g_crest, None, "m", "-")]
-    else:
-        passes = wm.goring_crest_time(x_gauge, s.config.a, s.config.h) + 0.2 < float(s.config.t_end)
-        measure = within if passes else _not_judged
-        dx = float(s.config.dx)
-        measures = [
-            measure(
-                "crest at the 2.8 m gauge (m)",
-                g_crest,
-                s.config.a,
-                "m",
-                "a, the amplitude Lu et al. (2021) fitted to their gauge at 2.8 m",
-                0.02,
-                note=f"δx = {dx} m: {s.config.h / dx:.0f} particles over the depth: "
-                "the wave loses height between the piston and the gauge",
-            )
-        ]
+    measures = [_gauge_crest(s, r)]
     for tag in READINGS:
         for z, rd in reads[tag].items():
             mm = f"{z * 1000:.0f} mm{tag}"
