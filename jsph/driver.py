@@ -63,7 +63,8 @@ def neighbour_list(model: Model, t: float, x: Array, params: Params, multiplier:
     if multiplier is not None:
         spec = spec._replace(capacity_multiplier=multiplier)
     fns = neighbour_fns(spec, model.n_fluid, model.n_ghosts)
-    return allocate(fns, to_box(model.neighbours, point_positions(model, t, x, params)))
+    points = jax.jit(partial(point_positions, model))(t, x, params)  # one program, not an eager op per wall
+    return allocate(fns, to_box(model.neighbours, points))
 
 
 def updated_list(model: Model, nbrs, t: Array, x: Array, params: Params):

@@ -17,12 +17,12 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-from jax_md import partition, space
 
 from jsph.pairs import Pairs, dense_pairs, sorted_pairs, sparse_pairs
 
-FORMATS = {"dense": partition.Dense, "sparse": partition.Sparse}
-# "cells": jsph's own dense table from senders sorted by cell (see :class:`CellList`).
+# List formats: jax-md's "dense" and "sparse", and "cells", jsph's own dense table from
+# senders sorted by cell (see :class:`CellList`). jax-md is imported only where one of its
+# lists is asked for: its import takes seconds (7 s on 2 cores), and the default is "cells".
 
 
 class NeighbourSpec(NamedTuple):
@@ -71,6 +71,8 @@ def neighbour_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int):
     jsph's :class:`CellList` for format "cells", jax-md's lists for "dense" and "sparse"."""
     if spec.format == "cells":
         return cell_list_fns(spec, n_fluid, n_ghosts)
+    from jax_md import partition, space
+
     displacement, _ = space.free()
     return partition.neighbor_list(
         displacement,
@@ -78,13 +80,14 @@ def neighbour_fns(spec: NeighbourSpec, n_fluid: int, n_ghosts: int):
         r_cutoff=spec.cutoff,
         dr_threshold=spec.skin,
         capacity_multiplier=spec.capacity_multiplier,
-        format=FORMATS[spec.format],
+        format={"dense": partition.Dense, "sparse": partition.Sparse}[spec.format],
         custom_mask_function=pair_mask(n_fluid, n_ghosts),
     )
 
 
-def allocate(fns: partition.NeighborListFns, x_box):
-    """Allocates a list for box positions ``x_box`` (outside jit).
+def allocate(fns, x_box):
+    """Allocates a list for box positions ``x_box`` (outside jit) with ``fns`` from
+    :func:`neighbour_fns`.
 
     jax-md's cell lists broadcast arrays of different ranks, so its calls run with rank
     promotion allowed, whatever the caller's setting.

@@ -29,6 +29,7 @@ along both (the corner of a piston and the bed is where their lines cross).
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from typing import Any, NamedTuple, Optional
 
 import jax
@@ -398,19 +399,20 @@ def ghost_groups(ws: WallSet) -> GhostGroups:
 
 
 def rest_geometry(walls: tuple[Wall, ...], only: Optional[tuple[int, ...]] = None) -> tuple[Boundary, Geometry]:
-    """The boundary of ``walls`` (or of those of index ``only``) at rest, in float64."""
+    """The boundary of ``walls`` (or of those of index ``only``) at rest, in float64 (one
+    compiled program, not an eager operation per junction)."""
     bd = boundary(walls, only)
     with jax.enable_x64(True):
         zeros = jnp.zeros((len(walls), 2), jnp.float64)
-        return bd, geometry(bd, zeros, zeros)
+        return bd, jax.jit(partial(geometry, bd))(zeros, zeros)
 
 
 def host_nearest(walls: tuple[Wall, ...], x: np.ndarray, only: Optional[tuple[int, ...]] = None):
     """:func:`nearest` for the walls (or those of index ``only``) at rest, on the host in
-    float64: (P(x) [n, 2] (m), [n] True outside)."""
+    float64: (P(x) [n, 2] (m), [n] True outside), computed by one compiled program."""
     bd, geo = rest_geometry(walls, only)
     with jax.enable_x64(True):
-        proj, out = nearest(bd, geo, jnp.asarray(np.asarray(x, dtype=float).reshape(-1, 2)))
+        proj, out = jax.jit(partial(nearest, bd))(geo, jnp.asarray(np.asarray(x, dtype=float).reshape(-1, 2)))
         return np.array(proj), np.array(out)
 
 
