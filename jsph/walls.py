@@ -29,7 +29,6 @@ along both (the corner of a piston and the bed is where their lines cross).
 from __future__ import annotations
 
 from collections.abc import Callable
-from functools import partial
 from typing import Any, NamedTuple, Optional
 
 import jax
@@ -186,38 +185,42 @@ class Geometry(NamedTuple):
     vertices: Array
 
 
-def _crossing(pa: Array, na: Array, pb: Array, nb: Array, fallback: Array) -> Array:
+def _crossing(pa: Array, na: Array, pb: Array, nb: Array, fallback: Array, xp=jnp) -> Array:
     """Where the lines (pa, na) and (pb, nb) cross; ``fallback`` where they are parallel."""
     det = na[0] * nb[1] - na[1] * nb[0]
-    ca, cb = jnp.dot(pa, na), jnp.dot(pb, nb)
-    det_safe = jnp.where(jnp.abs(det) > 1e-12, det, 1.0)
-    v = jnp.stack([(ca * nb[1] - cb * na[1]) / det_safe, (na[0] * cb - nb[0] * ca) / det_safe])
-    return jnp.where(jnp.abs(det) > 1e-12, v, fallback)
+    ca, cb = xp.dot(pa, na), xp.dot(pb, nb)
+    det_safe = xp.where(xp.abs(det) > 1e-12, det, 1.0)
+    v = xp.stack([(ca * nb[1] - cb * na[1]) / det_safe, (na[0] * cb - nb[0] * ca) / det_safe])
+    return xp.where(xp.abs(det) > 1e-12, v, fallback)
 
 
-def geometry(bd: Boundary, offsets: Array, velocities: Array) -> Geometry:
-    """The boundary ``bd`` with each wall moved by ``offsets`` [W, 2] (m) at ``velocities`` [W, 2]."""
+def geometry(bd: Boundary, offsets: Array, velocities: Array, xp=jnp) -> Geometry:
+    """The boundary ``bd`` with each wall moved by ``offsets`` [W, 2] (m) at ``velocities`` [W, 2].
+
+    ``xp`` is the array module: ``jax.numpy`` (traced), or ``numpy`` for the host side's
+    walls at rest (:func:`rest_geometry`), where it costs no compilation.
+    """
     dtype = offsets.dtype
     owner = np.asarray(bd.owner, dtype=np.int32)
-    points = jnp.asarray(bd.point, dtype) + offsets[owner]
-    normals = jnp.asarray(bd.normal, dtype)
+    points = xp.asarray(bd.point, dtype) + offsets[owner]
+    normals = xp.asarray(bd.normal, dtype)
     velocity = velocities[owner]
     verts = []
     for j, (sa, sb) in enumerate(zip(bd.a, bd.b)):
-        moved = jnp.asarray(bd.rest[j], dtype) + offsets[bd.owner[sa]]
+        moved = xp.asarray(bd.rest[j], dtype) + offsets[bd.owner[sa]]
         if bd.meet[j]:
-            moved = _crossing(points[sa], normals[sa], points[sb], normals[sb], moved)
+            moved = _crossing(points[sa], normals[sa], points[sb], normals[sb], moved, xp)
         verts.append(moved)
-    vertices = jnp.stack(verts) if verts else jnp.zeros((0, 2), dtype)
+    vertices = xp.stack(verts) if verts else xp.zeros((0, 2), dtype)
     return Geometry(points, normals, velocity, vertices)
 
 
-def _tolerance(x: Array) -> Array:
+def _tolerance(x: Array, xp=jnp) -> Array:
     """[n] round-off tolerance (m) of points ``x`` (float32: ~10⁻⁶ of the coordinates)."""
-    return 16.0 * jnp.finfo(x.dtype).eps * (1.0 + jnp.max(jnp.abs(x), axis=-1))
+    return 16.0 * xp.finfo(x.dtype).eps * (1.0 + xp.max(xp.abs(x), axis=-1))
 
 
-def _past(bd: Boundary, geo: Geometry, foot: Array, s: int, j: int) -> Array:
+def _past(bd: Boundary, geo: Geometry, foot: Array, s: int, j: int, xp=jnp) -> Array:
     """[n] True where ``foot`` [n, 2], on segment s's line, lies past the segment's end at
     junction j: at a convex junction, behind the other wall's line (a foot on the line may
     miss it by round-off: judged with a tolerance of that size, so that it is not rejected in
@@ -226,16 +229,16 @@ def _past(bd: Boundary, geo: Geometry, foot: Array, s: int, j: int) -> Array:
     at_start = bd.start[s] == j
     if bd.convex[j]:
         o = bd.a[j] if at_start else bd.b[j]
-        slack = foot @ geo.normals[o] - jnp.dot(geo.points[o], geo.normals[o])
-        return slack < -_tolerance(foot)
-    along = (foot - geo.vertices[j][None, :]) @ jnp.stack([geo.normals[s][1], -geo.normals[s][0]])
+        slack = foot @ geo.normals[o] - xp.dot(geo.points[o], geo.normals[o])
+        return slack < -_tolerance(foot, xp)
+    along = (foot - geo.vertices[j][None, :]) @ xp.stack([geo.normals[s][1], -geo.normals[s][0]])
     return along < 0.0 if at_start else along > 0.0
 
 
-def signed_distances(geo: Geometry, x: Array) -> Array:
+def signed_distances(geo: Geometry, x: Array, xp=jnp) -> Array:
     """[n, S] signed distances (m) of points ``x`` [n, 2] to the segments' lines (> 0 on the
     fluid's side)."""
-    return x @ geo.normals.T - jnp.sum(geo.points * geo.normals, axis=-1)[None, :]
+    return x @ geo.normals.T - xp.sum(geo.points * geo.normals, axis=-1)[None, :]
 
 
 def on_segments(bd: Boundary, geo: Geometry, x: Array, margin: float) -> Array:
@@ -255,12 +258,12 @@ def on_segments(bd: Boundary, geo: Geometry, x: Array, margin: float) -> Array:
     return jnp.stack(cols, axis=1) if cols else jnp.zeros((x.shape[0], 0), bool)
 
 
-def nearest(bd: Boundary, geo: Geometry, x: Array) -> tuple[Array, Array]:
+def nearest(bd: Boundary, geo: Geometry, x: Array, xp=jnp) -> tuple[Array, Array]:
     """The nearest boundary point P(x) [n, 2] (m) of points ``x`` [n, 2], and [n] True where
     x lies outside the fluid: behind the nearest segment or, nearest to a junction, behind
     the sum of its two segments' normals. Points inside are not moved (P(x) is then the
-    nearest boundary point all the same)."""
-    sd = signed_distances(geo, x)
+    nearest boundary point all the same). ``xp``: the array module (see :func:`geometry`)."""
+    sd = signed_distances(geo, x, xp)
     cands, signs = [], []
     for s in range(bd.n_segments):
         foot = x - sd[:, s : s + 1] * geo.normals[s][None, :]
@@ -269,16 +272,16 @@ def nearest(bd: Boundary, geo: Geometry, x: Array) -> tuple[Array, Array]:
             if j < 0:
                 continue
             v = geo.vertices[j]
-            past = _past(bd, geo, foot, s, j)
-            c = jnp.where(past[:, None], v[None, :], c)
-            sign = jnp.where(past, (x - v[None, :]) @ (geo.normals[bd.a[j]] + geo.normals[bd.b[j]]), sign)
+            past = _past(bd, geo, foot, s, j, xp)
+            c = xp.where(past[:, None], v[None, :], c)
+            sign = xp.where(past, (x - v[None, :]) @ (geo.normals[bd.a[j]] + geo.normals[bd.b[j]]), sign)
         cands.append(c)
         signs.append(sign)
-    c = jnp.stack(cands, axis=1)  # [n, S, 2]
-    d2 = jnp.sum((c - x[:, None, :]) ** 2, axis=-1)
-    best = jnp.argmin(d2, axis=1)
-    proj = jnp.take_along_axis(c, best[:, None, None], axis=1)[:, 0, :]
-    sign = jnp.take_along_axis(jnp.stack(signs, axis=1), best[:, None], axis=1)[:, 0]
+    c = xp.stack(cands, axis=1)  # [n, S, 2]
+    d2 = xp.sum((c - x[:, None, :]) ** 2, axis=-1)
+    best = xp.argmin(d2, axis=1)
+    proj = xp.take_along_axis(c, best[:, None, None], axis=1)[:, 0, :]
+    sign = xp.take_along_axis(xp.stack(signs, axis=1), best[:, None], axis=1)[:, 0]
     return proj, sign < 0.0
 
 
@@ -322,11 +325,9 @@ def make_wall_set(walls: tuple[Wall, ...], patches: list[tuple[np.ndarray, np.nd
     if any(w.motion is not None for w in walls):
         return ws
     # No wall moves: the ghosts, their mirror points and the walls' velocities are the same
-    # at every time; computed here once (one small compiled program, in float64) instead
-    # of at every stage of a step.
-    with jax.enable_x64(True):
-        rest = jax.jit(lambda t: _wall_state_at(ws, t, None, jnp.float64))(jnp.zeros((), jnp.float64))
-        return ws._replace(at_rest=jax.tree_util.tree_map(np.asarray, rest))
+    # at every time; computed here once (on the host by numpy, in float64) instead of at
+    # every stage of a step.
+    return ws._replace(at_rest=_wall_state_at(ws, 0.0, None, np.float64, np))
 
 
 class GhostGroups(NamedTuple):
@@ -399,21 +400,18 @@ def ghost_groups(ws: WallSet) -> GhostGroups:
 
 
 def rest_geometry(walls: tuple[Wall, ...], only: Optional[tuple[int, ...]] = None) -> tuple[Boundary, Geometry]:
-    """The boundary of ``walls`` (or of those of index ``only``) at rest, in float64 (one
-    compiled program, not an eager operation per junction)."""
+    """The boundary of ``walls`` (or of those of index ``only``) at rest, in float64, computed
+    on the host by numpy."""
     bd = boundary(walls, only)
-    with jax.enable_x64(True):
-        zeros = jnp.zeros((len(walls), 2), jnp.float64)
-        return bd, jax.jit(partial(geometry, bd))(zeros, zeros)
+    zeros = np.zeros((len(walls), 2))
+    return bd, geometry(bd, zeros, zeros, np)
 
 
 def host_nearest(walls: tuple[Wall, ...], x: np.ndarray, only: Optional[tuple[int, ...]] = None):
     """:func:`nearest` for the walls (or those of index ``only``) at rest, on the host in
-    float64: (P(x) [n, 2] (m), [n] True outside), computed by one compiled program."""
+    float64, by numpy (the same function as the traced one): (P(x) [n, 2] (m), [n] True outside)."""
     bd, geo = rest_geometry(walls, only)
-    with jax.enable_x64(True):
-        proj, out = jax.jit(partial(nearest, bd))(geo, jnp.asarray(np.asarray(x, dtype=float).reshape(-1, 2)))
-        return np.array(proj), np.array(out)
+    return nearest(bd, geo, np.asarray(x, dtype=float).reshape(-1, 2), np)
 
 
 def ghost_lattice(
@@ -540,21 +538,28 @@ def wall_state(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
     return _wall_state_at(ws, t, params, dtype)
 
 
-def _wall_state_at(ws: WallSet, t: Array, params: Any, dtype) -> WallState:
-    offset, velocity = wall_motion(ws.walls, t, params, dtype)
-    geo = geometry(ws.boundary, offset, velocity)
-    owner = jnp.asarray(ws.ghost_owner)
-    x_g = jnp.asarray(ws.ghost_base, dtype) + offset[owner]
-    proj, _ = nearest(ws.boundary, geo, x_g)
+def _wall_state_at(ws: WallSet, t: Array, params: Any, dtype, xp=jnp) -> WallState:
+    """:func:`wall_state` computed at ``t``; with ``xp`` numpy (walls at rest only: their
+    motion functions are traced), on the host."""
+    if xp is jnp:
+        offset, velocity = wall_motion(ws.walls, t, params, dtype)
+    else:
+        offset = velocity = np.zeros((len(ws.walls), 2), dtype)
+    geo = geometry(ws.boundary, offset, velocity, xp)
+    owner = np.asarray(ws.ghost_owner)
+    x_g = xp.asarray(ws.ghost_base, dtype) + offset[owner]
+    proj, _ = nearest(ws.boundary, geo, x_g, xp)
     x_m = 2.0 * proj - x_g
     d = x_m - x_g
-    dn = jnp.sqrt(jnp.sum(d**2, axis=-1, keepdims=True))
-    normal = d / jnp.where(dn > 0, dn, 1.0)
-    u_wall = mirror_velocity(geo.points, geo.normals, geo.velocity, proj, velocity[owner], ws.dx)
+    dn = xp.sqrt(xp.sum(d**2, axis=-1, keepdims=True))
+    normal = d / xp.where(dn > 0, dn, 1.0)
+    u_wall = mirror_velocity(geo.points, geo.normals, geo.velocity, proj, velocity[owner], ws.dx, xp)
     return WallState(geo, x_g, x_m, normal, u_wall)
 
 
-def mirror_velocity(points: Array, normals: Array, velocity: Array, proj: Array, u_owner: Array, dx: float) -> Array:
+def mirror_velocity(
+    points: Array, normals: Array, velocity: Array, proj: Array, u_owner: Array, dx: float, xp=jnp
+) -> Array:
     """[G, 2] velocity (m/s) of the wall points ``proj`` [G, 2] the ghosts are mirrored across.
 
     A point on one wall moves, normal to it, with that wall; a corner where two walls meet
@@ -566,16 +571,16 @@ def mirror_velocity(points: Array, normals: Array, velocity: Array, proj: Array,
     takes.
     """
     tol = 1e-3 * dx
-    sd = proj @ normals.T - jnp.sum(points * normals, axis=-1)[None, :]  # [G, W]
-    on = (jnp.abs(sd) <= tol).astype(proj.dtype)
+    sd = proj @ normals.T - xp.sum(points * normals, axis=-1)[None, :]  # [G, W]
+    on = (xp.abs(sd) <= tol).astype(proj.dtype)
     reg = 1e-3
     a = on @ (normals[:, 0] ** 2) + reg
     b = on @ (normals[:, 0] * normals[:, 1])
     c = on @ (normals[:, 1] ** 2) + reg
-    un = jnp.sum(normals * velocity, axis=-1)  # [W]
+    un = xp.sum(normals * velocity, axis=-1)  # [W]
     r = on @ (normals * un[:, None]) + reg * u_owner  # [G, 2]
     det = a * c - b * b
-    return jnp.stack([c * r[:, 0] - b * r[:, 1], a * r[:, 1] - b * r[:, 0]], axis=-1) / det[:, None]
+    return xp.stack([c * r[:, 0] - b * r[:, 1], a * r[:, 1] - b * r[:, 0]], axis=-1) / det[:, None]
 
 
 # The wall contact force (see :func:`contact_acceleration`): its reach, as a fraction of δx,
