@@ -128,3 +128,18 @@ def test_pair_sum_over_the_used_rows_only(monkeypatch):
         )
         np.testing.assert_allclose(np.asarray(got), np.asarray(want), rtol=1e-14, atol=0)
         assert np.all(np.asarray(got)[used:] == 0) and (used == 0 or np.any(np.asarray(got)[:used] > 0))
+
+
+def test_a_run_with_jsphs_own_list_does_not_import_jax_md():
+    """jax-md is imported only where one of its lists is asked for (its import takes seconds
+    of every process): a run with the default cell list, in a fresh process, has not."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from jsph import runner, scenes; "
+        "r = runner.run(scenes.build('still-water', {'dx': 0.0625, 't_end': 0.002})); "
+        "print(r.status, 'jax_md' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split()[-2:] == ["completed", "False"], out

@@ -262,3 +262,18 @@ def test_kernel_completeness_refuses_a_wall_that_is_not_straight():
     ws = wl.make_wall_set((wl.wall("bed", [(0.0, 0.0), (1.0, 0.0), (2.0, 0.5)]),), [], 0.1)
     with pytest.raises(ValueError, match="'bed'.*straight wall"):
         wl.kernel_completeness(ws, 0, [[0.5, 0.1]], [0.01], None, 0.1, (0.0, 1.0))
+
+
+def test_the_host_sides_nearest_points_are_the_traced_ones():
+    """The set-up's nearest wall points (:func:`jsph.walls.host_nearest`, numpy) are those the
+    same function gives traced by jit in float64 — to 10⁻¹² m, and the same points outside —
+    for points scattered about the impact flume's piston, bed, beach and wall."""
+    walls = scenes.build("impact", {"dx": 0.08}).model.walls.walls
+    x = np.random.default_rng(7).uniform([-0.3, -0.3], [14.8, 1.2], size=(3000, 2))
+    proj, outside = wl.host_nearest(walls, x)
+    bd = wl.boundary(walls)
+    zeros = jnp.zeros((len(walls), 2), jnp.float64)
+    traced = jax.jit(lambda xx: wl.nearest(bd, wl.geometry(bd, zeros, zeros), xx))(jnp.asarray(x))
+    assert 100 < int(np.sum(outside)) < len(x) - 100  # both kinds of point are there
+    np.testing.assert_array_equal(np.asarray(traced[1]), outside)
+    np.testing.assert_allclose(np.asarray(traced[0]), proj, rtol=0, atol=1e-12)
