@@ -19,7 +19,9 @@ the fit implies, t0 + (λ + A)/c - (14.06 m - 4 m)/c with Goring's λ, A and c =
 
 Run from the repository root:  python calibration/composite_beach/run.py [DX] [--resume]
 Writes calibration/composite_beach/result.json and fit.png (partial.json after each iteration;
-``--resume`` starts from partial.json's last iteration and keeps its record).
+``--resume`` starts from partial.json's last iteration and keeps its record); given DX, the
+same files named result_DX.json, fit_DX.png, partial_DX.json, so that fits at several δx sit
+side by side.
 """
 
 import json
@@ -44,6 +46,7 @@ SCENE_FILE = HERE / "flume.toml"
 ARGS = [a for a in sys.argv[1:] if a != "--resume"]
 RESUME = "--resume" in sys.argv[1:]
 SCENE = {"dx": float(ARGS[0])} if ARGS else {}  # flume.toml's own values otherwise
+SUFFIX = f"_{ARGS[0]}" if ARGS else ""  # the output files' names at a given DX
 MAX_ITERATIONS = 8
 
 
@@ -81,7 +84,7 @@ def main():
     stamps = [time.perf_counter()]
     history, earlier_times, init = [], [], None
     if RESUME:  # a fit stopped by hand: go on from its last iteration
-        earlier = json.loads((HERE / "partial.json").read_text())
+        earlier = json.loads((HERE / f"partial{SUFFIX}.json").read_text())
         history, earlier_times = earlier["iterations_so_far"], earlier["iteration_wall_times_s"]
         init = {k: history[-1][k] for k in ("a", "h", "t0")}
         print(f"resuming after iteration {len(history)}: {init}", flush=True)
@@ -100,7 +103,7 @@ def main():
         partial = {"status": "in progress", "scene": str(SCENE_FILE.name), "config": SCENE, "analytic_guess": guess}
         partial["iterations_so_far"] = history
         partial["iteration_wall_times_s"] = earlier_times + list(np.diff(stamps))
-        (HERE / "partial.json").write_text(json.dumps(partial, indent=1))
+        (HERE / f"partial{SUFFIX}.json").write_text(json.dumps(partial, indent=1))
 
     res = cal.fit(
         trace,
@@ -133,7 +136,7 @@ def main():
         out["resumed_after"] = {"iterations": history[:done], "wall_time_s": float(sum(earlier_times))}
         out["iterations_in_all"] = done + res.iterations
         out["wall_time_s_in_all"] = float(sum(earlier_times)) + res.wall_time_s
-    (HERE / "result.json").write_text(json.dumps(out, indent=1))
+    (HERE / f"result{SUFFIX}.json").write_text(json.dumps(out, indent=1))
     import matplotlib
 
     matplotlib.use("Agg")
@@ -146,7 +149,7 @@ def main():
     ax.set_ylabel("η (m)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(HERE / "fit.png", dpi=110)
+    fig.savefig(HERE / f"fit{SUFFIX}.png", dpi=110)
     keys = ("params", "stderr", "rms_residual", "vs_stated", "celerity_check", "iterations", "wall_time_s")
     print(json.dumps({k: out[k] for k in keys}))
     return 0
