@@ -376,35 +376,44 @@ def predict(fm: ForwardModel, theta: dict, t_meas: Any, *, checkpoint: bool = Fa
 
 def simulate_batch(fm: ForwardModel, a: Any, h: Any, *, devices: Optional[Sequence] = None) -> tuple[Any, Any]:
     """η (m) at the gauge for a batch of candidates: ``a``, ``h`` of shape [B] give [B, n_steps]
-    and the [B] failure flags; :func:`simulate` vmapped over the batch.
-
-    With more than one device (``devices``, default all of ``jax.devices()``), the batch is
-    sharded over them along its axis (padded by repeating the last candidate to a multiple
-    of the device count); the compiled flume (lattice, list, parameters) is replicated, and
-    each candidate's pair passes keep their rows on its own device (``row_devices`` = 1).
-    """
+    and the [B] failure flags; :func:`simulate` vmapped over the batch (:func:`batch_fn`)."""
     dtype = fm.setup.state.x.dtype
     a = jnp.atleast_1d(jnp.asarray(a, dtype))
     h = jnp.atleast_1d(jnp.asarray(h, dtype))
     if a.shape != h.shape or a.ndim != 1:
         raise ConfigError(f"simulate_batch: a and h must be 1D of the same length, got {a.shape} and {h.shape}")
+    return batch_fn(fm, simulate, devices=devices)(a, h)
+
+
+def batch_fn(fm: ForwardModel, member: Callable, *, devices: Optional[Sequence] = None) -> Callable:
+    """``f(*args)``: ``member(fm, *one candidate's args)`` vmapped over the args' leading axis
+    (the candidates), compiled once for each shape of batch.
+
+    With more than one device (``devices``, default all of ``jax.devices()``), the batch is
+    sharded over them along its axis (padded by repeating the last candidate to a multiple
+    of the device count, the padding dropped from the outputs); the compiled flume (lattice,
+    list, parameters) is replicated, and each candidate's pair passes keep their rows on its
+    own device (``row_devices`` = 1).
+    """
     devices = list(jax.devices() if devices is None else devices)
     if len(devices) > 1:
         fm = _rows_on_one_device(fm)
-    batched = jax.vmap(lambda a, h: simulate(fm, a, h))
+    batched = jax.vmap(lambda *xs: member(fm, *xs))
     if len(devices) == 1:
-        return jax.jit(batched)(a, h)
+        return jax.jit(batched)
     from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-    n, d = a.shape[0], len(devices)
-    pad = -n % d
-    a = jnp.concatenate([a, jnp.repeat(a[-1:], pad)])
-    h = jnp.concatenate([h, jnp.repeat(h[-1:], pad)])
-    mesh = Mesh(np.asarray(devices), ("batch",))
-    along = NamedSharding(mesh, PartitionSpec("batch"))
-    rows = NamedSharding(mesh, PartitionSpec("batch", None))
-    eta, bad = jax.jit(batched, in_shardings=(along, along), out_shardings=(rows, along))(a, h)
-    return eta[:n], bad[:n]
+    along = NamedSharding(Mesh(np.asarray(devices), ("batch",)), PartitionSpec("batch"))
+    compiled = jax.jit(batched, in_shardings=along, out_shardings=along)
+    d = len(devices)
+
+    def call(*args):
+        n = args[0].shape[0]
+        pad = -n % d
+        padded = [jnp.concatenate([x, jnp.repeat(x[-1:], pad, axis=0)]) for x in args]
+        return jax.tree.map(lambda y: y[:n], compiled(*padded))
+
+    return call
 
 
 def _rows_on_one_device(fm: ForwardModel) -> ForwardModel:
@@ -494,6 +503,8 @@ class FitResult:
       bounds: the bounds the fit kept its parameters in, {name: [lo, hi]}.
       at_bounds: the fitted parameters that ended on a bound: the data would take them
         further, and their standard errors are not error bars.
+      line_searches: each batched line search's losses (m², without tangents), the first
+        that of the point its candidates step from (see :func:`fit_once`'s ``line_search``).
     """
 
     params: dict
@@ -513,12 +524,14 @@ class FitResult:
     gauges: list = field(default_factory=list)
     bounds: dict = field(default_factory=dict)
     at_bounds: list = field(default_factory=list)
+    line_searches: list = field(default_factory=list)
 
     def to_json(self) -> dict:
         return {
             "builds": self.builds,
             "bounds": self.bounds,
             "at_bounds": self.at_bounds,
+            "line_searches": self.line_searches,
             "params": self.params,
             "stderr": self.stderr,
             "stderr_correlated": self.stderr_correlated,
@@ -582,6 +595,23 @@ def residual_fn(fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, c
         return compare(eta, theta), bad
 
     return residual
+
+
+def residual_batch_fn(
+    fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, weights=None, devices=None
+) -> Callable:
+    """``fn(Z) -> (R, bad)``: :func:`residual_fn`'s residuals at each row of ``Z`` [B, len(names)]
+    (free coordinates), [B, samples], and the [B] failure flags, the candidates run as one
+    batch (:func:`batch_fn`: vmapped, sharded over the devices)."""
+    return batch_fn(fm, lambda fm, zv: residual_fn(fm, trace, names, fixed, weights=weights)(zv), devices=devices)
+
+
+def best_of_batch(losses: Sequence[float]) -> Optional[int]:
+    """The index of the lowest of ``losses[1:]`` if it is below ``losses[0]`` (the point the
+    candidates step from, evaluated in the same batch), else None (NaN counts as no loss)."""
+    values = np.where(np.isfinite(np.asarray(losses, float)), np.asarray(losses, float), np.inf)
+    k = 1 + int(np.argmin(values[1:])) if len(values) > 1 else None
+    return k if k is not None and values[k] < values[0] else None
 
 
 def forward_jacobian_fn(fm: ForwardModel, trace, names: Sequence[str], fixed: dict, *, weights=None):
@@ -692,6 +722,7 @@ def fit_once(
     tol: float = 1e-4,
     step_tol: float = 0.1,
     max_rejections: int = 4,
+    line_search: str = "batch",
     learning_rate: float = 0.05,
     progress: Optional[Callable[[int, float, dict], None]] = None,
 ) -> FitResult:
@@ -727,6 +758,11 @@ def fit_once(
         than ``step_tol`` of its standard error (the data cannot tell the two apart).
       max_rejections: ... and when that many damped retries (λ × 10 each)
         in a row find no lower loss: the linearised model no longer predicts the run.
+      line_search: how those retries run once a step is rejected: "batch" (default) runs
+        them all at once without tangents, beside the point they step from (one vmapped
+        program, :func:`residual_batch_fn`), and then the best of them with its tangents;
+        "sequential" runs each with its tangents, one after the other, until one is taken.
+        A run without tangents costs about a third of one with two.
     """
     sc = scenes.load(scene)
     kind = wave_maker_of(sc)
@@ -742,6 +778,8 @@ def fit_once(
         raise ConfigError(f"method {method!r}: allowed gauss-newton, adam, lbfgs")
     if mode not in ("forward", "reverse"):
         raise ConfigError(f"mode {mode!r}: allowed forward, reverse")
+    if line_search not in ("batch", "sequential"):
+        raise ConfigError(f"--line-search {line_search}: allowed batch, sequential")
     start = time.perf_counter()
     traces = _traces(trace)
     xs = [float(x) for x in np.atleast_1d(np.asarray(gauge_x, dtype=float))]
@@ -786,39 +824,43 @@ def fit_once(
         return 0.5 * float(jnp.sum(r**2))
 
     history: list[float] = []
+    line_searches: list[list[float]] = []
     iterations = 0
     if method == "gauss-newton":
         lam = 1e-3
+        batch = []  # the candidates' program without tangents, compiled at the first rejected step
+
+        def values(Z):
+            if not batch:
+                batch.append(residual_batch_fn(fm, wins, names, theta0, weights=weights))
+            return batch[0](Z)
+
         r, J, bad = step_fn(zv)
         _check(bad)
         history.append(loss_of(r))
         for iterations in range(1, max_iterations + 1):
-            JtJ, g = J.T @ J, J.T @ r
             theta_old = _theta_of(zv, names, theta0)
-            rejected = 0
-            while True:
-                dz = -jnp.linalg.solve(JtJ + lam * jnp.diag(jnp.diag(JtJ) + 1e-12), g)
-                dz = _project(zv + dz, names, theta0, bounds) - zv
-                # value and Jacobian in one run, and every value from that one program: the
-                # run without tangents is another compiled program, whose gauge differs at
-                # round-off, and amplified over the run its loss by a few per cent (a step
-                # it accepted came out 4 % above the last loss in the impact flume at 0.08 m)
-                r_new, J_new, bad = step_fn(zv + dz)
-                if not bool(bad) and loss_of(r_new) <= history[-1]:
-                    zv, lam = zv + dz, max(lam / 3.0, 1e-9)
-                    r, J = r_new, J_new
-                    break
-                lam *= 10.0
-                rejected += 1
-                if lam > 1e8 or rejected > max_rejections:
-                    break
+            accepted, zv, r, J, lam, losses = damped_step(
+                step_fn,
+                values,
+                zv,
+                r,
+                J,
+                lam,
+                history[-1],
+                lambda z: _project(z, names, theta0, bounds),
+                max_rejections=max_rejections,
+                line_search=line_search,
+            )
+            if losses is not None:
+                line_searches.append(losses)
             history.append(loss_of(r))
             theta_new = _theta_of(zv, names, theta0)
             if progress:
                 progress(iterations, history[-1], theta_new)
             se = _stderr(J, r, zv, names, theta0)
             small_step = all(abs(theta_new[k] - theta_old[k]) < step_tol * se[k] for k in names)
-            stuck = lam > 1e8 or rejected > max_rejections
+            stuck = not accepted
             if stuck or small_step or abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
                 break
     else:
@@ -879,7 +921,72 @@ def fit_once(
         gauges=per_gauge if len(wins) > 1 else [],
         bounds={k: [float(lo), float(hi)] for k, (lo, hi) in bounds.items()},
         at_bounds=[k for k in names if k in bounds and _on_bound(theta[k], bounds[k])],
+        line_searches=line_searches,
     )
+
+
+def damped_step(
+    step_fn: Callable,
+    values: Callable,
+    zv: Any,
+    r: Any,
+    J: Any,
+    lam: float,
+    last_loss: float,
+    project: Callable = lambda z: z,
+    *,
+    max_rejections: int = 4,
+    line_search: str = "batch",
+) -> tuple:
+    """One Levenberg–Marquardt iteration from ``zv`` (residuals ``r``, Jacobian ``J`` there):
+    the step at damping ``lam``, and if its loss is not at most ``last_loss`` the stronger
+    dampings lam × 10, … × 10^max_rejections — all at once through ``values`` (``Z [B, n] ->
+    (R, bad)``, no tangents) beside ``zv`` itself, the best of them below it then run through
+    ``step_fn`` (``z -> (r, J, bad)``) (``line_search="batch"``), or one after the other
+    through ``step_fn`` until one is taken (``"sequential"``). Every loss compared is from one
+    program: ``step_fn``'s against ``last_loss`` (``step_fn``'s too), the batch's against its
+    own value at ``zv`` (a run without tangents is another compiled program, its gauge
+    different at round-off, and amplified over a run its loss by a few per cent: 4 % in the
+    impact flume at 0.08 m). ``project`` keeps a candidate in the fit's bounds.
+
+    Returns (accepted, z, r, J, lam, losses): the new point, its residuals and Jacobian and
+    the damping for the next iteration (``lam`` / 3 after a step taken; the old point and
+    ``lam`` if none was), and the batch's losses (m², ``zv``'s first; None without a batch).
+    """
+    JtJ, g = J.T @ J, J.T @ r
+
+    def damped(lam):
+        dz = -jnp.linalg.solve(JtJ + lam * jnp.diag(jnp.diag(JtJ) + 1e-12), g)
+        return project(zv + dz) - zv
+
+    def taken(r, bad):
+        return not bool(bad) and 0.5 * float(jnp.sum(r**2)) <= last_loss
+
+    dz = damped(lam)
+    r_new, J_new, bad = step_fn(zv + dz)
+    accepted, losses = taken(r_new, bad), None
+    if not accepted and line_search == "batch" and max_rejections > 0:
+        lams = [lam * 10.0**k for k in range(1, max_rejections + 1)]
+        steps = [damped(x) for x in lams]
+        R, bads = values(jnp.stack([zv] + [zv + d for d in steps]))
+        losses = [float(x) for x in np.where(np.asarray(bads), np.inf, 0.5 * np.sum(np.asarray(R, float) ** 2, axis=1))]
+        k = best_of_batch(losses)
+        if k is not None:
+            lam, dz = lams[k - 1], steps[k - 1]
+            r_new, J_new, bad = step_fn(zv + dz)
+            accepted = taken(r_new, bad)
+    rejected = 0 if accepted else 1
+    while not accepted and line_search == "sequential":
+        lam *= 10.0
+        if lam > 1e8 or rejected > max_rejections:
+            break
+        dz = damped(lam)
+        r_new, J_new, bad = step_fn(zv + dz)
+        accepted = taken(r_new, bad)
+        rejected += 0 if accepted else 1
+    if accepted:
+        return True, zv + dz, r_new, J_new, max(lam / 3.0, 1e-9), losses
+    return False, zv, r, J, lam, losses
 
 
 def fit_settings(sc, fit_params=None, init=None, bounds=None) -> tuple[tuple, dict, dict]:

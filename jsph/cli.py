@@ -361,6 +361,7 @@ def cmd_calibrate(args) -> int:
         window=tuple(args.window) if args.window else (None, None),
         method=args.method,
         mode=args.mode,
+        line_search=args.line_search,
         max_iterations=args.max_iterations,
         progress=progress,
         rebuilds=args.rebuilds,
@@ -538,6 +539,14 @@ def parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--method", choices=("gauss-newton", "adam", "lbfgs"), default="gauss-newton")
     c.add_argument("--mode", choices=("forward", "reverse"), default="forward", help="derivatives")
+    c.add_argument(
+        "--line-search",
+        dest="line_search",
+        choices=("batch", "sequential"),
+        default="batch",
+        help="after a rejected Gauss-Newton step: its stronger dampings as one batch without tangents "
+        "(default), or one after the other with them",
+    )
     c.add_argument("--max-iterations", dest="max_iterations", type=int, default=15)
     c.add_argument(
         "--rebuilds", type=int, default=0, help="build the flume again at the fitted values and fit on, N times"

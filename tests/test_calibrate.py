@@ -485,7 +485,15 @@ a, h = np.array([0.03, 0.027, 0.033]), np.array([0.1, 0.103, 0.098])
 eta2, bad2 = cal.simulate_batch(fm, a, h)
 eta1, bad1 = cal.simulate_batch(fm, a, h, devices=jax.devices()[:1])
 single = np.stack([np.asarray(jax.jit(lambda a, h: cal.simulate(fm, a, h))(ai, hi)[0]) for ai, hi in zip(a, h)])
+trace = cal.Trace(np.asarray(fm.t[::3]), np.zeros(len(fm.t[::3])))
+fixed = {"a": 0.03, "h": 0.1, "t0": 0.0, "offset": 0.0}
+Z = np.stack([[float(cal.to_free({"a": ai, "h": hi})[k]) for k in ("a", "h")] for ai, hi in zip(a, h)])
+R, badR = cal.residual_batch_fn(fm, trace, ("a", "h"), fixed)(Z)
+each = jax.jit(cal.residual_fn(fm, trace, ("a", "h"), fixed))
+R1 = np.stack([np.asarray(each(z)[0]) for z in Z])
 print(json.dumps({"devices": len(jax.devices()), "shards": len(eta2.sharding.device_set),
+                  "residual_batch_vs_single": float(np.max(np.abs(np.asarray(R) - R1))),
+                  "residual_rows": int(R.shape[0]),
                   "sharded_vs_single": float(np.max(np.abs(np.asarray(eta2) - single))),
                   "batch_vs_single": float(np.max(np.abs(np.asarray(eta1) - single))),
                   "spread": float(np.max(np.abs(single[0] - single[1]))),
@@ -496,7 +504,8 @@ print(json.dumps({"devices": len(jax.devices()), "shards": len(eta2.sharding.dev
 @pytest.mark.slow
 def test_batch_is_vmapped_and_sharded_over_two_host_devices():
     """simulate_batch over three candidates, on two host devices (padded to four) and on one,
-    equals one simulate per candidate (XLA_FLAGS=--xla_force_host_platform_device_count=2)."""
+    equals one simulate per candidate (XLA_FLAGS=--xla_force_host_platform_device_count=2);
+    so do the fit's batched residuals (its line search's candidates) to residual_fn's."""
     env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=2", "JAX_PLATFORMS": "cpu"}
     out = subprocess.run([sys.executable, "-c", SHARDED], env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
@@ -505,6 +514,75 @@ def test_batch_is_vmapped_and_sharded_over_two_host_devices():
     assert not got["bad"]
     assert got["spread"] > 1e-5  # the candidates differ (the gauge is 5 cm from the piston)
     assert got["sharded_vs_single"] < 1e-12 and got["batch_vs_single"] < 1e-12
+    assert got["residual_rows"] == 3 and got["residual_batch_vs_single"] < 1e-12
+
+
+def test_the_line_searchs_batch_gives_each_candidates_residuals(small):
+    """residual_batch_fn (the line search's candidates, one vmapped program without tangents)
+    gives each candidate the residuals residual_fn gives it alone."""
+    trace = cal.Trace(np.asarray(small.t[::4]), np.zeros(len(small.t[::4])))
+    fixed = {"a": 0.03, "h": 0.1, "t0": 0.0, "offset": 0.0}
+    candidates = ((0.03, 0.1), (0.033, 0.098))
+    Z = jnp.asarray([[float(cal.to_free({"a": a, "h": h})[k]) for k in ("a", "h")] for a, h in candidates])
+    R, bad = cal.residual_batch_fn(small, trace, ("a", "h"), fixed, devices=jax.devices()[:1])(Z)
+    each = jax.jit(cal.residual_fn(small, trace, ("a", "h"), fixed))
+    for z, row in zip(Z, np.asarray(R)):
+        np.testing.assert_allclose(row, np.asarray(each(z)[0]), rtol=0, atol=1e-12)
+    # the candidates differ (by about 1 µm: the gauge is 0.3 m from the piston, the run 0.1 s)
+    assert not np.any(np.asarray(bad)) and np.max(np.abs(np.asarray(R[0]) - np.asarray(R[1]))) > 1e-7
+
+
+def _atan_problem():
+    """r(z) = arctan(z) from z = 2: the Gauss–Newton step (-5.53) overshoots to z = -3.5,
+    where |r| is larger; with damping λ the step is -5.535 / (1 + λ), so λ = 1 and 10 (z = -0.77,
+    1.50) lower the loss and λ ≤ 0.1 do not."""
+
+    def residual(z):
+        return jnp.arctan(z)
+
+    def step_fn(z):
+        return residual(z), jax.jacfwd(residual)(z), False
+
+    z0 = jnp.asarray([2.0], jnp.float64 if jax.config.jax_enable_x64 else jnp.float32)
+    r0, J0, _ = step_fn(z0)
+    return residual, step_fn, z0, r0, J0, 0.5 * float(r0 @ r0)
+
+
+def test_a_rejected_step_tries_its_stronger_dampings_as_one_batch():
+    """After a rejected step, the line search runs the dampings λ × 10 … × 10⁴ in one batch
+    beside the point they step from, takes the lowest (here λ = 1, as the one-by-one search's
+    first success), and runs only that one with its tangents; where no candidate is below the
+    point, nothing moves and the fit is told so."""
+    residual, step_fn, z0, r0, J0, loss0 = _atan_problem()
+    batches, tangent_runs = [], []
+
+    def values(Z):
+        batches.append(Z.shape[0])
+        return jax.vmap(residual)(Z), np.zeros(Z.shape[0], bool)
+
+    def counted(z):
+        tangent_runs.append(float(z[0]))
+        return step_fn(z)
+
+    ok, z, r, J, lam, losses = cal.damped_step(counted, values, z0, r0, J0, 1e-3, loss0, line_search="batch")
+    assert ok and batches == [5] and len(tangent_runs) == 2  # the rejected step, then the chosen one
+    assert losses[0] == pytest.approx(loss0, rel=1e-6)
+    assert cal.best_of_batch(losses) == 3 and losses[3] < losses[4] < losses[0] < losses[2]
+    assert float(z[0]) == pytest.approx(2.0 - 5.535 / 2.0, abs=2e-3) and lam == pytest.approx(1.0 / 3.0)
+    assert 0.5 * float(r @ r) < loss0 and float(J[0, 0]) == pytest.approx(1.0 / (1.0 + float(z[0]) ** 2), rel=1e-5)
+
+    tangent_runs.clear()
+    ok_s, z_s, *_ = cal.damped_step(counted, None, z0, r0, J0, 1e-3, loss0, line_search="sequential")
+    assert ok_s and float(z_s[0]) == pytest.approx(float(z[0]), rel=1e-6) and len(tangent_runs) == 4
+
+    def worse(Z):  # every candidate above the point stepped from
+        return jnp.ones((Z.shape[0], 1)) * jnp.arange(1.0, Z.shape[0] + 1.0)[:, None], np.zeros(Z.shape[0], bool)
+
+    ok_w, z_w, r_w, _, lam_w, losses_w = cal.damped_step(step_fn, worse, z0, r0, J0, 1e-3, loss0)
+    assert not ok_w and float(z_w[0]) == 2.0 and lam_w == 1e-3 and cal.best_of_batch(losses_w) is None
+    assert cal.best_of_batch([1.0, float("nan"), 2.0]) is None and cal.best_of_batch([1.0, float("nan"), 0.5]) == 2
+    with pytest.raises(ConfigError, match="--line-search"):
+        cal.fit_once(cal.Trace(np.arange(3.0), np.zeros(3)), gauge_x=0.3, line_search="golden")
 
 
 CALIBRATE_TABLE = """

@@ -12,7 +12,9 @@ model's round-off alone puts on the fit.
 
 Run from the repository root:
     python calibration/composite_beach/twins.py calibration/composite_beach/full_flume_0.02725_viscosity-True.json [N]
-(N default 4). Writes the fit's name with ``_twins`` (.json) beside it.
+    python calibration/composite_beach/twins.py calibration/composite_beach/result_0.0218.json [N]
+(N default 4): a finished fit of ``full_flume.py`` or of ``run.py`` (the model flume, a, h and
+t0). Writes the fit's name with ``_twins`` (.json) beside it.
 """
 
 import json
@@ -25,7 +27,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from jsph import calibrate as cal
-from jsph import ensemble, provenance
+from jsph import data, ensemble, provenance
 
 
 def main():
@@ -34,11 +36,13 @@ def main():
     fit_path = Path(sys.argv[1])
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 4
     fit = json.loads(fit_path.read_text())
-    if fit.get("status") != "done":
+    if fit.get("status", "done") != "done" or "params" not in fit:  # run.py writes its result when done
         raise SystemExit(f"{fit_path}: a finished fit is needed (status {fit.get('status')!r})")
-    names = tuple(fit["fit"])
+    names = tuple(fit.get("fit") or fit["params"])
     theta = {**fit["init"], **fit["params"]}
-    trace = cal.read_trace(fit["trace"]).window(*fit["window"])  # a path from the repository's root
+    path = Path(fit["trace"])  # a path from the repository's root; older fits named the data's first home
+    path = path if path.exists() else data.path(f"composite_beach_incident/{path.name}")
+    trace = cal.read_trace(str(path)).window(*fit["window"])
     t_end = cal.simulated_time([trace], theta["t0"])  # as the fit ran it
     z = cal.to_free({k: jnp.asarray(v) for k, v in theta.items()})
     rows = []
