@@ -410,7 +410,9 @@ def batch_fn(fm: ForwardModel, member: Callable, *, devices: Optional[Sequence] 
     def call(*args):
         n = args[0].shape[0]
         pad = -n % d
-        padded = [jnp.concatenate([x, jnp.repeat(x[-1:], pad, axis=0)]) for x in args]
+        # placed along the batch whatever their sharding (a fit's candidates come from its
+        # replicated Jacobian)
+        padded = [jax.device_put(jnp.concatenate([x, jnp.repeat(x[-1:], pad, axis=0)]), along) for x in args]
         return jax.tree.map(lambda y: y[:n], compiled(*padded))
 
     return call

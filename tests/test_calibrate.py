@@ -488,6 +488,9 @@ single = np.stack([np.asarray(jax.jit(lambda a, h: cal.simulate(fm, a, h))(ai, h
 trace = cal.Trace(np.asarray(fm.t[::3]), np.zeros(len(fm.t[::3])))
 fixed = {"a": 0.03, "h": 0.1, "t0": 0.0, "offset": 0.0}
 Z = np.stack([[float(cal.to_free({"a": ai, "h": hi})[k]) for k in ("a", "h")] for ai, hi in zip(a, h)])
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+# placed as a fit's candidates are: replicated over a mesh of the rows' devices
+Z = jax.device_put(Z, NamedSharding(Mesh(np.asarray(jax.devices()), ("rows",)), PartitionSpec()))
 R, badR = cal.residual_batch_fn(fm, trace, ("a", "h"), fixed)(Z)
 each = jax.jit(cal.residual_fn(fm, trace, ("a", "h"), fixed))
 R1 = np.stack([np.asarray(each(z)[0]) for z in Z])
