@@ -724,7 +724,7 @@ def fit_once(
     tol: float = 1e-4,
     step_tol: float = 0.1,
     max_rejections: int = 4,
-    line_search: str = "batch",
+    line_search: str = "sequential",
     learning_rate: float = 0.05,
     progress: Optional[Callable[[int, float, dict], None]] = None,
 ) -> FitResult:
@@ -760,11 +760,13 @@ def fit_once(
         than ``step_tol`` of its standard error (the data cannot tell the two apart).
       max_rejections: ... and when that many damped retries (λ × 10 each)
         in a row find no lower loss: the linearised model no longer predicts the run.
-      line_search: how those retries run once a step is rejected: "batch" (default) runs
+      line_search: how those retries run once a step is rejected: "sequential" (default)
+        runs each with its tangents, one after the other, until one is taken; "batch" runs
         them all at once without tangents, beside the point they step from (one vmapped
-        program, :func:`residual_batch_fn`), and then the best of them with its tangents;
-        "sequential" runs each with its tangents, one after the other, until one is taken.
-        A run without tangents costs about a third of one with two.
+        program, :func:`residual_batch_fn`, its candidates sharded over the devices), and then
+        the best of them with its tangents. On 2 CPU cores the batch is the slower (the
+        composite beach's last iteration at d/10: 474 s against 372 s, docs/calibration.md):
+        each candidate runs on one core, and the batch's program is one more to compile.
     """
     sc = scenes.load(scene)
     kind = wave_maker_of(sc)
@@ -938,7 +940,7 @@ def damped_step(
     project: Callable = lambda z: z,
     *,
     max_rejections: int = 4,
-    line_search: str = "batch",
+    line_search: str = "sequential",
 ) -> tuple:
     """One Levenberg–Marquardt iteration from ``zv`` (residuals ``r``, Jacobian ``J`` there):
     the step at damping ``lam``, and if its loss is not at most ``last_loss`` the stronger

@@ -542,10 +542,10 @@ def parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--line-search",
         dest="line_search",
-        choices=("batch", "sequential"),
-        default="batch",
-        help="after a rejected Gauss-Newton step: its stronger dampings as one batch without tangents "
-        "(default), or one after the other with them",
+        choices=("sequential", "batch"),
+        default="sequential",
+        help="after a rejected Gauss-Newton step: its stronger dampings one after the other with their "
+        "tangents (default), or as one batch without them, then the best with them",
     )
     c.add_argument("--max-iterations", dest="max_iterations", type=int, default=15)
     c.add_argument(

@@ -581,7 +581,7 @@ def test_a_rejected_step_tries_its_stronger_dampings_as_one_batch():
     def worse(Z):  # every candidate above the point stepped from
         return jnp.ones((Z.shape[0], 1)) * jnp.arange(1.0, Z.shape[0] + 1.0)[:, None], np.zeros(Z.shape[0], bool)
 
-    ok_w, z_w, r_w, _, lam_w, losses_w = cal.damped_step(step_fn, worse, z0, r0, J0, 1e-3, loss0)
+    ok_w, z_w, r_w, _, lam_w, losses_w = cal.damped_step(step_fn, worse, z0, r0, J0, 1e-3, loss0, line_search="batch")
     assert not ok_w and float(z_w[0]) == 2.0 and lam_w == 1e-3 and cal.best_of_batch(losses_w) is None
     assert cal.best_of_batch([1.0, float("nan"), 2.0]) is None and cal.best_of_batch([1.0, float("nan"), 0.5]) == 2
     with pytest.raises(ConfigError, match="--line-search"):
@@ -689,3 +689,19 @@ def test_the_viscositys_alpha_is_fitted_by_its_tangent_through_the_run():
         cal.fit(crest, "soliton", gauge_x=0.3, init={"a": 0.03, "h": 0.1}, fit_params=("a", "alpha"), overrides=SMALL)
     with pytest.raises(ConfigError, match=r"--bounds alpha=0:0.1: alpha is positive"):
         cal.fit_settings(scenes.load("soliton"), ("alpha",), None, {"alpha": (0.0, 0.1)})
+
+
+def test_the_prediction_flume_is_the_laboratorys_downstream_of_its_piston():
+    """calibration/composite_beach/prediction_flume.toml (a model-flume fit's Goring piston at
+    the laboratory's x = piston_x) has the shipped composite-beach flume's bed and wall at every
+    laboratory x downstream of the piston, for each case's piston position."""
+    root = os.path.join(os.path.dirname(__file__), "..")
+    lab = scenes.build("composite-beach", {"dx": 0.02725, "t_end": 0.01})
+    for piston_x in (8.64, 10.06, 10.40):  # G4 - 4 m of cases a, b, c
+        cfg = {"dx": 0.02725, "t_end": 0.01, "piston_x": piston_x}
+        model = scenes.build(os.path.join(root, "calibration/composite_beach/prediction_flume.toml"), cfg)
+        for x in np.linspace(piston_x + 0.01, 23.22, 60):
+            expected = scenes.bed_at(lab.model.walls.walls, x, 1.0)
+            assert scenes.bed_at(model.model.walls.walls, x - piston_x, 1.0) == pytest.approx(expected, abs=1e-9)
+        assert float(np.max(model.state.x[:, 0])) < 23.23 - piston_x
+        assert model.config.c0_factor == 6.0 and model.config.cfl == 1.2  # flume.toml's, as the fit ran

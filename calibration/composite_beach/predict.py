@@ -12,8 +12,15 @@ laboratory's clock: the run's t + the fit's t0, else stroke_t0) and ``eta`` (m),
 and the largest run-up on the wall (m above the still water), with the fit it came from and
 the run's provenance. The run file goes beside it (``prediction_case_X.h5``, not committed).
 
+Or reads a fit of ``run.py`` (the model flume: a Goring piston 4 m before its gauge; its
+``params`` a, h and t0) and runs ``prediction_flume.toml``: the same piston, at the
+laboratory's x = G4 - 4 m, with the fit's (a, h) and δx, and the laboratory's flume
+downstream of there (the composite beach, the wall); its clock is the fit's t0, and it runs
+to the laboratory's 278 s (where the whole flume's default 20 s from 258 s ends).
+
 Run from the repository root:
     python calibration/composite_beach/predict.py calibration/composite_beach/full_flume_0.02725.json [T_END]
+    python calibration/composite_beach/predict.py calibration/composite_beach/result_0.0218.json [T_END]
 """
 
 import json
@@ -28,6 +35,8 @@ from jsph import provenance, runner, scenes
 HERE = Path(__file__).parent
 DOWNSTREAM = (15.04, 17.22, 19.40, 20.86, 22.33, 22.80)  # m from the paddle at rest
 G4 = {case: x for case, (x, _) in CASES.items()}  # m: the incident gauge of each case
+LAB_END = 278.0  # s, laboratory clock: the whole flume's default run, 20 s from its stroke_t0 258 s
+SERIES_DT = 0.01  # s: about the spacing of the written series
 
 
 def main():
@@ -36,6 +45,8 @@ def main():
     fit_path = Path(sys.argv[1])
     t_end = float(sys.argv[2]) if len(sys.argv) > 2 else 20.0
     fit = json.loads(fit_path.read_text())
+    if "a" in fit.get("params", {}):  # run.py's: the model flume's Goring wave
+        return from_model_flume(fit, fit_path, float(sys.argv[2]) if len(sys.argv) > 2 else None)
     if fit.get("status") == "done":
         params = fit["params"]
     elif fit.get("iterations_so_far"):  # a fit stopped early: its last iteration, said so in the output
@@ -55,10 +66,67 @@ def main():
     }
     setup = scenes.build("composite-beach", cfg)
     res = runner.run(setup, out=str(HERE / f"prediction_case_{case}.h5"))
-    obs = res.observables
     # the gauges' clock: the paddle's (stroke_t0) unless the fit found the gauge's own (t0)
-    t_lab = np.asarray(obs["t"], dtype=float) + float(params.get("t0", setup.config.stroke_t0))
+    t0 = float(params.get("t0", setup.config.stroke_t0))
+    fitted = {
+        "file": str(fit_path),
+        "status": fit.get("status"),
+        "iterations": len(fit.get("iterations_so_far", [])),
+        "params": params,
+        "stderr": fit.get("stderr"),
+        "rms_residual": fit.get("rms_residual"),
+    }
+    flume = "composite-beach: the laboratory's whole flume, its recorded paddle times the fitted gain"
+    return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0)
+
+
+def from_model_flume(fit: dict, fit_path: Path, t_end) -> int:
+    """The prediction of a model-flume fit (``run.py``'s a, h, t0): ``prediction_flume.toml``
+    with its piston at the laboratory's x = G4 - the fit's gauge distance."""
+    case = fit.get("case", "b")
+    params = fit["params"]
+    piston_x = G4[case] - float(fit["gauge_x"])
+    positions = (G4[case],) + DOWNSTREAM
+    t_end = LAB_END - float(params["t0"]) if t_end is None else t_end
+    cfg = {
+        **fit["config"],  # its δx
+        "a": params["a"],
+        "h": params["h"],
+        "piston_x": piston_x,
+        "gauges": [x - piston_x for x in positions],
+        "t_end": t_end,
+        "snapshot_every": t_end,
+    }
+    scene = HERE / "prediction_flume.toml"
+    setup = scenes.build(str(scene), cfg)
+    res = runner.run(setup, out=str(HERE / f"prediction_case_{case}.h5"))
+    fitted = {k: fit.get(k) for k in ("params", "stderr", "stderr_correlated", "rms_residual", "iterations")}
+    flume = (
+        f"prediction_flume.toml: a Goring piston at the laboratory's x = {piston_x:.2f} m (the model flume's, "
+        "4 m before G4), then the laboratory's flume"
+    )
+    scene_name = "calibration/composite_beach/prediction_flume.toml"
+    return write(
+        case,
+        scene_name,
+        cfg,
+        flume,
+        {"file": str(fit_path), **fitted},
+        positions,
+        res,
+        setup.dt,
+        float(params["t0"]),
+        piston_x,
+    )
+
+
+def write(case, scene, cfg, flume, fitted, positions, res, dt, t0, piston_x) -> int:
+    """Writes ``prediction_case_X.json`` of a run ``res`` whose gauges are at ``positions``
+    (the laboratory's x), its clock the run's t + t0 (s)."""
+    obs = res.observables
+    t_lab = np.asarray(obs["t"], dtype=float) + t0
     eta = np.asarray(obs["eta"], dtype=float)
+    stride = max(1, int(round(SERIES_DT / dt)))
     gauges = {}
     for k, x in enumerate(positions):
         i = int(np.argmax(eta[:, k]))
@@ -66,24 +134,19 @@ def main():
             "x": x,
             "max_eta": float(eta[i, k]),
             "max_eta_t": float(t_lab[i]),
-            "t": t_lab[::10].tolist(),
-            "eta": eta[::10, k].tolist(),
+            "t": t_lab[::stride].tolist(),
+            "eta": eta[::stride, k].tolist(),
         }
     runup = np.asarray(obs["runup"], dtype=float).reshape(len(t_lab), -1)[:, 0]
     j = int(np.argmax(runup))
     out = {
-        "scene": "composite-beach",
+        "scene": scene,
         "case": case,
         "config": cfg,
-        "fit": {
-            "file": str(fit_path),
-            "status": fit.get("status"),
-            "iterations": len(fit.get("iterations_so_far", [])),
-            "params": params,
-            "stderr": fit.get("stderr"),
-            "rms_residual": fit.get("rms_residual"),
-        },
-        "clock": "laboratory: the run's t + the fitted t0, else stroke_t0 (s); series every 10 steps",
+        "flume": flume,
+        "piston_x": piston_x,  # m: the laboratory's x of the run's x = 0
+        "fit": fitted,
+        "clock": f"laboratory: the run's t + {t0:.4f} s (the fit's t0, else stroke_t0); series every {stride} steps",
         "gauges": gauges,
         "max_runup": {"runup": float(runup[j]), "t": float(t_lab[j])},
         "run": {"status": res.status, "steps": res.steps, "wall_time_s": res.wall_time_s},

@@ -1,10 +1,14 @@
-"""Laboratory fit: the incident solitary wave of the USACE composite-beach experiment, case b.
+"""Laboratory fit: the incident solitary wave of the USACE composite-beach experiment, case b
+(or a, c).
 
 The trace is gauge G4 at x = 14.06 m in the flat part of the flume (still-water depth
 d = 0.218 m stated, H/d = 0.264 measured: a = 0.0576 m), from
 ``jsph/data/composite_beach_incident/case_b_gauge4.csv`` (see that folder's README for
 the provenance). (a, h, t0) are fitted by Gauss–Newton with forward-mode Jacobians from the
 analytic sech² guess, over the incident crest's window 268.5–271.5 s of the laboratory clock.
+Case a (H/d = 0.039) has G4 at 12.64 m and the window 269.5–274.0 s, case c (H/d = 0.696, near
+breaking) 14.40 m and 267.6–270.2 s (``lab.py``); the model flume's gauge stays 4 m from the
+piston.
 
 The model flume is ``flume.toml`` beside this script: jsph's soliton flume (Goring piston,
 flat bed, dx = d/8, c0 = 6 √(g(h + a)), CFL 1.2) with the gauge 4 m from the piston and a
@@ -17,11 +21,13 @@ the laboratory's recorded paddle motion (``paddle_stroke.csv``): the paddle's mi
 the fit implies, t0 + (λ + A)/c - (14.06 m - 4 m)/c with Goring's λ, A and c = √(g(h + a))
 (eq. 16), against the recorded one.
 
-Run from the repository root:  python calibration/composite_beach/run.py [DX] [--resume]
+Run from the repository root:
+    python calibration/composite_beach/run.py [DX] [case=a|b|c] [line_search=sequential|batch] [--resume]
 Writes calibration/composite_beach/result.json and fit.png (partial.json after each iteration;
 ``--resume`` starts from partial.json's last iteration and keeps its record); given DX, the
 same files named result_DX.json, fit_DX.png, partial_DX.json, so that fits at several δx sit
-side by side.
+side by side; case a or c adds ``_case-X`` to each name (result_DX_case-X.json), the batched
+line search (:func:`jsph.calibrate.damped_step`) ``_line-search-batch``.
 """
 
 import json
@@ -30,6 +36,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from lab import CASES, STATED_D
 
 from jsph import calibrate as cal
 from jsph import data, provenance
@@ -37,23 +44,31 @@ from jsph import wavemaker as wm
 
 HERE = Path(__file__).parent
 DATA_DIR = data.ROOT / "composite_beach_incident"
-DATA = data.path("composite_beach_incident/case_b_gauge4.csv")
-STATED = {"d": 0.218, "H_over_d": 0.264}
-LAB_GAUGE_X = 14.06  # m from the laboratory paddle's rest position
+SETS = dict(a.split("=", 1) for a in sys.argv[1:] if "=" in a)
+CASE = SETS.pop("case", "b")
+LINE_SEARCH = SETS.pop("line_search", "sequential")
+if CASE not in CASES or LINE_SEARCH not in ("sequential", "batch") or SETS:
+    raise SystemExit(
+        f"case={CASE}, line_search={LINE_SEARCH}, {SETS}: allowed case=a|b|c, line_search=sequential|batch"
+    )
+DATA = data.path(f"composite_beach_incident/case_{CASE}_gauge4.csv")
+STATED = {"d": STATED_D, "H_over_d": {"a": 0.039, "b": 0.264, "c": 0.696}[CASE]}  # Briggs et al. (1996)
+LAB_GAUGE_X = CASES[CASE][0]  # m from the laboratory paddle's rest position
 MODEL_GAUGE_X = 4.0  # m from the model's piston (flume.toml)
-WINDOW = (268.5, 271.5)  # s, laboratory clock: the incident crest only
+WINDOW = CASES[CASE][1]  # s, laboratory clock: the incident crest only
 SCENE_FILE = HERE / "flume.toml"
-ARGS = [a for a in sys.argv[1:] if a != "--resume"]
+ARGS = [a for a in sys.argv[1:] if a != "--resume" and "=" not in a]
 RESUME = "--resume" in sys.argv[1:]
 SCENE = {"dx": float(ARGS[0])} if ARGS else {}  # flume.toml's own values otherwise
-SUFFIX = f"_{ARGS[0]}" if ARGS else ""  # the output files' names at a given DX
+SUFFIX = (f"_{ARGS[0]}" if ARGS else "") + ("" if CASE == "b" else f"_case-{CASE}")  # the output files' names
+SUFFIX += "" if LINE_SEARCH == "sequential" else f"_line-search-{LINE_SEARCH}"
 MAX_ITERATIONS = 8
 
 
 def recorded_mid_stroke() -> float:
-    """Laboratory time (s) at which the case-b paddle had moved half its stroke."""
+    """Laboratory time (s) at which the case's paddle had moved half its stroke."""
     d = np.genfromtxt(DATA_DIR / "paddle_stroke.csv", delimiter=",", names=True)
-    x = d["case_b"] - d["case_b"][0]
+    x = d[f"case_{CASE}"] - d[f"case_{CASE}"][0]
     k = int(np.argmax(x >= 0.5 * x.max()))
     return float(np.interp(0.5 * x.max(), x[k - 1 : k + 1], d["t"][k - 1 : k + 1]))
 
@@ -61,7 +76,7 @@ def recorded_mid_stroke() -> float:
 def celerity_check(p: dict) -> dict:
     """The paddle's mid-stroke time (s, laboratory clock), recorded and implied by the fitted
     (a, h, t0), and the speed (m/s) at which the laboratory's wave must have covered the
-    10.06 m the model leaves out for the fitted t0 to hold, against eqs. 16 and 15. The
+    (case b) 10.06 m the model leaves out for the fitted t0 to hold, against eqs. 16 and 15. The
     model's piston is at mid-stroke at t0 + (λ + A)/c (Goring's λ, A; c = √(g(h + a)))."""
     _, lam, c, amp = (float(v) for v in wm.goring_constants(p["a"], p["h"]))
     stretch = LAB_GAUGE_X - MODEL_GAUGE_X
@@ -115,12 +130,14 @@ def main():
         window=WINDOW,
         progress=progress,
         max_iterations=MAX_ITERATIONS - done,
+        line_search=LINE_SEARCH,
     )
     a_stated = STATED["H_over_d"] * STATED["d"]
     out = {
         "scene": "calibration/composite_beach/flume.toml",
+        "case": CASE,
         "config": SCENE,
-        "trace": "jsph/data/composite_beach_incident/case_b_gauge4.csv",
+        "trace": f"jsph/data/composite_beach_incident/case_{CASE}_gauge4.csv",
         "gauge_x": MODEL_GAUGE_X,
         "lab_gauge_x": LAB_GAUGE_X,
         "window": WINDOW,
@@ -143,7 +160,7 @@ def main():
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(res.t, res.eta_measured, "k.", ms=3, label="USACE gauge G4 (case b)")
+    ax.plot(res.t, res.eta_measured, "k.", ms=3, label=f"USACE gauge G4 (case {CASE})")
     ax.plot(res.t, res.eta_fitted, "C0-", label=f"jsph fit a = {res.params['a']:.4f} m, h = {res.params['h']:.4f} m")
     ax.set_xlabel("t (s, laboratory clock)")
     ax.set_ylabel("η (m)")
