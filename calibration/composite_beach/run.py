@@ -97,7 +97,9 @@ def main():
     guess = cal.analytic_guess(trace.window(*WINDOW), MODEL_GAUGE_X)
     print(f"analytic guess: a = {guess['a']:.5f} m, h = {guess['h']:.5f} m, t0 = {guess['t0']:.3f} s", flush=True)
     stamps = [time.perf_counter()]
-    history, earlier_times, init = [], [], None
+    # case a's crest (8 mm, 0.4 δx at d/10) is too low and long for its duration to give the
+    # depth (the guess's h = 0.174 m): it starts from the stated depth, a and t0 from the guess
+    history, earlier_times, init = [], [], ({"h": STATED_D} if CASE == "a" else None)
     if RESUME:  # a fit stopped by hand: go on from its last iteration
         earlier = json.loads((HERE / f"partial{SUFFIX}.json").read_text())
         history, earlier_times = earlier["iterations_so_far"], earlier["iteration_wall_times_s"]
