@@ -16,7 +16,8 @@ Or reads a fit of ``run.py`` (the model flume: a Goring piston 4 m before its ga
 ``params`` a, h and t0) and runs ``prediction_flume.toml``: the same piston, at the
 laboratory's x = G4 - 4 m, with the fit's (a, h) and δx, and the laboratory's flume
 downstream of there (the composite beach, the wall); its clock is the fit's t0, and it runs
-to the laboratory's 278 s (where the whole flume's default 20 s from 258 s ends).
+until a wave at c = √(g (h + a)) from the measured crest at G4 would have gone to the wall and
+back to G4 (on the laboratory's clock: case a 285.7 s, b 281.0 s, c 277.9 s).
 
 Run from the repository root:
     python calibration/composite_beach/predict.py calibration/composite_beach/full_flume_0.02725.json [T_END]
@@ -24,19 +25,22 @@ Run from the repository root:
 """
 
 import json
+import math
 import sys
 from pathlib import Path
 
 import numpy as np
 from lab import CASES
 
-from jsph import provenance, runner, scenes
+from jsph import calibrate as cal
+from jsph import data, provenance, runner, scenes
+from jsph import wavemaker as wm
 
 HERE = Path(__file__).parent
 DOWNSTREAM = (15.04, 17.22, 19.40, 20.86, 22.33, 22.80)  # m from the paddle at rest
 G4 = {case: x for case, (x, _) in CASES.items()}  # m: the incident gauge of each case
-LAB_END = 278.0  # s, laboratory clock: the whole flume's default run, 20 s from its stroke_t0 258 s
 SERIES_DT = 0.01  # s: about the spacing of the written series
+WALL_X = 23.23  # m: the laboratory's vertical wall
 
 
 def main():
@@ -87,7 +91,13 @@ def from_model_flume(fit: dict, fit_path: Path, t_end) -> int:
     params = fit["params"]
     piston_x = G4[case] - float(fit["gauge_x"])
     positions = (G4[case],) + DOWNSTREAM
-    t_end = LAB_END - float(params["t0"]) if t_end is None else t_end
+    if t_end is None:  # to the wall and back to G4 at the solitary wave's speed
+        trace = cal.read_trace(str(data.path(f"composite_beach_incident/case_{case}_gauge4.csv"))).window(
+            *CASES[case][1]
+        )
+        k = int(np.argmax(trace.eta))
+        c = math.sqrt(wm.G * (params["h"] + trace.eta[k]))
+        t_end = float(trace.t[k]) + 2.0 * (WALL_X - G4[case]) / c - float(params["t0"])
     cfg = {
         **fit["config"],  # its δx
         "a": params["a"],
