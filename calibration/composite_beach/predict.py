@@ -47,10 +47,11 @@ def main():
     if len(sys.argv) < 2:
         raise SystemExit("usage: python calibration/composite_beach/predict.py FIT.json [T_END]")
     fit_path = Path(sys.argv[1])
-    t_end = float(sys.argv[2]) if len(sys.argv) > 2 else 20.0
+    given = float(sys.argv[2]) if len(sys.argv) > 2 else None  # T_END
     fit = json.loads(fit_path.read_text())
     if "a" in fit.get("params", {}):  # run.py's: the model flume's Goring wave
-        return from_model_flume(fit, fit_path, float(sys.argv[2]) if len(sys.argv) > 2 else None)
+        return from_model_flume(fit, fit_path, given)
+    t_end = 20.0 if given is None else given
     if fit.get("status") == "done":
         params = fit["params"]
     elif fit.get("iterations_so_far"):  # a fit stopped early: its last iteration, said so in the output
