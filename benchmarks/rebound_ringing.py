@@ -2,7 +2,7 @@
 speed, and its dip read through sensors of several lengths, the model and SGN's alike.
 
     python benchmarks/rebound_ringing.py --ratio 0.5 --dx 0.0125 --c0-factor 10 20 40 [--twin K] \\
-        [--record benchmarks/results/rebound_ringing.jsonl]
+        [--set KEY=VALUE ...] [--record benchmarks/results/rebound_ringing.jsonl]
 
 Each run is the ``rebound`` case's reflection (:mod:`jsph.validate.rebound`: a soliton a/h in
 the 2.5 m flume, h = 0.1 m) at the sound speed c0 = FACTOR √(g (h + a)). The foot pressure
@@ -33,11 +33,12 @@ SMOOTH = 0.08  # s: the moving average the oscillation is taken about
 SPAN = 0.3  # s either side of the foot pressure's largest value
 
 
-def ringing(e: float, dx: float, c0_factor: float, twin: int = 0) -> dict:
-    """One reflection's foot-pressure oscillation and dips (see the module's docstring)."""
+def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict | None = None) -> dict:
+    """One reflection's foot-pressure oscillation and dips (see the module's docstring);
+    ``settings``: further configuration keys of the run (``--set``)."""
     h, g = rb.H, wm.G
     a, t_wall, t_end = rb.reflection_times(e)
-    extra = {"c0_factor": c0_factor, **({"rho0": 1000.0 * (1.0 + twin * 1e-6)} if twin else {})}
+    extra = {"c0_factor": c0_factor, **({"rho0": 1000.0 * (1.0 + twin * 1e-6)} if twin else {}), **(settings or {})}
     s, r, base, gauges = soliton_run(a, dx, rb.LENGTH, t_end, extra)
     o = r.observables
     t = np.asarray(o["t"])
@@ -69,6 +70,7 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0) -> dict:
         "dx": dx,
         "c0_factor": c0_factor,
         "twin": twin,
+        "settings": settings or {},
         "c0": float(s.c0),
         "arriving_a_over_h": float(arrive / h),
         "oscillation_rms_over_largest": float(np.std(wiggle) / sensed[k]),
@@ -86,16 +88,18 @@ def main(argv=None) -> int:
     ap.add_argument("--dx", type=float, default=0.0125)
     ap.add_argument("--c0-factor", dest="c0_factor", type=float, nargs="+", default=[10.0])
     ap.add_argument("--twin", type=int, default=0)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a configuration key (JSON value)")
     ap.add_argument("--record", help="append one JSON line per run, with the command's provenance")
     args = ap.parse_args(argv)
     command = " ".join(["python", "benchmarks/rebound_ringing.py", *(argv if argv is not None else sys.argv[1:])])
+    settings = {k: json.loads(v) for k, v in (kv.split("=", 1) for kv in args.set)}
     for c0_factor in args.c0_factor:
-        rec = ringing(args.ratio, args.dx, c0_factor, args.twin)
+        rec = ringing(args.ratio, args.dx, c0_factor, args.twin, settings)
         dips = ", ".join(f"{w}: {m:.3f} ({r:.3f})" for w, (m, r) in rec["dip_model_sgn"].items())
         ms = {k: 1000 * rec[k] for k in ("oscillation_period_s", "acoustic_period_depth_s", "acoustic_period_h_s")}
         print(
             f"a/h = {rec['a_over_h']:g}, δx = {rec['dx']:g} m, c0 = {rec['c0']:.3g} m/s (factor {c0_factor:g}), "
-            f"twin {rec['twin']}: arriving a/h {rec['arriving_a_over_h']:.3f}; oscillation RMS "
+            f"twin {rec['twin']}{''.join(f', {k}={v}' for k, v in settings.items())}: arriving a/h {rec['arriving_a_over_h']:.3f}; oscillation RMS "
             f"{rec['oscillation_rms_over_largest']:.3f} of the largest, period {ms['oscillation_period_s']:.0f} ms "
             f"(4d/c0 {ms['acoustic_period_depth_s']:.0f}, 4h/c0 {ms['acoustic_period_h_s']:.0f}); "
             f"dip (SGN's) through {dips}"
