@@ -10,7 +10,9 @@ above still water (the wall line's lowest point) is read through the case's 10 m
 oscillation is that record less its 80 ms moving average over ±0.3 s about its largest value:
 printed are its RMS over the largest value, the period of its strongest component between 5
 and 100 Hz, and beside it the column's acoustic period 4 d / c0 (d the depth at the wall at
-that time, and h). The dip (the foot pressure at the run-up's top over its largest) is read
+that time, and h), and the quartiles of the periods white noise gives through the same
+reading (the band that reading passes: about 43-67 ms, so a period inside it is no mode of
+the model's, only the noise's colour). The dip (the foot pressure at the run-up's top over its largest) is read
 through moving averages of 10-80 ms, SGN's reflection of a wave of the arriving height read
 through the same ones. ``--twin K`` runs the round-off twin ρ0 × (1 + K 10⁻⁶).
 """
@@ -33,6 +35,29 @@ SMOOTH = 0.08  # s: the moving average the oscillation is taken about
 SPAN = 0.3  # s either side of the foot pressure's largest value
 
 
+def strongest_period(t: np.ndarray, x: np.ndarray, k: int) -> tuple[float, np.ndarray, np.ndarray]:
+    """(the period (s) of the strongest component between 5 and 100 Hz of ``x``'s oscillation
+    about its 80 ms mean over ±0.3 s about index ``k``, read through the 10 ms sensor; the
+    sensed record; the oscillation)."""
+    sensed = rb.moving_average(t, x, rb.SENSOR_S)
+    span = (t > t[k] - SPAN) & (t < t[k] + SPAN)
+    wiggle = (sensed - rb.moving_average(t, x, SMOOTH))[span]
+    wiggle = wiggle - wiggle.mean()
+    freq = np.fft.rfftfreq(len(wiggle), float(np.median(np.diff(t))))
+    power = np.abs(np.fft.rfft(wiggle * np.hanning(len(wiggle)))) ** 2
+    band = (freq > 5.0) & (freq < 100.0)
+    return 1.0 / float(freq[band][np.argmax(power[band])]), sensed, wiggle
+
+
+def noise_periods(t: np.ndarray, k: int, trials: int = 200) -> list[float]:
+    """The strongest periods that white noise sampled at ``t`` gives through the same reading
+    (:func:`strongest_period`): the band the reading itself passes. Quartiles of 43-67 ms at
+    the rebound's sampling: a period there says nothing of the record."""
+    rng = np.random.default_rng(0)
+    found = sorted(strongest_period(t, rng.standard_normal(len(t)), k)[0] for _ in range(trials))
+    return [found[trials // 4], found[trials // 2], found[3 * trials // 4]]
+
+
 def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict | None = None) -> dict:
     """One reflection's foot-pressure oscillation and dips (see the module's docstring);
     ``settings``: further configuration keys of the run (``--set``)."""
@@ -50,15 +75,8 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
     p = p - np.median(p[still])
     ref_p = ref.pressure(y_foot) - g * (h - y_foot)
     runup = np.asarray(o["runup"])
-    sensed = rb.moving_average(t, p, rb.SENSOR_S)
-    k = int(np.argmax(sensed))
-    span = (t > t[k] - SPAN) & (t < t[k] + SPAN)
-    wiggle = (sensed - rb.moving_average(t, p, SMOOTH))[span]
-    wiggle = wiggle - wiggle.mean()
-    freq = np.fft.rfftfreq(len(wiggle), float(np.median(np.diff(t))))
-    power = np.abs(np.fft.rfft(wiggle * np.hanning(len(wiggle)))) ** 2
-    band = (freq > 5.0) & (freq < 100.0)
-    period = 1.0 / float(freq[band][np.argmax(power[band])])
+    k = int(np.argmax(rb.moving_average(t, p, rb.SENSOR_S)))
+    period, sensed, wiggle = strongest_period(t, p, k)
     depth = h + float(np.interp(t[k], t, runup))
     top = int(np.argmax(rb.moving_average(t, runup, rb.SENSOR_S)))
     dips = {}
@@ -75,6 +93,7 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
         "arriving_a_over_h": float(arrive / h),
         "oscillation_rms_over_largest": float(np.std(wiggle) / sensed[k]),
         "oscillation_period_s": period,
+        "white_noise_period_quartiles_s": noise_periods(t, k),
         "acoustic_period_depth_s": 4.0 * depth / float(s.c0),
         "acoustic_period_h_s": 4.0 * h / float(s.c0),
         "dip_model_sgn": dips,
@@ -101,7 +120,8 @@ def main(argv=None) -> int:
             f"a/h = {rec['a_over_h']:g}, δx = {rec['dx']:g} m, c0 = {rec['c0']:.3g} m/s (factor {c0_factor:g}), "
             f"twin {rec['twin']}{''.join(f', {k}={v}' for k, v in settings.items())}: arriving a/h {rec['arriving_a_over_h']:.3f}; oscillation RMS "
             f"{rec['oscillation_rms_over_largest']:.3f} of the largest, period {ms['oscillation_period_s']:.0f} ms "
-            f"(4d/c0 {ms['acoustic_period_depth_s']:.0f}, 4h/c0 {ms['acoustic_period_h_s']:.0f}); "
+            f"(4d/c0 {ms['acoustic_period_depth_s']:.0f}, 4h/c0 {ms['acoustic_period_h_s']:.0f}; white noise read "
+            f"the same way: {'-'.join(f'{1e3 * v:.0f}' for v in rec['white_noise_period_quartiles_s'][::2])} ms); "
             f"dip (SGN's) through {dips}"
         )
         if args.record:

@@ -167,6 +167,7 @@ def test_rebound_judges_the_twins_mean_and_notes_their_spread():
     unit_f, hydrostatic = g * h**2, 0.5 * g * h**2
     q = {"runup": 0.02, "r2": 0.0196, "r3": 0.0197, "runup_sgn": 0.0196, "eps": 0.096, "f_ref": 0.2 * unit_f,
          "p_max": 0.18 * g * h, "p_ref": 0.18 * g * h, "dip": 0.98, "dip_ref": 1.0, "n_peaks": 1, "n_ref": 1,
+         "p_max_r": 0.17 * g * h, "dip_r": 0.97, "dip_r_long": 0.98, "dip_ref_long": 1.0,
          "impulse": 0.0151, "lost": 0.015, "impulse_r": 0.0151, "bed": 0.0, "piston": 0.0, "impulse_all": 0.015,
          "r_max": 0.2 * unit_f, "ref_impulse": 0.0155, "r_still": hydrostatic, "over_after": 0.01,
          "over_before": 0.001, "g_still": 0.999, "g_wave": 0.98, "g_after": 0.982, "impulse_rg": 0.0152}  # fmt: skip

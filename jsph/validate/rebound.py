@@ -22,6 +22,7 @@ from jsph.validate.soliton import soliton_run
 LENGTH = 2.5  # m: the piston has put the whole wave in before its front (5 % of a) reaches the wall, for a/h ≥ 0.1
 SMOKE_LENGTH = 1.5  # m: the smoke tier's shorter flume (the measures made, not judged for their meaning)
 SENSOR_S = 0.01  # s: the wall's records are read through a 10 ms moving average, as a pressure sensor's
+LONG_SENSOR_S = 0.04  # s: a longer average the dip is also reported through (SGN's dip moves < 0.005 by it)
 STILL_S = (0.2, 0.8)  # s: the wall's still-water load is the median over this time, before any wave is there
 # the walls whose reaction is recorded: the wall, and what else acts on the fluid
 REACTION = ("end", "bottom", "piston")
@@ -49,7 +50,10 @@ def rebound(tier: str) -> Case:
     +13.7 % of the momentum lost over a ρ0 twin and a neighbour list rebuilt at other steps):
     one run cannot be judged. The line reads the particles' pressure; the ghosts pass the part
     G of it to the wall (:func:`jsph.walls.kernel_completeness`, reported: 1 on the lattice,
-    0.98 at h/10 once the wave has disordered the particles by the wall)."""
+    0.98 at h/10 once the wave has disordered the particles by the wall). The foot pressure is
+    read twice, each reading judged alike: fitted to the particles' pressure at the wall line's
+    lowest point (``p_max``), and from the reaction, a probe there reading each particle's push
+    on the wall spread along it (:func:`jsph.observables.probes.reaction_reading`)."""
     six = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
     ratios = {"smoke": [0.3], "quick": [0.1, 0.3, 0.5], "standard": six, "paper": six}
     dx = {"smoke": 0.0125, "quick": 0.0125, "standard": 0.01, "paper": 0.0025}[tier]
@@ -101,7 +105,9 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
     figures, the figure's point, the force records)."""
     h, g = H, wm.G
     a, t_wall, t_end = reflection_times(e, length, short)
-    s, r, base, gauges = soliton_run(a, dx, length, t_end, {**(extra or {}), "reaction": ",".join(REACTION)}, keep=True)
+    # a probe at the wall line's lowest point, for the reaction's reading of the foot pressure
+    cfg = {**(extra or {}), "reaction": ",".join(REACTION), "probes": [0.5 * dx], "probe_size": 0.0}
+    s, r, base, gauges = soliton_run(a, dx, length, t_end, cfg, keep=True)
     rho0 = float(s.config.rho0)
     o = r.observables
     t, eta = o["t"], o["eta"]
@@ -118,6 +124,11 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
     still = (t > STILL_S[0]) & (t < STILL_S[1])
     f_still, p_still = float(np.median(force[still])), float(np.median(p_foot[still]))
     excess, p_excess = force - f_still, p_foot - p_still
+    # the same foot pressure read off the wall's reaction (jsph.observables.probes.reaction_reading:
+    # each particle's push on the wall through its ghosts, spread along the wall by the kernel's
+    # σ = ε/√2), the load the fluid's momentum takes
+    p_foot_r = moving_average(t, o["reaction_probes_raw"][:, 0] / rho0, SENSOR_S)
+    p_excess_r = p_foot_r - float(np.median(p_foot_r[still]))
     hydrostatic = 0.5 * g * h**2
     ref = sgn.reflect(arrive, h, g=g)
     ref_excess = ref.force - hydrostatic
@@ -163,9 +174,19 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
     # the foot pressure's dip at the run-up's top, as a fraction of its largest
     top = int(np.argmax(moving_average(t, o["runup"], SENSOR_S)))
     dip, dip_ref = float(p_excess[top] / p_max), float(ref_p[np.argmax(ref.runup)] / p_ref)
+    p_max_r = float(np.max(p_excess_r))
+    dip_r = float(p_excess_r[top] / p_max_r)
+    # the reaction's dip through the longer sensor, beside SGN's read the same way: the
+    # record's noise (3-5 % of the largest at h/8-h/10) biases a 10 ms reading's largest value up
+    long_r = moving_average(t, o["reaction_probes_raw"][:, 0] / rho0, LONG_SENSOR_S)
+    long_r = long_r - float(np.median(long_r[still]))
+    long_ref = moving_average(ref.t, ref_p, LONG_SENSOR_S)
+    dip_r_long = float(long_r[top] / np.max(long_r))
+    dip_ref_long = float(long_ref[np.argmax(ref.runup)] / np.max(long_ref))
     q = {
         "runup": runup, "r2": r2, "r3": r3, "runup_sgn": float(np.max(ref.runup)), "eps": eps,
         "f_max": f_max, "f_ref": f_ref, "p_max": p_max, "p_ref": p_ref, "dip": dip, "dip_ref": dip_ref,
+        "p_max_r": p_max_r, "dip_r": dip_r, "dip_r_long": dip_r_long, "dip_ref_long": dip_ref_long,
         "n_peaks": n_peaks, "n_ref": n_ref, "impulse": impulse, "lost": lost, "impulse_r": impulse_r,
         "bed": bed, "piston": piston, "impulse_all": impulse_all, "r_max": float(np.max(r_excess)),
         "ref_impulse": ref_impulse, "f_still": f_still, "r_still": r_still,
@@ -276,6 +297,43 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
                 "within 0.05 (half the dip at a/h = 0.5)",
                 abs(q["dip"] - q["dip_ref"]) < 0.05,
                 "" if abs(q["dip"] - q["dip_ref"]) < 0.05 else "the record rings (benchmarks/rebound_ringing.py)",
+            ),
+        ),
+        (
+            "p_max_r",
+            unit_p,
+            within(
+                f"largest pressure at the wall's foot (y = {y_foot:g} m), the reaction's reading, above still water / ρ g h",
+                q["p_max_r"] / unit_p,
+                q["p_ref"] / unit_p,
+                "-",
+                sgn_src + "; the reaction spread along the wall by σ = ε/√2 (jsph.observables.probes.reaction_reading)",
+                0.10,
+                note=depth,
+            ),
+        ),
+        (
+            "dip_r",
+            1.0,
+            Measure(
+                "foot pressure at the run-up's top / its largest, the reaction's reading (the double peak's dip)",
+                q["dip_r"],
+                q["dip_ref"],
+                "-",
+                sgn_src + ", as above",
+                "within 0.05 (half the dip at a/h = 0.5)",
+                abs(q["dip_r"] - q["dip_ref"]) < 0.05,
+            ),
+        ),
+        (
+            "dip_r_long",
+            1.0,
+            reported(
+                f"the same dip, the reaction's reading through a {LONG_SENSOR_S * 1e3:g} ms average",
+                q["dip_r_long"],
+                q["dip_ref_long"],
+                "-",
+                sgn_src + f", read through the same {LONG_SENSOR_S * 1e3:g} ms average",
             ),
         ),
         (
