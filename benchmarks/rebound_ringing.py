@@ -118,7 +118,8 @@ def main(argv=None) -> int:
         ms = {k: 1000 * rec[k] for k in ("oscillation_period_s", "acoustic_period_depth_s", "acoustic_period_h_s")}
         print(
             f"a/h = {rec['a_over_h']:g}, δx = {rec['dx']:g} m, c0 = {rec['c0']:.3g} m/s (factor {c0_factor:g}), "
-            f"twin {rec['twin']}{''.join(f', {k}={v}' for k, v in settings.items())}: arriving a/h {rec['arriving_a_over_h']:.3f}; oscillation RMS "
+            f"twin {rec['twin']}{''.join(f', {k}={v}' for k, v in settings.items())}: "
+            f"arriving a/h {rec['arriving_a_over_h']:.3f}; oscillation RMS "
             f"{rec['oscillation_rms_over_largest']:.3f} of the largest, period {ms['oscillation_period_s']:.0f} ms "
             f"(4d/c0 {ms['acoustic_period_depth_s']:.0f}, 4h/c0 {ms['acoustic_period_h_s']:.0f}; white noise read "
             f"the same way: {'-'.join(f'{1e3 * v:.0f}' for v in rec['white_noise_period_quartiles_s'][::2])} ms); "

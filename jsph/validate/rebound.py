@@ -303,7 +303,8 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
             "p_max_r",
             unit_p,
             within(
-                f"largest pressure at the wall's foot (y = {y_foot:g} m), the reaction's reading, above still water / ρ g h",
+                f"largest pressure at the wall's foot (y = {y_foot:g} m), the reaction's reading, above still "
+                "water / ρ g h",
                 q["p_max_r"] / unit_p,
                 q["p_ref"] / unit_p,
                 "-",
