@@ -14,7 +14,9 @@ that time, and h), and the quartiles of the periods white noise gives through th
 reading (the band that reading passes: about 43-67 ms, so a period inside it is no mode of
 the model's, only the noise's colour). The dip (the foot pressure at the run-up's top over its largest) is read
 through moving averages of 10-80 ms, SGN's reflection of a wave of the arriving height read
-through the same ones. ``--twin K`` runs the round-off twin ρ0 × (1 + K 10⁻⁶).
+through the same ones. At the foot and 20-80 mm up the wall both readings of a probe, fitted
+to the particles' pressure and the reaction's, give the same oscillation's RMS, and that of
+the step-to-step part the 10 ms sensor takes out. ``--twin K`` runs the round-off twin ρ0 × (1 + K 10⁻⁶).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from jsph.validate.soliton import soliton_run
 SENSORS = (0.01, 0.02, 0.04, 0.06, 0.08)  # s: the moving averages the dip is read through
 SMOOTH = 0.08  # s: the moving average the oscillation is taken about
 SPAN = 0.3  # s either side of the foot pressure's largest value
+HEIGHTS = (0.02, 0.04, 0.06, 0.08)  # m up the wall, beside its foot, where both readings' oscillation is read
 
 
 def strongest_period(t: np.ndarray, x: np.ndarray, k: int) -> tuple[float, np.ndarray, np.ndarray]:
@@ -64,6 +67,8 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
     h, g = rb.H, wm.G
     a, t_wall, t_end = rb.reflection_times(e)
     extra = {"c0_factor": c0_factor, **({"rho0": 1000.0 * (1.0 + twin * 1e-6)} if twin else {}), **(settings or {})}
+    heights = [0.5 * dx, *HEIGHTS]  # the foot (the wall line's lowest point), then up the wall
+    extra = {"reaction": "end", "probes": heights, "probe_size": 0.0, **extra}
     s, r, base, gauges = soliton_run(a, dx, rb.LENGTH, t_end, extra)
     o = r.observables
     t = np.asarray(o["t"])
@@ -79,6 +84,18 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
     period, sensed, wiggle = strongest_period(t, p, k)
     depth = h + float(np.interp(t[k], t, runup))
     top = int(np.argmax(rb.moving_average(t, runup, rb.SENSOR_S)))
+    by_height = {}
+    for name, key in (("fitted", "probes_raw"), ("reaction", "reaction_probes_raw")):
+        rows = []
+        for j, y in enumerate(heights):
+            pj = np.asarray(o[key])[:, j] / float(s.config.rho0)
+            pj = pj - np.median(pj[still])
+            kj = int(np.argmax(rb.moving_average(t, pj, rb.SENSOR_S)))
+            _, sensed_j, wiggle_j = strongest_period(t, pj, kj)
+            span = (t > t[kj] - SPAN) & (t < t[kj] + SPAN)
+            step = (pj - sensed_j)[span]  # what the 10 ms sensor takes out: the step-to-step part
+            rows.append([y, float(np.std(wiggle_j) / sensed_j[kj]), float(np.std(step) / sensed_j[kj])])
+        by_height[name] = rows
     dips = {}
     for w in SENSORS:
         pm, rm = rb.moving_average(t, p, w), rb.moving_average(ref.t, ref_p, w)
@@ -97,6 +114,7 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
         "acoustic_period_depth_s": 4.0 * depth / float(s.c0),
         "acoustic_period_h_s": 4.0 * h / float(s.c0),
         "dip_model_sgn": dips,
+        "oscillation_by_height": by_height,
         "wall_time_s": float(base["wall_time_s"]),
     }
 
@@ -125,6 +143,9 @@ def main(argv=None) -> int:
             f"the same way: {'-'.join(f'{1e3 * v:.0f}' for v in rec['white_noise_period_quartiles_s'][::2])} ms); "
             f"dip (SGN's) through {dips}"
         )
+        for name, rows in rec["oscillation_by_height"].items():
+            cells = ", ".join(f"{1000 * y:.1f} mm {w:.3f} ({st:.3f})" for y, w, st in rows)
+            print(f"  {name} reading, oscillation RMS of the largest at (step to step): {cells}")
         if args.record:
             with open(args.record, "a") as f:
                 f.write(json.dumps({**rec, "provenance": provenance.record(command=command)}) + "\n")
