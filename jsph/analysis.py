@@ -139,6 +139,21 @@ def spread(values) -> dict:
     return {"mean": float(v.mean()), "sd": sd, "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}
 
 
+def impacts(t: np.ndarray, p: np.ndarray, names, wet: float = 1000.0) -> dict:
+    """Each probe's impact, :func:`impact_pressure`, in the record ``p`` [T, P] (Pa) of the
+    probes ``names`` at times ``t`` (s): ``{name: reading}``, a quantity the record does not
+    give (a probe never wetted) None. A probe that reads above ``wet`` at the record's first
+    time stands under still water and has no impact to read: it is left out."""
+    p = np.asarray(p, float).reshape(len(t), -1)
+    out = {}
+    for j, name in enumerate(names):
+        if len(t) and p[0, j] > wet:
+            continue
+        reading = impact_pressure(t, p[:, j], wet=wet)
+        out[name] = {k: (float(v) if np.isfinite(v) else None) for k, v in reading.items()}
+    return out
+
+
 def band(traces: list, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The ensemble band of records ``traces`` [(t, p), ...] on the times ``grid``: (the grid's
     times some record covers, the least, the mean and the largest of the records covering
@@ -147,6 +162,9 @@ def band(traces: list, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     seen = ~np.all(np.isnan(p), axis=0)
     p = p[:, seen]
     return grid[seen], np.nanmin(p, axis=0), np.nanmean(p, axis=0), np.nanmax(p, axis=0)
+
+
+IMPACT_QUANTITIES = ("t_impact", "first_peak", "t_peak", "plateau", "max", "impulse")  # what impact_pressure gives
 
 
 def impact_pressure(
@@ -175,7 +193,7 @@ def impact_pressure(
     t, p = np.asarray(t, float), np.asarray(p, float)
     above = np.where(p > wet)[0]
     if len(above) == 0:
-        return {k: np.nan for k in ("t_impact", "first_peak", "t_peak", "plateau", "max", "impulse")}
+        return {k: np.nan for k in IMPACT_QUANTITIES}
     ti = t[above[0]]
     first = (t >= ti) & (t <= ti + peak_window)
     k = np.where(first)[0][np.argmax(p[first])]

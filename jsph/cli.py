@@ -97,6 +97,22 @@ def cmd_run(args) -> int:
     return 0 if res.status == "completed" else 3
 
 
+def _impact_line(q: dict) -> str:
+    """One probe's impact readings over an ensemble (``ensemble.impact_spread``), in mbar and Pa s."""
+
+    def part(what, key, scale, unit):
+        sp = q[key]
+        if not sp["n"]:
+            return f"{what} -"
+        return f"{what} {sp['mean'] * scale:.4g} ± {sp['sd'] * scale:.3g} {unit}"
+
+    if not q["t_impact"]["n"]:
+        return "not wetted in any member"
+    parts = [part("first peak", "first_peak", 0.01, "mbar"), part("plateau", "plateau", 0.01, "mbar")]
+    parts += [part("impulse over 50 ms", "impulse", 1.0, "Pa s"), part("wetted at", "t_impact", 1.0, "s")]
+    return ", ".join(parts) + f" over {q['t_impact']['n']} members"
+
+
 def cmd_ensemble(args) -> int:
     from jsph import ensemble
 
@@ -124,6 +140,8 @@ def cmd_ensemble(args) -> int:
     if rec["processes"] == 1 or args.process_id in (None, 0):
         for label, s in rec["spread"].items():
             print(f"{label}: maximum {s['mean']:.6g} ± {s['sd']:.3g} over {s['members']} members")
+        for label, q in rec.get("impacts", {}).items():
+            print(f"impact at {label}: " + _impact_line(q))
         print(f"{len(rec['members'])} members -> {args.out_dir}/ensemble.json")
     return 0
 

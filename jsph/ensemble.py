@@ -13,9 +13,10 @@ slot): member k runs in process k mod P, on that process's own devices (its flui
 over them, as a single run's are), and writes its run file ``member_KKK.h5``. When every
 process is done they exchange their members' summaries in a collective over the global set
 of devices (:func:`gather`), so each process holds the whole ensemble's, and process 0 writes
-``ensemble.json``: each member's parameters, status, steps, wall time and the maximum and its
-time of each recorded series, and over the members the mean and standard deviation of each
-maximum. A member's records do not depend on how many processes ran the ensemble.
+``ensemble.json``: each member's parameters, status, steps, wall time, the maximum and its
+time of each recorded series and each dry probe's impact (first peak, plateau, pressure
+impulse), and over the members the mean and standard deviation of each maximum and of each
+probe's impact readings (``impacts``). A member's records do not depend on how many processes ran the ensemble.
 
 Launch, one command per process (the same on every host but ``--process-id``)::
 
@@ -122,11 +123,23 @@ def digest(series: dict) -> str:
     return h.hexdigest()
 
 
-def summary(k: int, varied: dict, res: Any, path: str, walls: tuple[str, ...] = ()) -> dict:
+IMPACT_READINGS = ("probes", "reaction_probes")  # the probes' records an impact is read from, as averaged in the run
+
+
+def summary(
+    k: int, varied: dict, res: Any, path: str, walls: tuple[str, ...] = (), probes: tuple[str, ...] = ()
+) -> dict:
     """One member's summary: what was varied, the run's outcome, each series' maximum, and the
     digest of its records (observables, diagnostics, final state). The reaction of the walls
     ``walls`` (their names, in the order recorded) is summarised per wall and component as
-    ``reaction/WALL/fx`` (``fy``, ``moment``), by the value largest in magnitude, with its sign."""
+    ``reaction/WALL/fx`` (``fy``, ``moment``), by the value largest in magnitude, with its sign.
+    Each probe of ``probes`` (their names, in the order recorded) that is dry when the run
+    starts has its impact read (:func:`jsph.analysis.impacts`: the time it is wetted, the first
+    peak within 5 ms, the plateau 5–25 ms after, the pressure impulse over 50 ms) from its
+    record as the run averaged it (``probe_window``), and from its reading of the reaction
+    where that is recorded: ``impacts["probes/NAME"]``, ``impacts["reaction_probes/NAME"]``."""
+    from jsph import analysis
+
     o = res.observables
     t = np.asarray(o.get("t", np.zeros(0)))
     maxima = {}
@@ -142,6 +155,12 @@ def summary(k: int, varied: dict, res: Any, path: str, walls: tuple[str, ...] = 
                 label = f"reaction/{walls[c // 3]}/{('fx', 'fy', 'moment')[c % 3]}"
                 i = int(np.argmax(np.abs(cols[:, c])))
             maxima[label] = {"max": float(cols[i, c]), "t": float(t[i])}
+    impacts = {
+        f"{key}/{name}": reading
+        for key in IMPACT_READINGS
+        if probes and key in o and np.asarray(o[key]).size
+        for name, reading in analysis.impacts(t, o[key], probes).items()
+    }
     return {
         "member": k,
         "varied": varied,
@@ -151,6 +170,7 @@ def summary(k: int, varied: dict, res: Any, path: str, walls: tuple[str, ...] = 
         "steps": res.steps,
         "wall_time_s": res.wall_time_s,
         "maxima": maxima,
+        "impacts": impacts,
         # of everything the run recorded and where it ended
         "digest": digest(
             {
@@ -173,6 +193,21 @@ def spread(members: list) -> dict:
             "min": float(v.min()),
             "max": float(v.max()),
             "members": int(v.size),
+        }
+    return out
+
+
+def impact_spread(members: list) -> dict:
+    """Over the members: each probe's impact readings (``summary``'s ``impacts``), per quantity
+    the :func:`jsph.analysis.spread` (mean, sd, min, max and n of the members that give it)."""
+    from jsph import analysis
+
+    labels = sorted({label for m in members for label in m.get("impacts", {})})
+    out = {}
+    for label in labels:
+        readings = [m["impacts"][label] for m in members if label in m.get("impacts", {})]
+        out[label] = {
+            q: analysis.spread([r[q] for r in readings if r[q] is not None]) for q in analysis.IMPACT_QUANTITIES
         }
     return out
 
@@ -225,7 +260,8 @@ def run(scene: str, configs: list, out_dir: str, progress=None, resume: bool = F
         res, how = member_run(setup, path, resume)
         obs = setup.model.observers
         walls = tuple(obs.wall_name(w) for w in obs.reaction_walls) if obs is not None else ()
-        mine.append({**summary(k, varied, res, path, walls), "run": how})
+        probes = tuple(pr.name for pr in obs.probes) if obs is not None else ()
+        mine.append({**summary(k, varied, res, path, walls, probes), "run": how})
         if progress is not None:
             progress(k, res)
     members = sorted(gather(mine), key=lambda m: m["member"])
@@ -234,6 +270,7 @@ def run(scene: str, configs: list, out_dir: str, progress=None, resume: bool = F
         "config": base,
         "members": members,
         "spread": spread(members),
+        "impacts": impact_spread(members),
         "processes": count,
         "devices_per_process": len(jax.local_devices()),
         "wall_time_s": time.perf_counter() - start,

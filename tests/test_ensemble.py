@@ -31,6 +31,48 @@ def test_twins_and_sweeps_are_the_members_asked_for():
     assert ensemble.digest(a) == ensemble.digest(dict(a)) != ensemble.digest({**a, "force": np.zeros(3)})
 
 
+def test_each_dry_probes_impact_is_read_and_spread_over_the_members():
+    """Two members' probe records, 0.1 ms apart: P1 dry, then a spike of 200 mbar for 1 ms and
+    a plateau of 50 mbar; P2 under still water from the start (no impact: left out); P3 never
+    wetted (its readings None). The readings are :func:`jsph.analysis.impact_pressure`'s, their
+    spread over the members :func:`jsph.analysis.spread`'s, and the command line prints them."""
+    from jsph import analysis, cli
+
+    t = np.arange(0.0, 0.2, 1e-4)
+
+    def record(t_wet, peak):
+        p1 = np.where(t >= t_wet, 5000.0, 0.0) + np.where((t >= t_wet) & (t < t_wet + 1e-3), peak - 5000.0, 0.0)
+        return np.stack([p1, np.full_like(t, 3000.0), np.zeros_like(t)], axis=1)
+
+    members = []
+    for t_wet, peak in ((0.05, 20000.0), (0.06, 30000.0)):
+        found = analysis.impacts(t, record(t_wet, peak), ("P1", "P2", "P3"))
+        assert set(found) == {"P1", "P3"} and all(v is None for v in found["P3"].values())
+        direct = analysis.impact_pressure(t, record(t_wet, peak)[:, 0])
+        assert found["P1"] == pytest.approx(direct)
+        assert found["P1"]["first_peak"] == peak and found["P1"]["plateau"] == 5000.0
+        assert found["P1"]["t_impact"] == pytest.approx(t_wet, abs=1e-9)
+        members.append({"impacts": {f"probes/{k}": v for k, v in found.items()}})
+    # a member's summary reads them from its run's records, both readings of the probes
+    from types import SimpleNamespace
+    from typing import NamedTuple
+
+    class State(NamedTuple):
+        x: np.ndarray
+
+    obs = {"t": t, "probes": record(0.05, 20000.0), "reaction_probes": record(0.05, 25000.0)}
+    res = SimpleNamespace(observables=obs, diagnostics={}, state=State(np.zeros(2)), status="completed", t=0.2,
+                          steps=len(t), wall_time_s=1.0)  # fmt: skip
+    got = ensemble.summary(0, {}, res, "member_000.h5", probes=("P1", "P2", "P3"))["impacts"]
+    assert sorted(got) == ["probes/P1", "probes/P3", "reaction_probes/P1", "reaction_probes/P3"]
+    assert got["probes/P1"] == members[0]["impacts"]["probes/P1"] and got["reaction_probes/P1"]["first_peak"] == 25000.0
+    spread = ensemble.impact_spread(members)
+    assert spread["probes/P1"]["first_peak"] == analysis.spread([20000.0, 30000.0])
+    assert spread["probes/P3"]["first_peak"]["n"] == 0
+    assert cli._impact_line(spread["probes/P1"]).startswith("first peak 250 ± 70.7 mbar, plateau 50 ± 0 mbar")
+    assert cli._impact_line(spread["probes/P3"]) == "not wetted in any member"
+
+
 def test_a_sweep_reads_its_values_as_set_does(tmp_path, monkeypatch):
     from jsph import cli
 
