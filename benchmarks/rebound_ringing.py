@@ -11,12 +11,13 @@ oscillation is that record less its 80 ms moving average over ±0.3 s about its 
 printed are its RMS over the largest value, the period of its strongest component between 5
 and 100 Hz, and beside it the column's acoustic period 4 d / c0 (d the depth at the wall at
 that time, and h), and the quartiles of the periods white noise gives through the same
-reading (the band that reading passes: about 43-67 ms, so a period inside it is no mode of
-the model's, only the noise's colour). The dip (the foot pressure at the run-up's top over its largest) is read
-through moving averages of 10-80 ms, SGN's reflection of a wave of the arriving height read
-through the same ones. At the foot and 20-80 mm up the wall both readings of a probe, fitted
-to the particles' pressure and the reaction's, give the same oscillation's RMS, and that of
-the step-to-step part the 10 ms sensor takes out. ``--twin K`` runs the round-off twin ρ0 × (1 + K 10⁻⁶).
+reading (the band that reading passes, about 30-70 ms: a period inside it is no mode of the
+model's, only the noise's colour). The dip (the foot pressure at the run-up's top over its
+largest) is read through moving averages of 10-80 ms, SGN's reflection of a wave of the
+arriving height read through the same ones. At the foot and 20-80 mm up the wall both
+readings of a probe, fitted to the particles' pressure and the reaction's, give the
+oscillation's RMS, and that of the step-to-step part the 10 ms sensor takes out. ``--twin
+K`` runs the round-off twin ρ0 × (1 + K 10⁻⁶).
 """
 
 from __future__ import annotations
@@ -54,8 +55,8 @@ def strongest_period(t: np.ndarray, x: np.ndarray, k: int) -> tuple[float, np.nd
 
 def noise_periods(t: np.ndarray, k: int, trials: int = 200) -> list[float]:
     """The strongest periods that white noise sampled at ``t`` gives through the same reading
-    (:func:`strongest_period`): the band the reading itself passes. Quartiles of 43-67 ms at
-    the rebound's sampling: a period there says nothing of the record."""
+    (:func:`strongest_period`): the band the reading itself passes. Quartiles of 32-60 ms at
+    the rebound's sampling at h/8 and CFL 1: a period there says nothing of the record."""
     rng = np.random.default_rng(0)
     found = sorted(strongest_period(t, rng.standard_normal(len(t)), k)[0] for _ in range(trials))
     return [found[trials // 4], found[trials // 2], found[3 * trials // 4]]
