@@ -12,11 +12,29 @@ def test_every_shipped_file_is_described_and_reads():
     assert len(files) >= 7
     for f in files:
         assert f.parent.name + "/" in readme and f.name in readme, f
-        table = np.genfromtxt(f, delimiter=",", names=True)
-        assert table.size > 0 and np.all(np.isfinite(table[table.dtype.names[0]]))
+        table = np.genfromtxt(f, delimiter=",", names=True, dtype=None, encoding="utf-8")
+        numeric = [n for n in table.dtype.names if table.dtype[n].kind in "fi"]
+        assert table.size > 0 and numeric and all(np.all(np.isfinite(table[n])) for n in numeric), f
     assert "Koshizuka" in readme and "Briggs" in readme and "licence" in readme.lower()
 
 
 def test_a_missing_reference_is_an_error():
     with pytest.raises(FileNotFoundError, match="no_such_case/front.csv"):
         data.path("no_such_case/front.csv")
+
+
+def test_the_composite_beachs_records_of_one_gauge_agree():
+    """Case b's gauges G4-G10 and its G4 excerpt are two excerpts of one laboratory record: G4
+    is the same over the rows they share, every value a whole number of the gauges' 0.01 ft, and
+    the measured run-ups are the laboratory's table."""
+    rows = np.loadtxt(data.path("composite_beach_incident/case_b_gauges4-10.csv"), delimiter=",", skiprows=1)
+    g4 = np.loadtxt(data.path("composite_beach_incident/case_b_gauge4.csv"), delimiter=",", skiprows=1)
+    n = len(rows)
+    assert n == 319 and np.allclose(np.diff(rows[:, 0]), 0.05)
+    assert np.array_equal(rows[:, :2], g4[:n])
+    steps = rows[:, 1:] / 0.0003048
+    assert np.abs(np.round(steps) * 0.0003048 - rows[:, 1:]).max() < 6e-7
+    runup = np.genfromtxt(data.path("composite_beach_incident/runup.csv"), delimiter=",", names=True, dtype=None,
+                          encoding="utf-8")  # fmt: skip
+    assert list(runup["case"]) == ["a", "b", "c"]
+    assert np.allclose(runup["runup_over_d"], np.round(runup["runup_m"] / 0.218, 2))
