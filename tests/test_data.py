@@ -24,9 +24,10 @@ def test_a_missing_reference_is_an_error():
 
 
 def test_the_composite_beachs_records_of_one_gauge_agree():
-    """Case b's gauges G4-G10 and its G4 excerpt are two excerpts of one laboratory record: G4
-    is the same over the rows they share, every value a whole number of the gauges' 0.01 ft, and
-    the measured run-ups are the laboratory's table."""
+    """Cases b's and c's gauges G4-G10 and their G4 excerpts are excerpts of one laboratory
+    record each: G4 the same over the rows they share (case c's less its 1.524 mm offset),
+    every value a whole number of the gauges' 0.01 ft; and the measured run-ups are the
+    laboratory's table."""
     rows = np.loadtxt(data.path("composite_beach_incident/case_b_gauges4-10.csv"), delimiter=",", skiprows=1)
     g4 = np.loadtxt(data.path("composite_beach_incident/case_b_gauge4.csv"), delimiter=",", skiprows=1)
     n = len(rows)
@@ -34,6 +35,11 @@ def test_the_composite_beachs_records_of_one_gauge_agree():
     assert np.array_equal(rows[:, :2], g4[:n])
     steps = rows[:, 1:] / 0.0003048
     assert np.abs(np.round(steps) * 0.0003048 - rows[:, 1:]).max() < 6e-7
+    # case c's G4 is its excerpt's with the known calibration offset left in
+    rows = np.loadtxt(data.path("composite_beach_incident/case_c_gauges4-10.csv"), delimiter=",", skiprows=1)
+    g4 = np.loadtxt(data.path("composite_beach_incident/case_c_gauge4.csv"), delimiter=",", skiprows=1)
+    assert len(rows) == 260 and np.array_equal(rows[:, 0], g4[: len(rows), 0])
+    assert np.allclose(rows[:, 1] - g4[: len(rows), 1], 0.001524, atol=1e-9)
     runup = np.genfromtxt(data.path("composite_beach_incident/runup.csv"), delimiter=",", names=True, dtype=None,
                           encoding="utf-8")  # fmt: skip
     assert list(runup["case"]) == ["a", "b", "c"]

@@ -3,17 +3,20 @@ G10 and the largest run-up on the wall.
 
 Reads ``prediction_case_X.json`` (written by ``predict.py``) and the laboratory's records of
 that case shipped with the package (``jsph/data/composite_beach_incident/case_X_gauges4-10.csv``,
-``runup.csv``; case b's gauges only: the others are not shipped), and writes
+``runup.csv``; cases b and c: case a's downstream records are not shipped), and writes
 ``comparison_case_X.json`` beside it with, per gauge: the laboratory's zero (its median before
 the wave reaches G4, taken off its record); the incident crest's passage (from where the
-measured record last rises above 5 % of its largest value to the first trough after it below
-half of it: near the wall the reflection follows before the record has fallen back); the
-crest measured there and the predicted one (the predicted record's first crest above half its
-largest value within 0.25 s of that passage), when each comes, and their differences; the RMS
+measured record last rises above 5 % of its crest to its lowest point after it before it rises
+again by a tenth of the crest: near the wall the reflection follows before the record has
+fallen back); the
+crest measured there (the record's first crest above half its largest value: the
+reflection may be the higher) and the predicted one (the predicted record's first crest
+within 0.25 s of that passage), when each comes, and their differences; the RMS
 of the predicted record less the measured one over the passage; each record's largest value
-after it (the wave back from the wall) and when; the largest value of each record over the
+after its own crest's passage (the wave back from the wall) and when; the largest value of each record over the
 prediction's span; and the run-up measured and
-predicted. G10 saturates at 53.34 mm: its measured crest is a lower bound, said so. A figure
+predicted. In case b G10 reads 53.34 mm flat at both its crests, likely its range: its
+measured crests there are lower bounds, said so. A figure
 of the records goes to ``docs/figures/composite_beach_prediction_case-X.png``.
 
 Run from the repository root:
@@ -26,17 +29,24 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from lab import CASES
 
 from jsph import data, provenance
 
 HERE = Path(__file__).parent
 FIGURE = HERE.parent.parent / "docs" / "figures" / "composite_beach_prediction_case-{case}.png"
 ZERO_BEFORE = 268.5  # s: the laboratory's gauges are read for their zero before this (the wave is at G4 after it)
-SATURATED = {"G10": 0.05334}  # m: the value a gauge reads flat at its range's end
-STEP = 0.0003048  # m: the gauges' resolution (0.01 ft)
+SATURATED = {"b": {"G10": 0.05334}}  # m: per case, the value a gauge reads flat at, likely its range's end
+CREST_SPAN = 0.1  # s: a crest is the largest value within this either side
+REBOUND = 0.1  # of the crest: a rise this large after it is the next wave, not the crest's own passage
 MARGIN = 0.25  # s: the predicted crest is looked for this much either side of the measured crest's passage
 INCIDENT = 0.05  # the crest's passage: where the measured record is above this part of its largest value
-NAMES = {14.06: "G4", 15.04: "G5", 17.22: "G6", 19.40: "G7", 20.86: "G8", 22.33: "G9", 22.80: "G10"}  # x (m): gauge
+DOWNSTREAM = {15.04: "G5", 17.22: "G6", 19.40: "G7", 20.86: "G8", 22.33: "G9", 22.80: "G10"}  # x (m): gauge
+
+
+def gauge_name(case: str, x: float):
+    """The laboratory's name of the gauge at ``x`` (m) in ``case`` (G4 where the case had it)."""
+    return "G4" if abs(x - CASES[case][0]) < 1e-9 else DOWNSTREAM.get(x)
 
 
 def lab_gauges(case: str) -> tuple[np.ndarray, dict]:
@@ -56,42 +66,44 @@ def lab_runup(case: str) -> float:
         return next(float(r["runup_m"]) for r in csv.DictReader(f) if r["case"] == case)
 
 
-def incident(t: np.ndarray, eta: np.ndarray) -> np.ndarray:
-    """The incident crest's passage: from where ``eta`` last rises above :data:`INCIDENT` of its
-    largest value before it, to the first trough after it below half that value (where the
-    reflection that follows near the wall begins to lift the record again, by more than one of
-    the gauge's 0.3 mm steps)."""
-    k = int(np.argmax(eta))
-    lo = k
-    while lo > 0 and eta[lo - 1] > INCIDENT * eta[k]:
-        lo -= 1
-    hi = k
-    while hi < len(t) - 1 and (eta[hi] > 0.5 * eta[k] or eta[hi + 1] <= eta[hi] + STEP):
-        if eta[hi] <= INCIDENT * eta[k]:
-            break
-        hi += 1
-    span = np.zeros(len(t), bool)
-    span[lo : hi + 1] = True
-    return span
-
-
-def first_crest(t: np.ndarray, eta: np.ndarray, t0: float, t1: float) -> int:
-    """The index of the first local maximum of ``eta`` in [t0, t1] (s) that is above half the
-    largest value there: the incident crest, not the rise of the reflection behind it."""
+def first_crest(t: np.ndarray, eta: np.ndarray, t0: float = -np.inf, t1: float = np.inf) -> int:
+    """The index of the first crest of ``eta`` in [t0, t1] (s) above half its largest value
+    there — the largest value within :data:`CREST_SPAN` either side —: the incident crest, not
+    the reflection behind it (which near the wall, or once the wave has broken, may be the
+    higher)."""
     idx = np.where((t >= t0) & (t <= t1))[0]
     top = eta[idx].max()
-    for i in idx[1:-1]:
-        if eta[i] > 0.5 * top and eta[i] >= eta[i - 1] and eta[i] >= eta[i + 1]:
+    for i in idx:
+        near = idx[np.abs(t[idx] - t[i]) <= CREST_SPAN]
+        if eta[i] > 0.5 * top and eta[i] >= eta[near].max():
             return int(i)
     return int(idx[np.argmax(eta[idx])])
 
 
-def reflected(t_lab, eta_lab, inside, tp, ep, after: float) -> dict:
-    """The largest value of each record after ``after`` (s): the wave back from the wall, on the
-    laboratory's clock; ``*_at_end`` where that largest value is the record's last (still
-    rising: a lower bound)."""
-    lab = np.where(inside & (t_lab > after))[0]
-    model = np.where(tp > after)[0]
+def incident(t: np.ndarray, eta: np.ndarray, k: int) -> np.ndarray:
+    """The incident crest's passage about its crest at index ``k``: from where ``eta`` last
+    rises above :data:`INCIDENT` of the crest before it, to the lowest point after it before
+    the record either falls below that level or rises again by :data:`REBOUND` of the crest
+    (near the wall the reflection follows before the record has fallen back)."""
+    lo = k
+    while lo > 0 and eta[lo - 1] > INCIDENT * eta[k]:
+        lo -= 1
+    low = i = k
+    while i < len(t) - 1 and eta[i + 1] > INCIDENT * eta[k] and eta[i + 1] <= eta[low] + REBOUND * eta[k]:
+        i += 1
+        if eta[i] < eta[low]:
+            low = i
+    span = np.zeros(len(t), bool)
+    span[lo : (i if eta[i + 1 if i < len(t) - 1 else i] <= INCIDENT * eta[k] else low) + 1] = True
+    return span
+
+
+def reflected(t_lab, eta_lab, inside, after_lab: float, tp, ep, after_model: float) -> dict:
+    """The largest value of each record after its incident crest's passage (``after_lab``,
+    ``after_model``, s): the wave back from the wall, on the laboratory's clock; ``*_at_end``
+    where that largest value is the record's last (still rising: a lower bound)."""
+    lab = np.where(inside & (t_lab > after_lab))[0]
+    model = np.where(tp > after_model)[0]
     if not len(lab) or not len(model):
         return {}
     i, j = lab[np.argmax(eta_lab[lab])], model[np.argmax(ep[model])]
@@ -112,16 +124,17 @@ def compare(prediction: dict) -> dict:
     gauges = {}
     for g in prediction["gauges"].values():
         x = float(g["x"])
-        name = NAMES.get(x)
+        name = gauge_name(case, x)
         if name not in lab:
             continue
         eta_lab, zero = lab[name]
         tp, ep = np.asarray(g["t"]), np.asarray(g["eta"])
         inside = (t_lab >= tp[0]) & (t_lab <= tp[-1])
-        span = incident(t_lab, np.where(inside, eta_lab, 0.0)) & inside
-        k = int(np.argmax(np.where(span, eta_lab, -np.inf)))
+        k = first_crest(t_lab, eta_lab, tp[0], tp[-1])
+        span = incident(t_lab, eta_lab, k) & inside
         j = first_crest(tp, ep, t_lab[span][0] - MARGIN, t_lab[span][-1] + MARGIN)
-        saturated = name in SATURATED and np.max(eta_lab + zero) >= SATURATED[name] - 1e-9
+        flat = SATURATED.get(case, {}).get(name)
+        saturated = flat is not None and np.max(eta_lab + zero) >= flat - 1e-9
         gauges[name] = {
             "x": x,
             "lab_zero": zero,
@@ -135,7 +148,7 @@ def compare(prediction: dict) -> dict:
             "crest_error_relative": float(ep[j] / eta_lab[k] - 1.0),
             "crest_time_difference_s": float(tp[j] - t_lab[k]),
             "incident_rms": float(np.sqrt(np.mean((np.interp(t_lab[span], tp, ep) - eta_lab[span]) ** 2))),
-            **reflected(t_lab, eta_lab, inside, tp, ep, t_lab[span][-1] + MARGIN),
+            **reflected(t_lab, eta_lab, inside, t_lab[span][-1], tp, ep, tp[incident(tp, ep, j)][-1]),
             "lab_max": float(np.max(eta_lab[inside])),
             "predicted_max": float(g["max_eta"]),
         }
@@ -159,7 +172,7 @@ def figure(prediction: dict, path: Path) -> None:
     t_lab, lab = lab_gauges(prediction["case"])
     fig, axes = plt.subplots(len(prediction["gauges"]), 1, figsize=(8, 1.6 * len(prediction["gauges"])), sharex=True)
     for ax, g in zip(axes, prediction["gauges"].values()):
-        name = NAMES.get(float(g["x"]))
+        name = gauge_name(prediction["case"], float(g["x"]))
         if name in lab:
             ax.plot(t_lab, 1000 * lab[name][0], "k.", ms=2, label="laboratory")
         ax.plot(g["t"], 1000 * np.asarray(g["eta"]), "C0", lw=1, label="jsph")
@@ -179,7 +192,7 @@ def main():
     dst = src.with_name(f"comparison_case_{prediction['case']}.json")
     dst.write_text(json.dumps(out, indent=1) + "\n")
     for name, g in out["gauges"].items():
-        bound = " (at least: the gauge saturates)" if g["lab_crest_is_lower_bound"] else ""
+        bound = " (at least: the gauge reads flat there)" if g["lab_crest_is_lower_bound"] else ""
         print(
             f"{name} {g['x']:g} m: incident crest measured {1000 * g['lab_crest']:.1f} mm{bound} at "
             f"{g['lab_crest_t']:.2f} s, predicted {1000 * g['predicted_crest']:.1f} mm "
