@@ -4,20 +4,19 @@ G10 and the largest run-up on the wall.
 Reads ``prediction_case_X.json`` (written by ``predict.py``) and the laboratory's records of
 that case shipped with the package (``jsph/data/composite_beach_incident/case_X_gauges4-10.csv``,
 ``runup.csv``; cases b and c: case a's downstream records are not shipped), and writes
-``comparison_case_X.json`` beside it with, per gauge: the laboratory's zero (its median before
-the wave reaches G4, taken off its record); the incident crest's passage (from where the
-measured record last rises above 5 % of its crest to its lowest point after it before it rises
-again by a tenth of the crest: near the wall the reflection follows before the record has
-fallen back); the
-crest measured there (the record's first crest above half its largest value: the
-reflection may be the higher) and the predicted one (the predicted record's first crest
-within 0.25 s of that passage), when each comes, and their differences; the RMS
-of the predicted record less the measured one over the passage; each record's largest value
-after its own crest's passage (the wave back from the wall) and when; the largest value of each record over the
-prediction's span; and the run-up measured and
-predicted. In case b G10 reads 53.34 mm flat at both its crests, likely its range: its
-measured crests there are lower bounds, said so. A figure
-of the records goes to ``docs/figures/composite_beach_prediction_case-X.png``.
+``comparison_case_X.json`` beside it (of ``prediction_case_X_dx-DX.json``,
+``comparison_case_X_dx-DX.json``) with, per gauge: the laboratory's zero (its median before the
+wave reaches G4, taken off its record); the incident crest's passage (from where the measured
+record last rises above 5 % of its crest to its lowest point after it before it rises again by
+a tenth of the crest: near the wall the reflection follows before the record has fallen back);
+the crest measured there (the record's first crest above half its largest value: the
+reflection may be the higher) and the predicted one (the predicted record's first crest within
+0.25 s of that passage), when each comes, and their differences; the RMS of the predicted
+record less the measured one over the passage; each record's largest value after its own
+crest's passage (the wave back from the wall) and when; the largest value of each record over
+the prediction's span; and the run-up measured and predicted. In case b G10 reads 53.34 mm
+flat at both its crests, likely its range: its measured crests there are lower bounds, said
+so. A figure of the records goes to ``docs/figures/composite_beach_prediction_case-X.png``.
 
 Run from the repository root:
     python calibration/composite_beach/compare.py [calibration/composite_beach/prediction_case_b.json]
@@ -189,7 +188,7 @@ def main():
     src = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "prediction_case_b.json"
     prediction = json.loads(src.read_text())
     out = {**compare(prediction), "prediction_file": src.name, "provenance": provenance.record()}
-    dst = src.with_name(f"comparison_case_{prediction['case']}.json")
+    dst = src.with_name(src.name.replace("prediction_", "comparison_", 1))
     dst.write_text(json.dumps(out, indent=1) + "\n")
     for name, g in out["gauges"].items():
         bound = " (at least: the gauge reads flat there)" if g["lab_crest_is_lower_bound"] else ""
@@ -209,7 +208,7 @@ def main():
     r = out["runup"]
     print(f"run-up on the wall: measured {r['lab']:.3f} m, predicted {r['predicted']:.3f} m", end=" ")
     print(f"({100 * r['relative_error']:+.0f} %)")
-    figure(prediction, FIGURE.with_name(FIGURE.name.format(case=prediction["case"])))
+    figure(prediction, FIGURE.with_name(FIGURE.name.format(case=src.stem.replace("prediction_case_", "", 1))))
     print(f"-> {dst}")
 
 

@@ -21,7 +21,10 @@ back to G4 (on the laboratory's clock: case a 285.7 s, b 281.0 s, c 277.9 s).
 
 Run from the repository root:
     python calibration/composite_beach/predict.py calibration/composite_beach/full_flume_0.02725.json [T_END]
-    python calibration/composite_beach/predict.py calibration/composite_beach/result_0.0218.json [T_END]
+    python calibration/composite_beach/predict.py calibration/composite_beach/result_0.0218.json [T_END] [dx=DX]
+
+``dx=DX`` runs a model-flume fit's wave at another δx (``prediction_case_X_dx-DX.json``): the
+same fitted (a, h, t0), resolved otherwise over the beach.
 """
 
 import json
@@ -44,13 +47,17 @@ WALL_X = 23.23  # m: the laboratory's vertical wall
 
 
 def main():
-    if len(sys.argv) < 2:
-        raise SystemExit("usage: python calibration/composite_beach/predict.py FIT.json [T_END]")
-    fit_path = Path(sys.argv[1])
-    given = float(sys.argv[2]) if len(sys.argv) > 2 else None  # T_END
+    args = [a for a in sys.argv[1:] if not a.startswith("dx=")]
+    dx = next((float(a[3:]) for a in sys.argv[1:] if a.startswith("dx=")), None)
+    if not args:
+        raise SystemExit("usage: python calibration/composite_beach/predict.py FIT.json [T_END] [dx=DX]")
+    fit_path = Path(args[0])
+    given = float(args[1]) if len(args) > 1 else None  # T_END
     fit = json.loads(fit_path.read_text())
     if "a" in fit.get("params", {}):  # run.py's: the model flume's Goring wave
-        return from_model_flume(fit, fit_path, given)
+        return from_model_flume(fit, fit_path, given, dx)
+    if dx is not None:
+        raise SystemExit("dx=: only a model-flume fit's prediction runs at another δx")
     t_end = 20.0 if given is None else given
     if fit.get("status") == "done":
         params = fit["params"]
@@ -85,9 +92,10 @@ def main():
     return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0)
 
 
-def from_model_flume(fit: dict, fit_path: Path, t_end) -> int:
+def from_model_flume(fit: dict, fit_path: Path, t_end, dx=None) -> int:
     """The prediction of a model-flume fit (``run.py``'s a, h, t0): ``prediction_flume.toml``
-    with its piston at the laboratory's x = G4 - the fit's gauge distance."""
+    with its piston at the laboratory's x = G4 - the fit's gauge distance; at the fit's δx, or
+    at ``dx`` (m) with the same fitted wave (written as ``prediction_case_X_dx-DX.json``)."""
     case = fit.get("case", "b")
     params = fit["params"]
     piston_x = G4[case] - float(fit["gauge_x"])
@@ -101,6 +109,7 @@ def from_model_flume(fit: dict, fit_path: Path, t_end) -> int:
         t_end = float(trace.t[k]) + 2.0 * (WALL_X - G4[case]) / c - float(params["t0"])
     cfg = {
         **fit["config"],  # its δx
+        **({"dx": dx} if dx is not None else {}),
         "a": params["a"],
         "h": params["h"],
         "piston_x": piston_x,
@@ -110,7 +119,8 @@ def from_model_flume(fit: dict, fit_path: Path, t_end) -> int:
     }
     scene = HERE / "prediction_flume.toml"
     setup = scenes.build(str(scene), cfg)
-    res = runner.run(setup, out=str(HERE / f"prediction_case_{case}.h5"))
+    name = f"prediction_case_{case}" + (f"_dx-{dx:g}" if dx is not None else "")
+    res = runner.run(setup, out=str(HERE / f"{name}.h5"))
     fitted = {k: fit.get(k) for k in ("params", "stderr", "stderr_correlated", "rms_residual", "iterations")}
     flume = (
         f"prediction_flume.toml: a Goring piston at the laboratory's x = {piston_x:.2f} m (the model flume's, "
@@ -128,12 +138,13 @@ def from_model_flume(fit: dict, fit_path: Path, t_end) -> int:
         setup.dt,
         float(params["t0"]),
         piston_x,
+        name,
     )
 
 
-def write(case, scene, cfg, flume, fitted, positions, res, dt, t0, piston_x) -> int:
-    """Writes ``prediction_case_X.json`` of a run ``res`` whose gauges are at ``positions``
-    (the laboratory's x), its clock the run's t + t0 (s)."""
+def write(case, scene, cfg, flume, fitted, positions, res, dt, t0, piston_x, name=None) -> int:
+    """Writes ``NAME.json`` (``prediction_case_X`` by default) of a run ``res`` whose gauges
+    are at ``positions`` (the laboratory's x), its clock the run's t + t0 (s)."""
     obs = res.observables
     t_lab = np.asarray(obs["t"], dtype=float) + t0
     eta = np.asarray(obs["eta"], dtype=float)
@@ -163,7 +174,7 @@ def write(case, scene, cfg, flume, fitted, positions, res, dt, t0, piston_x) -> 
         "run": {"status": res.status, "steps": res.steps, "wall_time_s": res.wall_time_s},
         "provenance": provenance.record(),
     }
-    (HERE / f"prediction_case_{case}.json").write_text(json.dumps(out, indent=1))
+    (HERE / f"{name or f'prediction_case_{case}'}.json").write_text(json.dumps(out, indent=1))
     print(json.dumps({x: (g["max_eta"], g["max_eta_t"]) for x, g in gauges.items()}), out["max_runup"])
     return 0
 
