@@ -24,6 +24,16 @@ COLUMNS = (
     ("largest wall force", "largest force / SGN's - 1", "ratio"),
     ("largest pressure at the wall's foot", "largest foot pressure / SGN's - 1", "ratio"),
     ("foot pressure at the run-up's top", "foot pressure at the run-up's top / its largest (SGN's)", "pair"),
+    (
+        "largest pressure at the wall's foot|the reaction's",
+        "the reaction's reading: largest foot pressure / SGN's - 1",
+        "ratio",
+    ),
+    (
+        "foot pressure at the run-up's top / its largest, the reaction's",
+        "the reaction's reading: the dip (SGN's)",
+        "pair",
+    ),
     ("wall impulse ∫", "wall impulse / momentum lost - 1", "ratio"),
     ("largest wall reaction", "largest reaction / SGN's - 1", "ratio"),
     ("wall impulse from its reaction", "reaction impulse / momentum lost - 1", "ratio"),
@@ -35,8 +45,18 @@ COLUMNS = (
 
 
 def measure(rec: dict, start: str) -> dict | None:
-    """The record's measure whose name starts with ``start`` (None: an older record without it)."""
-    return next((m for m in rec["measures"] if m["name"].startswith(start)), None)
+    """The record's measure whose name starts with ``start`` (``START|WORDS``: and holds WORDS;
+    else the first that starts with it and is no other reading's) — None: an older record
+    without it."""
+    start, _, words = start.partition("|")
+    return next(
+        (
+            m
+            for m in rec["measures"]
+            if m["name"].startswith(start) and (words in m["name"] if words else "reading" not in m["name"])
+        ),
+        None,
+    )
 
 
 def cell(m: dict | None, how: str) -> str:
