@@ -30,7 +30,7 @@ COLUMNS = (
         "ratio",
     ),
     (
-        "foot pressure at the run-up's top / its largest, the reaction's",
+        "foot pressure at the run-up's top|the reaction's",
         "the reaction's reading: the dip (SGN's)",
         "pair",
     ),
