@@ -296,7 +296,9 @@ def judged(run: Quantities, spread: Optional[dict] = None, twins: int = 1) -> tu
                 "a double peak from a/h ≥ 0.4)",
                 "within 0.05 (half the dip at a/h = 0.5)",
                 abs(q["dip"] - q["dip_ref"]) < 0.05,
-                "" if abs(q["dip"] - q["dip_ref"]) < 0.05 else "the record rings (benchmarks/rebound_ringing.py)",
+                ""
+                if abs(q["dip"] - q["dip_ref"]) < 0.05
+                else "the record's noise lifts its largest value (benchmarks/rebound_ringing.py, dip_noise_bias.py)",
             ),
         ),
         (
