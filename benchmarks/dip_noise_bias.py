@@ -19,13 +19,12 @@ import argparse
 import sys
 
 import numpy as np
+from rebound_ringing import strongest_period
 
 from jsph import sgn
 from jsph.validate import rebound as rb
 
 DT = 0.00137  # s: the sampling of the h/8 runs (their δt at CFL 1)
-SPAN = 0.3  # s either side of the largest value, as rebound_ringing.py
-SMOOTH = 0.08  # s: the mean the oscillation is taken about, as rebound_ringing.py
 
 
 def dip_with_noise(arriving: float, sigma: float, draws: int, seed: int = 1) -> dict:
@@ -39,13 +38,11 @@ def dip_with_noise(arriving: float, sigma: float, draws: int, seed: int = 1) -> 
     top = int(np.argmax(np.interp(t, ref.t, ref.runup)))
     clean = float(p[top] / p.max())
     k = int(np.argmax(p))
-    span = (t > t[k] - SPAN) & (t < t[k] + SPAN)
     rng = np.random.default_rng(seed)
     dips = []
     for _ in range(draws):
         n = rng.standard_normal(len(t))
-        n10 = rb.moving_average(t, n, rb.SENSOR_S)
-        scale = sigma * p.max() / np.std((n10 - rb.moving_average(t, n10, SMOOTH))[span])
+        scale = sigma * p.max() / np.std(strongest_period(t, n, k)[2])  # its oscillation as the model's is read
         sensed = rb.moving_average(t, p + scale * n, rb.SENSOR_S)
         dips.append(sensed[top] / sensed.max())
     mean = float(np.mean(dips))

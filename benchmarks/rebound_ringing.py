@@ -87,9 +87,9 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
     top = int(np.argmax(rb.moving_average(t, runup, rb.SENSOR_S)))
     by_height = {}
     for name, key in (("fitted", "probes_raw"), ("reaction", "reaction_probes_raw")):
-        rows = []
+        rows, record = [], np.asarray(o[key]) / float(s.config.rho0)
         for j, y in enumerate(heights):
-            pj = np.asarray(o[key])[:, j] / float(s.config.rho0)
+            pj = record[:, j]
             pj = pj - np.median(pj[still])
             kj = int(np.argmax(rb.moving_average(t, pj, rb.SENSOR_S)))
             _, sensed_j, wiggle_j = strongest_period(t, pj, kj)

@@ -16,7 +16,8 @@ of devices (:func:`gather`), so each process holds the whole ensemble's, and pro
 ``ensemble.json``: each member's parameters, status, steps, wall time, the maximum and its
 time of each recorded series and each dry probe's impact (first peak, plateau, pressure
 impulse), and over the members the mean and standard deviation of each maximum and of each
-probe's impact readings (``impacts``). A member's records do not depend on how many processes ran the ensemble.
+probe's impact readings (``impacts``). A member's records do not depend on how many processes
+ran the ensemble.
 
 Launch, one command per process (the same on every host but ``--process-id``)::
 

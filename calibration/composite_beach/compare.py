@@ -49,14 +49,13 @@ def gauge_name(case: str, x: float):
 
 
 def lab_gauges(case: str) -> tuple[np.ndarray, dict]:
-    """(t (s), {gauge name: η (m)}) of the laboratory's records of ``case``, each less its zero."""
-    rows = np.loadtxt(data.path(f"composite_beach_incident/case_{case}_gauges4-10.csv"), delimiter=",", skiprows=1)
-    with open(data.path(f"composite_beach_incident/case_{case}_gauges4-10.csv")) as f:
-        names = next(csv.reader(f))[1:]
-    t = rows[:, 0]
+    """(t (s), {gauge name: (η less its zero (m), the zero (m))}) of the laboratory's records of
+    ``case``."""
+    table = np.genfromtxt(data.path(f"composite_beach_incident/case_{case}_gauges4-10.csv"), delimiter=",", names=True)
+    t = table["t"]
     before = t < ZERO_BEFORE
-    return t, {name: (rows[:, j + 1] - np.median(rows[before, j + 1]), float(np.median(rows[before, j + 1])))
-               for j, name in enumerate(names)}  # fmt: skip
+    zeros = {name: float(np.median(table[name][before])) for name in table.dtype.names[1:]}
+    return t, {name: (table[name] - zero, zero) for name, zero in zeros.items()}
 
 
 def lab_runup(case: str) -> float:
@@ -81,19 +80,26 @@ def first_crest(t: np.ndarray, eta: np.ndarray, t0: float = -np.inf, t1: float =
 
 def incident(t: np.ndarray, eta: np.ndarray, k: int) -> np.ndarray:
     """The incident crest's passage about its crest at index ``k``: from where ``eta`` last
-    rises above :data:`INCIDENT` of the crest before it, to the lowest point after it before
-    the record either falls below that level or rises again by :data:`REBOUND` of the crest
-    (near the wall the reflection follows before the record has fallen back)."""
-    lo = k
-    while lo > 0 and eta[lo - 1] > INCIDENT * eta[k]:
+    rises above :data:`INCIDENT` of the crest before it, on to where it falls below that level
+    again, or, where the record first rises by :data:`REBOUND` of the crest above its lowest
+    value since the crest (near the wall the reflection follows before the record has fallen
+    back) or ends, to that lowest value."""
+    level, lo = INCIDENT * eta[k], k
+    while lo > 0 and eta[lo - 1] > level:
         lo -= 1
-    low = i = k
-    while i < len(t) - 1 and eta[i + 1] > INCIDENT * eta[k] and eta[i + 1] <= eta[low] + REBOUND * eta[k]:
-        i += 1
-        if eta[i] < eta[low]:
-            low = i
+    low = end = k
+    for i in range(k + 1, len(t)):
+        if eta[i] <= level:  # fallen back: the whole passage, to the last value above the level
+            break
+        if eta[i] > eta[low] + REBOUND * eta[k]:  # the next wave: the passage ends at the trough
+            end = low
+            break
+        end = i
+        low = i if eta[i] < eta[low] else low
+    else:
+        end = low
     span = np.zeros(len(t), bool)
-    span[lo : (i if eta[i + 1 if i < len(t) - 1 else i] <= INCIDENT * eta[k] else low) + 1] = True
+    span[lo : end + 1] = True
     return span
 
 

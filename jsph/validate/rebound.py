@@ -127,8 +127,13 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
     # the same foot pressure read off the wall's reaction (jsph.observables.probes.reaction_reading:
     # each particle's push on the wall through its ghosts, spread along the wall by the kernel's
     # σ = ε/√2), the load the fluid's momentum takes
-    p_foot_r = moving_average(t, o["reaction_probes_raw"][:, 0] / rho0, SENSOR_S)
-    p_excess_r = p_foot_r - float(np.median(p_foot_r[still]))
+    assert abs(s.model.observers.probes[0].y - y_foot) < 1e-9, "the reaction's probe is not at the wall line's foot"
+
+    def reaction_excess(window: float) -> np.ndarray:  # through a sensor of ``window`` (s), its still water off
+        sensed = moving_average(t, o["reaction_probes_raw"][:, 0] / rho0, window)
+        return sensed - float(np.median(sensed[still]))
+
+    p_excess_r = reaction_excess(SENSOR_S)
     hydrostatic = 0.5 * g * h**2
     ref = sgn.reflect(arrive, h, g=g)
     ref_excess = ref.force - hydrostatic
@@ -178,8 +183,7 @@ def reflection_run(e: float, dx: float, length: float = LENGTH, short: bool = Fa
     dip_r = float(p_excess_r[top] / p_max_r)
     # the reaction's dip through the longer sensor, beside SGN's read the same way: the
     # record's noise (3-5 % of the largest at h/8-h/10) biases a 10 ms reading's largest value up
-    long_r = moving_average(t, o["reaction_probes_raw"][:, 0] / rho0, LONG_SENSOR_S)
-    long_r = long_r - float(np.median(long_r[still]))
+    long_r = reaction_excess(LONG_SENSOR_S)
     long_ref = moving_average(ref.t, ref_p, LONG_SENSOR_S)
     dip_r_long = float(long_r[top] / np.max(long_r))
     dip_ref_long = float(long_ref[np.argmax(ref.runup)] / np.max(long_ref))
