@@ -24,17 +24,18 @@ def test_a_missing_reference_is_an_error():
 
 
 def test_the_composite_beachs_records_of_one_gauge_agree():
-    """Cases b's and c's gauges G4-G10 and their G4 excerpts are excerpts of one laboratory
-    record each: G4 the same over the rows they share (case c's less its 1.524 mm offset),
-    every value a whole number of the gauges' 0.01 ft; and the measured run-ups are the
-    laboratory's table."""
-    rows = np.loadtxt(data.path("composite_beach_incident/case_b_gauges4-10.csv"), delimiter=",", skiprows=1)
-    g4 = np.loadtxt(data.path("composite_beach_incident/case_b_gauge4.csv"), delimiter=",", skiprows=1)
-    n = len(rows)
-    assert n == 319 and np.allclose(np.diff(rows[:, 0]), 0.05)
-    assert np.array_equal(rows[:, :2], g4[:n])
-    steps = rows[:, 1:] / 0.0003048
-    assert np.abs(np.round(steps) * 0.0003048 - rows[:, 1:]).max() < 6e-7
+    """Cases a's, b's and c's gauges G4-G10 and their G4 excerpts are excerpts of one
+    laboratory record each: G4 the same over the rows they share (case c's less its 1.524 mm
+    offset), every value a whole number of the gauges' 0.01 ft; and the measured run-ups are
+    the laboratory's table."""
+    for case, n_rows in (("a", 414), ("b", 319)):
+        rows = np.loadtxt(data.path(f"composite_beach_incident/case_{case}_gauges4-10.csv"), delimiter=",", skiprows=1)
+        g4 = np.loadtxt(data.path(f"composite_beach_incident/case_{case}_gauge4.csv"), delimiter=",", skiprows=1)
+        n = len(rows)
+        assert n == n_rows and np.allclose(np.diff(rows[:, 0]), 0.05)
+        assert np.array_equal(rows[:, :2], g4[:n])
+        steps = rows[:, 1:] / 0.0003048
+        assert np.abs(np.round(steps) * 0.0003048 - rows[:, 1:]).max() < 6e-7
     # case c's G4 is its excerpt's with the known calibration offset left in
     rows = np.loadtxt(data.path("composite_beach_incident/case_c_gauges4-10.csv"), delimiter=",", skiprows=1)
     g4 = np.loadtxt(data.path("composite_beach_incident/case_c_gauge4.csv"), delimiter=",", skiprows=1)

@@ -3,7 +3,7 @@ G10 and the largest run-up on the wall.
 
 Reads ``prediction_case_X.json`` (written by ``predict.py``) and the laboratory's records of
 that case shipped with the package (``jsph/data/composite_beach_incident/case_X_gauges4-10.csv``,
-``runup.csv``; cases b and c: case a's downstream records are not shipped), and writes
+``runup.csv``; cases a, b and c), and writes
 ``comparison_case_X.json`` beside it (of ``prediction_case_X_dx-DX.json``,
 ``comparison_case_X_dx-DX.json``) with, per gauge: the laboratory's zero (its median before the
 wave reaches G4, taken off its record); the incident crest's passage (from where the measured
@@ -36,7 +36,10 @@ HERE = Path(__file__).parent
 FIGURE = HERE.parent.parent / "docs" / "figures" / "composite_beach_prediction_case-{case}.png"
 ZERO_BEFORE = 268.5  # s: the laboratory's gauges are read for their zero before this (the wave is at G4 after it)
 SATURATED = {"b": {"G10": 0.05334}}  # m: per case, the value a gauge reads flat at, likely its range's end
-CREST_SPAN = 0.1  # s: a crest is the largest value within this either side
+# s: a crest is the largest value within this either side: longer than a gauge's flat step of one
+# 0.3 mm on a rising crest (0.15 s in case a), shorter than an incident crest and its reflection
+# apart at the wall (0.6 s at G10 in case b)
+CREST_SPAN = 0.25
 REBOUND = 0.1  # of the crest: a rise this large after it is the next wave, not the crest's own passage
 MARGIN = 0.25  # s: the predicted crest is looked for this much either side of the measured crest's passage
 INCIDENT = 0.05  # the crest's passage: where the measured record is above this part of its largest value
@@ -106,7 +109,7 @@ def incident(t: np.ndarray, eta: np.ndarray, k: int) -> np.ndarray:
 def reflected(t_lab, eta_lab, inside, after_lab: float, tp, ep, after_model: float) -> dict:
     """The largest value of each record after its incident crest's passage (``after_lab``,
     ``after_model``, s): the wave back from the wall, on the laboratory's clock; ``*_at_end``
-    where that largest value is the record's last (still rising: a lower bound)."""
+    where the record's last value is as high (still rising: a lower bound)."""
     lab = np.where(inside & (t_lab > after_lab))[0]
     model = np.where(tp > after_model)[0]
     if not len(lab) or not len(model):
@@ -115,10 +118,10 @@ def reflected(t_lab, eta_lab, inside, after_lab: float, tp, ep, after_model: flo
     return {
         "lab_reflected": float(eta_lab[i]),
         "lab_reflected_t": float(t_lab[i]),
-        "lab_reflected_at_end": bool(i == lab[-1]),
+        "lab_reflected_at_end": bool(eta_lab[i] == eta_lab[lab[-1]]),
         "predicted_reflected": float(ep[j]),
         "predicted_reflected_t": float(tp[j]),
-        "predicted_reflected_at_end": bool(j == model[-1]),
+        "predicted_reflected_at_end": bool(ep[j] == ep[model[-1]]),
     }
 
 
