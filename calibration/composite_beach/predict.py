@@ -5,22 +5,26 @@ Reads a fit of ``full_flume.py`` (its ``params``: the paddle's gain and h — of
 early, its last iteration's, the output says which —; its ``config``: δx),
 runs the shipped ``composite-beach`` scene with them and the fit's scene keys (the
 laboratory's whole flume, the case's recorded paddle times the gain) to t_end, and writes
-``calibration/composite_beach/prediction_case_X.json`` (X the fit's case, a, b or c): per
+``calibration/composite_beach/prediction_case_X_FIT.json`` (X the fit's case, a, b or c; FIT
+the fit file's name, e.g. ``prediction_case_b_full_flume_0.02725.json``): per
 laboratory gauge position (15.04, 17.22, 19.40, 20.86, 22.33, 22.80 m, and the case's G4)
 the series ``t`` (s, the
 laboratory's clock: the run's t + the fit's t0, else stroke_t0) and ``eta`` (m), its largest value and when,
 and the largest run-up on the wall (m above the still water), with the fit it came from and
-the run's provenance. The run file goes beside it (``prediction_case_X.h5``, not committed).
+the run's provenance. The run file goes beside it (``.h5``, not committed). Its default
+t_end is the model flume's (below), on the paddle's clock.
 
 Or reads a fit of ``run.py`` (the model flume: a Goring piston 4 m before its gauge; its
 ``params`` a, h and t0) and runs ``prediction_flume.toml``: the same piston, at the
 laboratory's x = G4 - 4 m, with the fit's (a, h) and δx, and the laboratory's flume
 downstream of there (the composite beach, the wall); its clock is the fit's t0, and it runs
-until a wave at c = √(g (h + a)) from the measured crest at G4 would have gone to the wall and
-back to G4 (on the laboratory's clock: case a 285.7 s, b 281.0 s, c 277.9 s).
+until a wave at c = √(g (h + H)) from the measured crest H at G4 would have gone to the wall
+and back to G4 (on the laboratory's clock: case a 285.7 s, b 281.0 s, c 277.9 s at the fitted
+h), written as ``prediction_case_X.json``.
 
 Run from the repository root:
     python calibration/composite_beach/predict.py calibration/composite_beach/full_flume_0.02725.json [T_END]
+    (T_END in s of the run, its t = 0 the paddle's stroke_t0)
     python calibration/composite_beach/predict.py calibration/composite_beach/result_0.0218.json [T_END] [dx=DX]
 
 ``dx=DX`` runs a model-flume fit's wave at another δx (``prediction_case_X_dx-DX.json``): the
@@ -58,7 +62,6 @@ def main():
         return from_model_flume(fit, fit_path, given, dx)
     if dx is not None:
         raise SystemExit("dx=: only a model-flume fit's prediction runs at another δx")
-    t_end = 20.0 if given is None else given
     if fit.get("status") == "done":
         params = fit["params"]
     elif fit.get("iterations_so_far"):  # a fit stopped early: its last iteration, said so in the output
@@ -68,6 +71,8 @@ def main():
         raise SystemExit(f"{fit_path}: holds no fitted values yet (status {fit.get('status')!r})")
     case = fit.get("case", "b")
     positions = (G4[case],) + DOWNSTREAM
+    stroke_t0 = float(fit["config"].get("stroke_t0", scenes.load("composite-beach").schema()["stroke_t0"].default))
+    t_end = back_at_g4(case, params["h"]) - stroke_t0 if given is None else given
     cfg = {
         **fit["config"],  # its δx and whatever scene keys it ran with (viscosity, ...)
         "stroke_gain": params["gain"],
@@ -77,7 +82,8 @@ def main():
         "snapshot_every": t_end,
     }
     setup = scenes.build("composite-beach", cfg)
-    res = runner.run(setup, out=str(HERE / f"prediction_case_{case}.h5"))
+    name = f"prediction_case_{case}_{fit_path.stem}"
+    res = runner.run(setup, out=str(HERE / f"{name}.h5"))
     # the gauges' clock: the paddle's (stroke_t0) unless the fit found the gauge's own (t0)
     t0 = float(params.get("t0", setup.config.stroke_t0))
     fitted = {
@@ -89,7 +95,16 @@ def main():
         "rms_residual": fit.get("rms_residual"),
     }
     flume = "composite-beach: the laboratory's whole flume, its recorded paddle times the fitted gain"
-    return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0)
+    return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0, name)
+
+
+def back_at_g4(case: str, h: float) -> float:
+    """When (s, the laboratory's clock) the measured crest H at G4 of ``case``, going on at the
+    solitary wave's c = √(g (h + H)) over the depth ``h`` (m), would be back at G4 from the wall."""
+    trace = cal.read_trace(str(data.path(f"composite_beach_incident/case_{case}_gauge4.csv"))).window(*CASES[case][1])
+    k = int(np.argmax(trace.eta))
+    c = math.sqrt(wm.G * (h + trace.eta[k]))
+    return float(trace.t[k]) + 2.0 * (WALL_X - G4[case]) / c
 
 
 def from_model_flume(fit: dict, fit_path: Path, t_end, dx=None) -> int:
@@ -100,13 +115,8 @@ def from_model_flume(fit: dict, fit_path: Path, t_end, dx=None) -> int:
     params = fit["params"]
     piston_x = G4[case] - float(fit["gauge_x"])
     positions = (G4[case],) + DOWNSTREAM
-    if t_end is None:  # to the wall and back to G4 at the solitary wave's speed
-        trace = cal.read_trace(str(data.path(f"composite_beach_incident/case_{case}_gauge4.csv"))).window(
-            *CASES[case][1]
-        )
-        k = int(np.argmax(trace.eta))
-        c = math.sqrt(wm.G * (params["h"] + trace.eta[k]))
-        t_end = float(trace.t[k]) + 2.0 * (WALL_X - G4[case]) / c - float(params["t0"])
+    if t_end is None:
+        t_end = back_at_g4(case, params["h"]) - float(params["t0"])
     cfg = {
         **fit["config"],  # its δx
         **({"dx": dx} if dx is not None else {}),
