@@ -507,6 +507,12 @@ class FitResult:
         further, and their standard errors are not error bars.
       line_searches: each batched line search's losses (m², without tangents), the first
         that of the point its candidates step from (see :func:`fit_once`'s ``line_search``).
+      correlation: {p: {q: ρ}} the fitted parameters' correlations.
+      variance_inflation: {p: VIF} (:func:`variance_inflation`): how far the others being
+        free widens p's error bar, squared (1: not at all).
+      unconstrained: the parameters the trace does not constrain by themselves (VIF ≥
+        :data:`UNCONSTRAINED_VIF`, or infinite): only a combination of them with the others
+        is fitted, and their standard errors are not error bars.
     """
 
     params: dict
@@ -527,6 +533,9 @@ class FitResult:
     bounds: dict = field(default_factory=dict)
     at_bounds: list = field(default_factory=list)
     line_searches: list = field(default_factory=list)
+    correlation: dict = field(default_factory=dict)
+    variance_inflation: dict = field(default_factory=dict)
+    unconstrained: list = field(default_factory=list)
 
     def to_json(self) -> dict:
         return {
@@ -534,6 +543,9 @@ class FitResult:
             "bounds": self.bounds,
             "at_bounds": self.at_bounds,
             "line_searches": self.line_searches,
+            "correlation": self.correlation,
+            "variance_inflation": {k: (v if math.isfinite(v) else None) for k, v in self.variance_inflation.items()},
+            "unconstrained": self.unconstrained,
             "params": self.params,
             "stderr": self.stderr,
             "stderr_correlated": self.stderr_correlated,
@@ -908,10 +920,14 @@ def fit_once(
         }
         for g, (x, w, p) in enumerate(zip(xs, wins, pieces))
     ]
+    vif = variance_inflation(_jacobian_theta(J, zv, names, theta0), names)
     return FitResult(
         params={k: float(v) for k, v in theta.items() if k in names or k in IN_RUN[kind]},
         stderr=_stderr(J, r, zv, names, theta0),
         stderr_correlated=_stderr(J, r, zv, names, theta0, n_eff=n_eff),
+        correlation=_correlation(J, r, zv, names, theta0),
+        variance_inflation=vif,
+        unconstrained=[k for k in names if vif[k] >= UNCONSTRAINED_VIF],
         samples=len(r),
         effective_samples=n_eff,
         rms_residual=float(np.sqrt(np.mean(misfit**2))),
@@ -1116,24 +1132,72 @@ def effective_samples(r: np.ndarray) -> float:
     return float(len(rho) / max(1.0 + 2.0 * np.sum(rho[1 : _lag(rho) + 1]), 1.0))
 
 
-def _stderr(J, r, zv, names, theta0, n_eff: Optional[float] = None) -> dict:
-    """Standard errors of the fitted θ: σ² (J_θᵀ J_θ)⁻¹ with J_θ = J_z ∂z/∂θ and σ² the
-    residual variance Σ r² / (n - p), the residuals taken as independent; given ``n_eff``,
-    multiplied by √(n / n_eff), n_eff the residuals' :func:`effective_samples`
-    (exact for regressors that vary slowly against the residuals' correlation; on a line
-    fitted to AR(1) noise it gives the fits' spread to 1 % with 100 effective samples and
-    reads 18 % low with 20, ``tests/test_calibrate.py``)."""
+def _jacobian_theta(J, zv, names, theta0) -> np.ndarray:
+    """[n, p] the residuals' Jacobian in the fitted parameters θ themselves: J_θ = J_z ∂z/∂θ."""
     theta = _theta_of(zv, names, theta0)
     dz_dtheta = jax.jacfwd(lambda tv: jnp.stack([to_free({**theta0, **dict(zip(names, tv))})[k] for k in names]))(
         jnp.asarray([theta[k] for k in names])
     )
-    J_theta = np.asarray(J) @ np.asarray(dz_dtheta)
+    return np.asarray(J) @ np.asarray(dz_dtheta)
+
+
+def _covariance(J, r, zv, names, theta0, n_eff: Optional[float] = None) -> np.ndarray:
+    """[p, p] the covariance of the fitted θ: σ² (J_θᵀ J_θ)⁻¹ and σ² the residual variance
+    Σ r² / (n - p), the residuals taken as independent; given ``n_eff``, multiplied by
+    n / n_eff, n_eff the residuals' :func:`effective_samples`."""
+    J_theta = _jacobian_theta(J, zv, names, theta0)
     r = np.asarray(r)
     dof = max(len(r) - len(names), 1)
     cov = float(np.sum(r**2)) / dof * np.linalg.pinv(J_theta.T @ J_theta)
-    if n_eff is not None:
-        cov = cov * len(r) / n_eff
+    return cov * len(r) / n_eff if n_eff is not None else cov
+
+
+def _stderr(J, r, zv, names, theta0, n_eff: Optional[float] = None) -> dict:
+    """Standard errors of the fitted θ, the square roots of :func:`_covariance`'s diagonal;
+    with ``n_eff`` exact for regressors that vary slowly against the residuals' correlation
+    (on a line fitted to AR(1) noise it gives the fits' spread to 1 % with 100 effective
+    samples and reads 18 % low with 20, ``tests/test_calibrate.py``)."""
+    cov = _covariance(J, r, zv, names, theta0, n_eff)
     return {k: float(np.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(names)}
+
+
+def _correlation(J, r, zv, names, theta0) -> dict:
+    """{p: {q: ρ}}: the fitted parameters' correlations, C_pq / √(C_pp C_qq) of
+    :func:`_covariance` (the same with or without the residuals' correlation)."""
+    cov = _covariance(J, r, zv, names, theta0)
+    sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    rho = np.where(np.outer(sd, sd) > 0, cov / np.where(np.outer(sd, sd) > 0, np.outer(sd, sd), 1.0), 0.0)
+    return {p: {q: float(rho[i, j]) for j, q in enumerate(names)} for i, p in enumerate(names)}
+
+
+UNCONSTRAINED_VIF = 100.0  # a parameter's variance inflation at which the trace is said not to constrain it
+
+
+def variance_inflation(J_theta: np.ndarray, names) -> dict:
+    """{p: VIF}: how much the other parameters being free widens p's error bar, squared:
+    1 / (1 - R²), R² the part of the trace's response to p (its column of ``J_theta`` [n, P])
+    that a combination of the others' responses reproduces (least squares). 1: p acts on the
+    trace as nothing else does; ≥ :data:`UNCONSTRAINED_VIF` (R² ≥ 0.99): the trace fixes only a
+    combination of p with the others, its error bar at least ten times what it would be with
+    them known; infinite where p does not act on the trace at all or the others reproduce its
+    response exactly. Scale-free: a parameter's unit does not change it."""
+    J_theta = np.asarray(J_theta, float)
+    out = {}
+    for i, k in enumerate(names):
+        col = J_theta[:, i]
+        norm2 = float(col @ col)
+        others = np.delete(J_theta, i, axis=1)
+        if norm2 == 0.0:
+            out[k] = math.inf
+            continue
+        if others.shape[1]:
+            coef = np.linalg.lstsq(others, col, rcond=None)[0]
+            left = col - others @ coef
+            unexplained = float(left @ left) / norm2
+        else:
+            unexplained = 1.0
+        out[k] = math.inf if unexplained <= 1e-15 else 1.0 / unexplained
+    return out
 
 
 def _check(bad) -> None:

@@ -387,7 +387,7 @@ def cmd_calibrate(args) -> int:
     bar.close()
     summary = result.to_json()
     keys = ("params", "stderr", "stderr_correlated", "effective_samples", "rms_residual", "iterations", "wall_time_s")
-    keys += ("at_bounds",)
+    keys += ("at_bounds", "unconstrained", "variance_inflation")
     print(json.dumps({k: summary[k] for k in keys}))
     from jsph import provenance
 

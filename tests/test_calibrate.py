@@ -1,6 +1,7 @@
 """Calibration: the forward model's derivatives, traces, the analytic first guess."""
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -362,6 +363,10 @@ def test_twin_experiment_recovers_a_and_h():
         assert res.stderr[k] < 0.01 * truth[k], (k, res.stderr)
     assert res.iterations <= 4
     assert res.rms_residual == pytest.approx(0.02 * truth["a"], rel=0.2)  # down to the noise
+    # each of a and h acts on the gauge in its own way: constrained, not confounded
+    assert res.unconstrained == []
+    assert all(res.correlation[k][k] == pytest.approx(1.0) for k in truth)
+    assert all(1.0 <= res.variance_inflation[k] < cal.UNCONSTRAINED_VIF for k in truth), res.variance_inflation
 
 
 def test_several_gauges_give_each_gauge_its_residuals_weighted(small):
@@ -423,6 +428,27 @@ def test_effective_samples_of_white_and_correlated_noise():
     assert cal.effective_samples(rng.normal(size=n)) == pytest.approx(n, rel=0.05)
     for phi in (0.5, 0.9):
         assert cal.effective_samples(_ar1(rng, n, phi)) == pytest.approx(n * (1 - phi) / (1 + phi), rel=0.10)
+
+
+def test_variance_inflation_says_which_parameters_the_trace_constrains_only_together():
+    """Two responses at cosine c to each other: each one's VIF is 1 / (1 - c²), the ratio of
+    its variance with the other free to its variance with the other known, [(JᵀJ)⁻¹]_ii
+    (JᵀJ)_ii; whatever the parameters' units; a response the others reproduce exactly, or
+    none at all, is infinite — said unconstrained."""
+    t = np.arange(400) / 400.0  # one whole period
+    u = np.sin(2 * np.pi * t)
+    v = np.cos(2 * np.pi * t)  # orthogonal to u, as long
+    for c in (0.0, 0.9, 0.999):
+        J = np.stack([u, c * u + np.sqrt(1 - c**2) * v], axis=1) * np.array([1.0, 1e3])  # a unit of 10³ on the second
+        vif = cal.variance_inflation(J, ("p", "q"))
+        M = J.T @ J
+        for i, k in enumerate("pq"):
+            assert vif[k] == pytest.approx(1.0 / (1.0 - c**2), rel=1e-6)
+            assert vif[k] == pytest.approx(np.linalg.inv(M)[i, i] * M[i, i], rel=1e-6)
+    assert (vif["p"] >= cal.UNCONSTRAINED_VIF) and (vif["q"] >= cal.UNCONSTRAINED_VIF)  # c = 0.999: 500
+    J = np.stack([u, v, 2.0 * u - v, np.zeros_like(t)], axis=1)
+    vif = cal.variance_inflation(J, ("a", "b", "c", "d"))
+    assert all(math.isinf(vif[k]) for k in "abcd")
 
 
 def test_correlated_error_bars_cover_the_spread_of_fits_to_correlated_noise():
@@ -648,6 +674,9 @@ def test_a_fit_stops_on_its_bound_and_says_so(tmp_path):
     assert res.params["a"] == pytest.approx(0.028, abs=1e-9)
     assert res.at_bounds == ["a"] and res.to_json()["bounds"] == {"a": [0.02, 0.028]}
     assert res.loss_history[-1] < res.loss_history[0]
+    # one free parameter: nothing to confound it with
+    assert res.variance_inflation == {"a": pytest.approx(1.0)} and res.unconstrained == []
+    assert res.to_json()["correlation"] == {"a": {"a": pytest.approx(1.0)}}
 
 
 def test_calibrate_cli_reads_bounds(tmp_path, capsys):
