@@ -74,6 +74,11 @@ def git_commit() -> tuple[str | None, bool | None]:
     return commit, (None if status is None else bool(status))
 
 
+# (commit, dirty) when jsph was imported: the code a process runs is what it imported, so a
+# record written at the end of a long run names that, not what was committed meanwhile
+IMPORTED = git_commit()
+
+
 def cpu_model() -> str:
     """The CPU's model name (``/proc/cpuinfo`` on Linux), else :func:`platform.processor`."""
     try:
@@ -140,14 +145,15 @@ def utc_now() -> str:
 
 
 def record(command: str | None = None) -> dict:
-    """The provenance of a result made now: ``commit``, ``dirty``, ``jsph``, ``jax``,
-    ``jaxlib``, ``python``, ``command``, ``date`` (UTC) and ``device`` (:func:`device`)."""
+    """The provenance of a result made now: ``commit``, ``dirty`` (the checkout's when jsph
+    was imported, :data:`IMPORTED`), ``jsph``, ``jax``, ``jaxlib``, ``python``, ``command``,
+    ``date`` (UTC) and ``device`` (:func:`device`)."""
     import jax
     import jaxlib
 
     import jsph
 
-    commit, dirty = git_commit()
+    commit, dirty = IMPORTED
     return {
         "commit": commit,
         "dirty": dirty,

@@ -35,3 +35,25 @@ def test_an_installed_wheel_names_the_commit_pip_built_it_from():
     assert provenance.installed_commit('{"url": "file:///src/jsph", "dir_info": {"editable": true}}') is None
     assert provenance.installed_commit(None) is None
     assert provenance.installed_commit("not json") is None
+
+
+def test_a_record_names_the_commit_jsph_was_imported_at(tmp_path, monkeypatch):
+    """A long run that writes its record at the end names the code it ran — the checkout's
+    commit when jsph was imported — not one committed meanwhile."""
+    import subprocess
+
+    def git(*args):
+        cmd = ["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t", *args]
+        subprocess.run(cmd, check=True, capture_output=True)
+
+    git("init", "-q")
+    (tmp_path / "a.txt").write_text("1")
+    git("add", "a.txt")
+    git("commit", "-q", "-m", "first")
+    monkeypatch.setattr(provenance, "ROOT", tmp_path)
+    monkeypatch.setattr(provenance, "IMPORTED", provenance.git_commit())  # as when jsph is imported here
+    first = provenance.IMPORTED[0]
+    (tmp_path / "a.txt").write_text("2")
+    git("commit", "-q", "-am", "second")
+    now = provenance.git_commit()[0]
+    assert now != first and provenance.record("x")["commit"] == first
