@@ -16,7 +16,8 @@ model's, only the noise's colour). The dip (the foot pressure at the run-up's to
 largest) is read through moving averages of 10-80 ms, SGN's reflection of a wave of the
 arriving height read through the same ones. At the foot and 20-80 mm up the wall both
 readings of a probe, fitted to the particles' pressure and the reaction's, give the
-oscillation's RMS, and that of the step-to-step part the 10 ms sensor takes out. ``--twin
+oscillation's RMS, and that of the step-to-step part the 10 ms sensor takes out, and their
+largest value through the 10 ms sensor against SGN's pressure at the same height. ``--twin
 K`` runs the round-off twin ρ0 × (1 + K 10⁻⁶).
 """
 
@@ -85,7 +86,11 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
     period, sensed, wiggle = strongest_period(t, p, k)
     depth = h + float(np.interp(t[k], t, runup))
     top = int(np.argmax(rb.moving_average(t, runup, rb.SENSOR_S)))
-    by_height = {}
+    by_height, largest = {}, {"fitted": [], "reaction": []}
+
+    def sgn_at(y: float) -> np.ndarray:  # SGN's pressure above still water at height y (m²/s²)
+        return ref.pressure(y) - g * (h - y)
+
     for name, key in (("fitted", "probes_raw"), ("reaction", "reaction_probes_raw")):
         rows, record = [], np.asarray(o[key]) / float(s.config.rho0)
         for j, y in enumerate(heights):
@@ -96,6 +101,7 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
             span = (t > t[kj] - SPAN) & (t < t[kj] + SPAN)
             step = (pj - sensed_j)[span]  # what the 10 ms sensor takes out: the step-to-step part
             rows.append([y, float(np.std(wiggle_j) / sensed_j[kj]), float(np.std(step) / sensed_j[kj])])
+            largest[name].append(float(sensed_j[kj] / np.max(rb.moving_average(ref.t, sgn_at(y), rb.SENSOR_S)) - 1.0))
         by_height[name] = rows
     dips = {}
     for w in SENSORS:
@@ -116,6 +122,7 @@ def ringing(e: float, dx: float, c0_factor: float, twin: int = 0, settings: dict
         "acoustic_period_h_s": 4.0 * h / float(s.c0),
         "dip_model_sgn": dips,
         "oscillation_by_height": by_height,
+        "largest_vs_sgn_by_height": {"heights_m": heights, **largest},
         "wall_time_s": float(base["wall_time_s"]),
     }
 
@@ -147,6 +154,9 @@ def main(argv=None) -> int:
         for name, rows in rec["oscillation_by_height"].items():
             cells = ", ".join(f"{1000 * y:.1f} mm {w:.3f} ({st:.3f})" for y, w, st in rows)
             print(f"  {name} reading, oscillation RMS of the largest at (step to step): {cells}")
+            by = rec["largest_vs_sgn_by_height"]
+            cells = ", ".join(f"{1000 * y:.1f} mm {100 * v:+.1f} %" for y, v in zip(by["heights_m"], by[name]))
+            print(f"  {name} reading, largest value against SGN's at the same height: {cells}")
         if args.record:
             with open(args.record, "a") as f:
                 f.write(json.dumps({**rec, "provenance": provenance.record(command=command)}) + "\n")
