@@ -64,6 +64,8 @@ MIN_PARTICLES_OVER_DEPTH = 8
 MIN_WALL_DISTANCE = 0.4
 # consecutive segments of a wall turning by more than this (degrees) fold back on themselves
 MAX_TURN_DEG = 150.0
+# a window's start (window_start) within this fraction of a lattice spacing of one of its lines
+LATTICE_TOLERANCE = 1e-4
 
 
 @dataclass
@@ -814,12 +816,13 @@ def _assemble(sc: Scene, cfg: Config) -> Setup:
     upper = (extent[1][0] + margin, top)
     origin, spacing = _lattice(sc, cfg, regions)
     if window is not None:  # the window's piston on a line of the whole flume's lattice
+        # a few µm at most: a start written to 9 digits at 10 m is up to 10⁻⁸ m off the line
         cells = (window - origin[0]) / spacing[0]
-        if abs(cells - round(cells)) > 1e-6:
+        if abs(cells - round(cells)) > LATTICE_TOLERANCE:
             raise ConfigError(
                 f"config key 'window_start' = {window}: allowed a whole number of the whole flume's "
-                f"lattice spacing {spacing[0]:.9g} m (about dx) from x = {origin[0]:g} m "
-                f"(e.g. {origin[0] + round(cells) * spacing[0]:.9g})"
+                f"lattice spacing {spacing[0]:.12g} m (about dx) from x = {origin[0]:g} m "
+                f"(e.g. {origin[0] + round(cells) * spacing[0]:.12g})"
             )
     _warn_off_lattice(walls, origin, spacing)
     patches = wl.ghost_lattice(walls, spacing, support, lower, (upper[0], ghost_top), origin)

@@ -56,6 +56,19 @@ def test_a_bad_window_is_named(tmp_path, over, match):
         scenes.build("impact", {"dx": 0.02, "window_stroke": stroke, **over})
 
 
+def test_the_start_a_bad_window_is_offered_is_taken(tmp_path):
+    """A start off the lattice is refused with the nearest line's x; that x, as printed, and
+    the same x written to 8 digits (1.2·10⁻⁵ of a spacing off) are taken."""
+    stroke = win.write_stroke(str(tmp_path / "s.csv"), np.array([0.0, 1.0]), np.array([0.0, 0.0]))
+    cfg = {"dx": 0.04, "window_stroke": stroke, "gauges": [12.0]}
+    with pytest.raises(ConfigError) as refused:
+        scenes.build("impact", {**cfg, "window_start": 11.0})
+    offered = float(str(refused.value).rsplit("e.g. ", 1)[1].rstrip(")"))
+    assert offered == pytest.approx(275 * 14.5 / 362, abs=1e-9)
+    for start in (offered, float(f"{offered:.8g}")):
+        assert scenes.build("impact", {**cfg, "window_start": start}).config.window_start == start
+
+
 def test_the_piston_moves_with_the_depth_averaged_velocity():
     """A uniform stream U = 0.2 m/s from t = 1 s under η = 0: the stroke is U (t - 1); the
     window starts START_MARGIN before the water moves."""

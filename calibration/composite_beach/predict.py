@@ -22,7 +22,15 @@ until a wave at c = √(g (h + H)) from the measured crest H at G4 would have go
 and back to G4 (on the laboratory's clock: case a 285.7 s, b 281.0 s, c 277.9 s at the fitted
 h), written as ``prediction_case_X.json``.
 
+Or, with ``paddle`` in place of a fit, the laboratory's own paddle and nothing fitted: the
+``composite-beach`` scene with the case's recorded stroke as it is (gain 1), the stated depth
+0.218 m, its gauges on the paddle's clock, at ``dx=DX`` (default d/8) and any further scene
+keys (``KEY=VALUE`` as ``--set`` takes them, e.g. ``diffusion=delta-sph``), to the same
+t_end; written as ``prediction_case_X_paddle_DX[_KEY-VALUE...].json``. The zero-parameter
+prediction: what the whole flume makes of the measured paddle motion alone.
+
 Run from the repository root:
+    python calibration/composite_beach/predict.py paddle case=a|b|c [dx=DX] [KEY=VALUE ...] [T_END]
     python calibration/composite_beach/predict.py calibration/composite_beach/full_flume_0.02725.json [T_END]
     (T_END in s of the run, its t = 0 the paddle's stroke_t0)
     python calibration/composite_beach/predict.py calibration/composite_beach/result_0.0218.json [T_END] [dx=DX]
@@ -37,11 +45,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from lab import CASES
+from lab import CASES, STATED_D
 
 from jsph import calibrate as cal
 from jsph import data, provenance, runner, scenes
 from jsph import wavemaker as wm
+from jsph.config import parse_assignment
 
 HERE = Path(__file__).parent
 DOWNSTREAM = (15.04, 17.22, 19.40, 20.86, 22.33, 22.80)  # m from the paddle at rest
@@ -51,10 +60,18 @@ WALL_X = 23.23  # m: the laboratory's vertical wall
 
 
 def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("dx=")]
+    args = [a for a in sys.argv[1:] if "=" not in a]
     dx = next((float(a[3:]) for a in sys.argv[1:] if a.startswith("dx=")), None)
     if not args:
-        raise SystemExit("usage: python calibration/composite_beach/predict.py FIT.json [T_END] [dx=DX]")
+        raise SystemExit(
+            "usage: python calibration/composite_beach/predict.py FIT.json [T_END] [dx=DX]"
+            " | paddle case=a|b|c [dx=DX] [KEY=VALUE ...] [T_END]"
+        )
+    if args[0] == "paddle":
+        sets = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a and not a.startswith("dx="))
+        return from_paddle(str(sets.pop("case", "b")), dx, sets, float(args[1]) if len(args) > 1 else None)
+    if any("=" in a and not a.startswith("dx=") for a in sys.argv[1:]):
+        raise SystemExit("KEY=VALUE: only a prediction from the paddle (predict.py paddle ...) takes scene keys")
     fit_path = Path(args[0])
     given = float(args[1]) if len(args) > 1 else None  # T_END
     fit = json.loads(fit_path.read_text())
@@ -95,6 +112,36 @@ def main():
         "rms_residual": fit.get("rms_residual"),
     }
     flume = "composite-beach: the laboratory's whole flume, its recorded paddle times the fitted gain"
+    return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0, name)
+
+
+def from_paddle(case: str, dx: float | None, sets: dict, t_end: float | None) -> int:
+    """The zero-parameter prediction of ``case``: the laboratory's whole flume driven by its
+    recorded paddle (gain 1) over the stated depth, at ``dx`` (m, default d/8) with the scene
+    keys ``sets``, written as ``prediction_case_X_paddle_DX[_KEY-VALUE...].json``."""
+    if case not in CASES:
+        raise SystemExit(f"case={case}: allowed a, b, c")
+    dx = STATED_D / 8 if dx is None else dx
+    positions = (G4[case],) + DOWNSTREAM
+    stroke_t0 = float(scenes.load("composite-beach").schema()["stroke_t0"].default)
+    t_end = back_at_g4(case, STATED_D) - stroke_t0 if t_end is None else t_end
+    cfg = {
+        "dx": dx,
+        "stroke_column": f"case_{case}",
+        "stroke_gain": 1.0,
+        "h": STATED_D,
+        **sets,
+        "gauges": list(positions),
+        "t_end": t_end,
+        "snapshot_every": t_end,
+    }
+    setup = scenes.build("composite-beach", cfg)
+    keys = "".join(f"_{k}-{v}" for k, v in sets.items())
+    name = f"prediction_case_{case}_paddle_{dx:g}{keys}"
+    res = runner.run(setup, out=str(HERE / f"{name}.h5"))
+    fitted = {"file": None, "params": {"gain": 1.0, "h": STATED_D}, "note": "nothing fitted: the recorded paddle"}
+    flume = "composite-beach: the laboratory's whole flume, its recorded paddle as it is, the stated depth"
+    t0 = float(setup.config.stroke_t0)
     return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0, name)
 
 
