@@ -14,7 +14,8 @@ reflection may be the higher) and the predicted one (the predicted record's firs
 0.25 s of that passage), when each comes, and their differences; the RMS of the predicted
 record less the measured one over the passage; each record's largest value after its own
 crest's passage (the wave back from the wall) and when; the largest value of each record over
-the prediction's span; and the run-up measured and predicted. In case b G10 reads 53.34 mm
+the prediction's span; and the run-up measured and predicted (and, of a prediction that
+recorded it, predicted above the run's reading at rest). In case b G10 reads 53.34 mm
 flat at both its crests, likely its range: its measured crests there are lower bounds, said
 so. A figure of the records goes to ``docs/figures/composite_beach_prediction_case-X.png``.
 
@@ -162,11 +163,15 @@ def compare(prediction: dict) -> dict:
         }
     runup = float(prediction["max_runup"]["runup"])
     measured = lab_runup(case)
+    read = {"lab": measured, "predicted": runup, "relative_error": runup / measured - 1.0}
+    if "at_start" in prediction["max_runup"]:  # above the reading at rest (predictions from ce262de on)
+        above = runup - float(prediction["max_runup"]["at_start"])
+        read |= {"predicted_above_start": above, "relative_error_above_start": above / measured - 1.0}
     return {
         "case": case,
         "prediction": prediction.get("fit", {}).get("file", None),
         "gauges": gauges,
-        "runup": {"lab": measured, "predicted": runup, "relative_error": runup / measured - 1.0},
+        "runup": read,
     }
 
 
@@ -216,7 +221,12 @@ def main():
             )
     r = out["runup"]
     print(f"run-up on the wall: measured {r['lab']:.3f} m, predicted {r['predicted']:.3f} m", end=" ")
-    print(f"({100 * r['relative_error']:+.0f} %)")
+    print(f"({100 * r['relative_error']:+.0f} %)", end="")
+    if "predicted_above_start" in r:
+        above, error = r["predicted_above_start"], r["relative_error_above_start"]
+        print(f"; above its reading at rest {above:.3f} m ({100 * error:+.0f} %)")
+    else:
+        print()
     figure(prediction, FIGURE.with_name(FIGURE.name.format(case=src.stem.replace("prediction_case_", "", 1))))
     print(f"-> {dst}")
 

@@ -227,7 +227,9 @@ def write(case, scene, cfg, flume, fitted, positions, res, dt, t0, piston_x, nam
         "fit": fitted,
         "clock": f"laboratory: the run's t + {t0:.4f} s (the fit's t0, else stroke_t0); series every {stride} steps",
         "gauges": gauges,
-        "max_runup": {"runup": float(runup[j]), "t": float(t_lab[j])},
+        # at_start: the reading at rest (the highest particle's cell top by the wall stands up
+        # to a third of δx off the still level on the lattice over a sloping bed)
+        "max_runup": {"runup": float(runup[j]), "t": float(t_lab[j]), "at_start": float(runup[0])},
         "run": {"status": res.status, "steps": res.steps, "wall_time_s": res.wall_time_s},
         "provenance": provenance.record(),
     }
