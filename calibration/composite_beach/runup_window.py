@@ -13,8 +13,8 @@ one δx) and finer are driven by it. A window's t = 0 is the coarse run's ``WIND
 Each run's largest run-up is read above its own reading at rest (``/runup`` is the highest
 particle's cell top by the wall, which on the lattice over the sloping bed stands up to a
 third of δx off the still level), beside the largest elevation at the laboratory's G8, G9, G10
-and 2 cm before the wall, against the laboratory's largest values at G8-G10 (zero taken off,
-as ``compare.py`` takes it) and its run-up. Times on the laboratory's clock (the fit's t0).
+and 2 cm before the wall, against the laboratory's largest values at G8-G10 over the runs'
+span (zero taken off, as ``compare.py`` takes it) and its run-up. Times on the laboratory's clock (the fit's t0).
 
 Run from the repository root:
     python calibration/composite_beach/runup_window.py DIR [DX ...]
@@ -95,12 +95,14 @@ def read(path: Path, t_lab0: float) -> dict:
         }
 
 
-def lab_maxima() -> dict:
+def lab_maxima(t_end: float) -> dict:
+    """The laboratory's largest elevation (m, its zero taken off) at G8-G10 until ``t_end`` (s,
+    its clock: the runs' end; G8's record holds the reflection's higher crest after it)."""
     lab = np.genfromtxt(data.path("composite_beach_incident/case_a_gauges4-10.csv"), delimiter=",", names=True)
-    before = lab["t"] < ZERO_BEFORE
+    before, span = lab["t"] < ZERO_BEFORE, lab["t"] <= t_end
     out = {}
     for name in ("G8", "G9", "G10"):
-        e = lab[name] - np.median(lab[name][before])
+        e = np.where(span, lab[name] - np.median(lab[name][before]), -np.inf)
         j = int(np.argmax(e))
         out[name] = {"max_eta": float(e[j]), "t": float(lab["t"][j])}
     return out
@@ -132,7 +134,7 @@ def main() -> int:
         "fit": str(FIT.relative_to(HERE.parent.parent)),
         "window_start_m": x_c + PISTON_X,
         "window_t0_s": WINDOW_T0,
-        "lab": {"runup": lab_runup("a"), "gauges": lab_maxima()},
+        "lab": {"runup": lab_runup("a"), "gauges": lab_maxima(T_END + t_lab0)},
         "runs": [read(coarse, t_lab0)] + [read(runs / f"window_{dx:g}.h5", t_lab0) for dx in fines],
         "provenance": provenance.record(),
     }
