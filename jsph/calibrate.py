@@ -874,7 +874,7 @@ def fit_once(
             theta_new = _theta_of(zv, names, theta0)
             if progress:
                 progress(iterations, history[-1], theta_new)
-            se = _stderr(J, r, zv, names, theta0)
+            se = _stderr(_covariance(_jacobian_theta(J, zv, names, theta0), r), names)
             small_step = all(abs(theta_new[k] - theta_old[k]) < step_tol * se[k] for k in names)
             stuck = not accepted
             if stuck or small_step or abs(history[-2] - history[-1]) <= tol * max(history[-2], 1e-300):
@@ -920,12 +920,14 @@ def fit_once(
         }
         for g, (x, w, p) in enumerate(zip(xs, wins, pieces))
     ]
-    vif = variance_inflation(_jacobian_theta(J, zv, names, theta0), names)
+    J_theta = _jacobian_theta(J, zv, names, theta0)
+    cov = _covariance(J_theta, r)
+    vif = variance_inflation(J_theta, names)
     return FitResult(
         params={k: float(v) for k, v in theta.items() if k in names or k in IN_RUN[kind]},
-        stderr=_stderr(J, r, zv, names, theta0),
-        stderr_correlated=_stderr(J, r, zv, names, theta0, n_eff=n_eff),
-        correlation=_correlation(J, r, zv, names, theta0),
+        stderr=_stderr(cov, names),
+        stderr_correlated=_stderr(cov * len(r) / n_eff, names),
+        correlation=_correlation(cov, names),
         variance_inflation=vif,
         unconstrained=[k for k in names if vif[k] >= UNCONSTRAINED_VIF],
         samples=len(r),
@@ -1141,32 +1143,29 @@ def _jacobian_theta(J, zv, names, theta0) -> np.ndarray:
     return np.asarray(J) @ np.asarray(dz_dtheta)
 
 
-def _covariance(J, r, zv, names, theta0, n_eff: Optional[float] = None) -> np.ndarray:
-    """[p, p] the covariance of the fitted θ: σ² (J_θᵀ J_θ)⁻¹ and σ² the residual variance
-    Σ r² / (n - p), the residuals taken as independent; given ``n_eff``, multiplied by
-    n / n_eff, n_eff the residuals' :func:`effective_samples`."""
-    J_theta = _jacobian_theta(J, zv, names, theta0)
+def _covariance(J_theta, r) -> np.ndarray:
+    """[p, p] the covariance of the fitted θ, σ² (J_θᵀ J_θ)⁻¹ (``J_theta`` from
+    :func:`_jacobian_theta`), σ² the residual variance Σ r² / (n - p), the residuals taken as
+    independent. Times n / n_eff, n_eff the residuals' :func:`effective_samples`, it is the
+    covariance with correlated residuals: exact for regressors that vary slowly against the
+    residuals' correlation (on a line fitted to AR(1) noise it gives the fits' spread to 1 %
+    with 100 effective samples and reads 18 % low with 20, ``tests/test_calibrate.py``)."""
     r = np.asarray(r)
-    dof = max(len(r) - len(names), 1)
-    cov = float(np.sum(r**2)) / dof * np.linalg.pinv(J_theta.T @ J_theta)
-    return cov * len(r) / n_eff if n_eff is not None else cov
+    dof = max(len(r) - J_theta.shape[1], 1)
+    return float(np.sum(r**2)) / dof * np.linalg.pinv(J_theta.T @ J_theta)
 
 
-def _stderr(J, r, zv, names, theta0, n_eff: Optional[float] = None) -> dict:
-    """Standard errors of the fitted θ, the square roots of :func:`_covariance`'s diagonal;
-    with ``n_eff`` exact for regressors that vary slowly against the residuals' correlation
-    (on a line fitted to AR(1) noise it gives the fits' spread to 1 % with 100 effective
-    samples and reads 18 % low with 20, ``tests/test_calibrate.py``)."""
-    cov = _covariance(J, r, zv, names, theta0, n_eff)
+def _stderr(cov: np.ndarray, names) -> dict:
+    """{p: standard error}: the square roots of the covariance ``cov``'s diagonal."""
     return {k: float(np.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(names)}
 
 
-def _correlation(J, r, zv, names, theta0) -> dict:
-    """{p: {q: ρ}}: the fitted parameters' correlations, C_pq / √(C_pp C_qq) of
-    :func:`_covariance` (the same with or without the residuals' correlation)."""
-    cov = _covariance(J, r, zv, names, theta0)
+def _correlation(cov: np.ndarray, names) -> dict:
+    """{p: {q: ρ}}: the fitted parameters' correlations C_pq / √(C_pp C_qq) (the same with or
+    without the residuals' correlation, which scales C)."""
     sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    rho = np.where(np.outer(sd, sd) > 0, cov / np.where(np.outer(sd, sd) > 0, np.outer(sd, sd), 1.0), 0.0)
+    outer = np.outer(sd, sd)
+    rho = np.divide(cov, outer, out=np.zeros_like(cov), where=outer > 0)
     return {p: {q: float(rho[i, j]) for j, q in enumerate(names)} for i, p in enumerate(names)}
 
 

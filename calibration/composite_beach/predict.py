@@ -87,22 +87,8 @@ def main():
     else:
         raise SystemExit(f"{fit_path}: holds no fitted values yet (status {fit.get('status')!r})")
     case = fit.get("case", "b")
-    positions = (G4[case],) + DOWNSTREAM
-    stroke_t0 = float(fit["config"].get("stroke_t0", scenes.load("composite-beach").schema()["stroke_t0"].default))
-    t_end = back_at_g4(case, params["h"]) - stroke_t0 if given is None else given
-    cfg = {
-        **fit["config"],  # its δx and whatever scene keys it ran with (viscosity, ...)
-        "stroke_gain": params["gain"],
-        "h": params["h"],
-        "gauges": list(positions),
-        "t_end": t_end,
-        "snapshot_every": t_end,
-    }
-    setup = scenes.build("composite-beach", cfg)
-    name = f"prediction_case_{case}_{fit_path.stem}"
-    res = runner.run(setup, out=str(HERE / f"{name}.h5"))
-    # the gauges' clock: the paddle's (stroke_t0) unless the fit found the gauge's own (t0)
-    t0 = float(params.get("t0", setup.config.stroke_t0))
+    # its δx and whatever scene keys it ran with (viscosity, ...)
+    keys = {**fit["config"], "stroke_gain": params["gain"], "h": params["h"]}
     fitted = {
         "file": str(fit_path),
         "status": fit.get("status"),
@@ -112,7 +98,8 @@ def main():
         "rms_residual": fit.get("rms_residual"),
     }
     flume = "composite-beach: the laboratory's whole flume, its recorded paddle times the fitted gain"
-    return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0, name)
+    # the gauges' clock: the paddle's (stroke_t0) unless the fit found the gauge's own (t0)
+    return whole_flume(case, keys, given, f"prediction_case_{case}_{fit_path.stem}", fitted, flume, params.get("t0"))
 
 
 def from_paddle(case: str, dx: float | None, sets: dict, t_end: float | None) -> int:
@@ -122,26 +109,25 @@ def from_paddle(case: str, dx: float | None, sets: dict, t_end: float | None) ->
     if case not in CASES:
         raise SystemExit(f"case={case}: allowed a, b, c")
     dx = STATED_D / 8 if dx is None else dx
-    positions = (G4[case],) + DOWNSTREAM
-    stroke_t0 = float(scenes.load("composite-beach").schema()["stroke_t0"].default)
-    t_end = back_at_g4(case, STATED_D) - stroke_t0 if t_end is None else t_end
-    cfg = {
-        "dx": dx,
-        "stroke_column": f"case_{case}",
-        "stroke_gain": 1.0,
-        "h": STATED_D,
-        **sets,
-        "gauges": list(positions),
-        "t_end": t_end,
-        "snapshot_every": t_end,
-    }
-    setup = scenes.build("composite-beach", cfg)
-    keys = "".join(f"_{k}-{v}" for k, v in sets.items())
-    name = f"prediction_case_{case}_paddle_{dx:g}{keys}"
-    res = runner.run(setup, out=str(HERE / f"{name}.h5"))
+    keys = {"dx": dx, "stroke_column": f"case_{case}", "stroke_gain": 1.0, "h": STATED_D, **sets}
+    name = f"prediction_case_{case}_paddle_{dx:g}" + "".join(f"_{k}-{v}" for k, v in sets.items())
     fitted = {"file": None, "params": {"gain": 1.0, "h": STATED_D}, "note": "nothing fitted: the recorded paddle"}
     flume = "composite-beach: the laboratory's whole flume, its recorded paddle as it is, the stated depth"
-    t0 = float(setup.config.stroke_t0)
+    return whole_flume(case, keys, t_end, name, fitted, flume)
+
+
+def whole_flume(case, keys, t_end, name, fitted, flume, t0=None) -> int:
+    """Runs the shipped ``composite-beach`` scene with ``keys`` (δx, paddle, h, ...) and the
+    gauges at G4 and downstream to ``t_end`` (s of the run; default until the crest would be
+    back at G4, :func:`back_at_g4`) and writes ``NAME.json``, on the clock t + ``t0`` (s,
+    default the paddle's stroke_t0)."""
+    positions = (G4[case],) + DOWNSTREAM
+    stroke_t0 = float(keys.get("stroke_t0", scenes.load("composite-beach").schema()["stroke_t0"].default))
+    t_end = back_at_g4(case, float(keys["h"])) - stroke_t0 if t_end is None else t_end
+    cfg = {**keys, "gauges": list(positions), "t_end": t_end, "snapshot_every": t_end}
+    setup = scenes.build("composite-beach", cfg)
+    res = runner.run(setup, out=str(HERE / f"{name}.h5"))
+    t0 = float(setup.config.stroke_t0 if t0 is None else t0)
     return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0, name)
 
 
