@@ -58,7 +58,7 @@ def main() -> None:
     incident = slice(start, end + 1)
     rms_incident = float(np.sqrt(np.mean((model[incident] - measured[incident]) ** 2)))
     rms_all = float(np.sqrt(np.mean((model - measured) ** 2)))
-    shape = _shape_error(t[incident], measured[incident], t_run, eta_run)
+    shape = analysis.shape_error(t[incident], measured[incident], t_run, eta_run)
     fit_run = analysis.sech2_fit(t_run, eta_run, float(cfg["h"]), before=float(t[end]))
     fit_lab = analysis.sech2_fit(t, measured, float(cfg["h"]), before=float(t[end]))
     record = {
@@ -99,21 +99,6 @@ def main() -> None:
     if args.json:
         with open(args.json, "a") as fh:
             fh.write(json.dumps(record) + "\n")
-
-
-def _shape_error(t, measured, t_run, eta_run) -> dict:
-    """The smallest RMS difference (m) over the samples ``t`` when the model's record is
-    shifted in time (by up to ±0.6 s, in 5 ms steps) and multiplied by a factor (its least
-    squares value at each shift): what no fit of a clock offset and an amplitude can remove,
-    the model's wave shape against the laboratory's."""
-    best = (np.inf, 0.0, 1.0)
-    for shift in np.arange(-0.6, 0.6 + 1e-9, 0.005):
-        m = np.interp(t - shift, t_run, eta_run)
-        scale = float(m @ measured / (m @ m)) if m @ m > 0 else 1.0
-        rms = float(np.sqrt(np.mean((scale * m - measured) ** 2)))
-        if rms < best[0]:
-            best = (rms, float(shift), scale)
-    return {"rms_incident_best_m": best[0], "best_shift_s": best[1], "best_scale": best[2]}
 
 
 if __name__ == "__main__":

@@ -95,6 +95,23 @@ def sech2_fit(
     return float(p[0]), float(p[1]), float(abs(p[2]))
 
 
+def shape_error(t, measured, t_model, eta_model, max_shift: float = 0.6, step: float = 0.005) -> dict:
+    """The smallest RMS difference (m) over the samples ``t`` (s) of ``measured`` (m) when the
+    model's record ``eta_model`` at ``t_model`` is shifted in time (by up to ±``max_shift`` s,
+    in ``step`` s) and multiplied by a factor (its least-squares value at each shift): what no
+    fit of a clock offset and an amplitude can remove, the model's wave shape against the
+    measured one. ``{"rms_incident_best_m", "best_shift_s", "best_scale"}``; the model's
+    record shifted by s reads at t what it recorded at t - s."""
+    best = (np.inf, 0.0, 1.0)
+    for shift in np.arange(-max_shift, max_shift + 1e-9, step):
+        m = np.interp(t - shift, t_model, eta_model)
+        scale = float(m @ measured / (m @ m)) if m @ m > 0 else 1.0
+        rms = float(np.sqrt(np.mean((scale * m - measured) ** 2)))
+        if rms < best[0]:
+            best = (rms, float(shift), scale)
+    return {"rms_incident_best_m": best[0], "best_shift_s": best[1], "best_scale": best[2]}
+
+
 def celerity(x: np.ndarray, t_crest: np.ndarray) -> float:
     """Speed (m/s) of a crest from its arrival times at gauges ``x``: a straight-line fit."""
     return float(np.polyfit(np.asarray(t_crest), np.asarray(x), 1)[0])

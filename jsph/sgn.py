@@ -33,6 +33,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from jsph import wavemaker as wm
 from jsph.wavemaker import G
 
 
@@ -89,22 +90,28 @@ def _dxx(fe, d):
     return (fe[2:] - 2.0 * fe[1:-1] + fe[:-2]) / d**2
 
 
-def _rhs(H, u, d, g):
-    """(H_t, u_t) on nodes 0..N, u = u_t = 0 at both walls."""
-    He, ue = _even_ext(H), _odd_ext(u)
+def _rhs(H, u, d, g, wall_u=0.0, wall_a=0.0):
+    """(H_t, u_t) at fixed x on nodes 0..N. The wall at node N is at rest (u = u_t = 0); the
+    wall at node 0 moves with velocity ``wall_u`` (m/s) and acceleration ``wall_a`` (m/s²), a
+    piston: u - wall_u odd about it, H even, and u_t there wall_a - wall_u u_x (the water
+    moves with the wall)."""
+    He = _even_ext(H)
+    ue = jnp.concatenate([2.0 * wall_u - u[1:2], u, -u[-2:-1]])
     ux, uxx, Hx = _dx(ue, d), _dxx(ue, d), _dx(He, d)
-    Ht = -_dx(_odd_ext(H * u), d)
-    G3 = H**3 * (ux**2 - u * uxx)  # even about a wall
+    Ht = -_dx(He * ue, d)
+    G3 = H**3 * (ux**2 - u * uxx)  # only its interior differences enter the interior nodes
     R = -H * u * ux - g * H * Hx - _dx(_even_ext(G3), d) / 3.0
-    # (H w - (H³ w_x)_x / 3) = R on the interior nodes, w = 0 at the walls
+    # (H w - (H³ w_x)_x / 3) = R on the interior nodes, w given at the walls
     H3 = H**3
     half = 0.5 * (H3[1:] + H3[:-1])  # H³ at i + 1/2, i = 0..N-1
     s = 1.0 / (3.0 * d**2)
+    w0 = wall_a - wall_u * ux[0]
     diag = H[1:-1] + s * (half[1:] + half[:-1])
     lower = jnp.concatenate([jnp.zeros(1), -s * half[1:-1]])
     upper = jnp.concatenate([-s * half[1:-1], jnp.zeros(1)])
-    w = jax.lax.linalg.tridiagonal_solve(lower, diag, upper, R[1:-1, None])[:, 0]
-    return Ht, jnp.concatenate([jnp.zeros(1), w, jnp.zeros(1)])
+    R_in = R[1:-1].at[0].add(s * half[0] * w0)
+    w = jax.lax.linalg.tridiagonal_solve(lower, diag, upper, R_in[:, None])[:, 0]
+    return Ht, jnp.concatenate([jnp.reshape(w0, (1,)), w, jnp.zeros(1)])
 
 
 def _wall_gamma(H, u, d, g):
@@ -175,6 +182,112 @@ def reflect(
         runup, gamma, mom = (np.concatenate([[np.asarray(f)], np.asarray(r)]) for f, r in zip(first, recs))
     t = np.arange(records) * every * dt
     return Reflection(h, g, t, runup, gamma, mom, x, H0, np.asarray(H))
+
+
+class PaddleRun(NamedTuple):
+    """Waves made by a piston paddle in a flat flume, as SGN makes them, at fixed gauges."""
+
+    h: float  # still-water depth (m)
+    t: np.ndarray  # s, the stroke's clock
+    positions: np.ndarray  # gauges (m from the paddle at rest)
+    eta: np.ndarray  # [len(t), len(positions)] elevation at each gauge (m)
+    paddle: np.ndarray  # the paddle's displacement (m), at t
+    volume_error: np.ndarray  # (∫ H dx over the water) / (h L) - 1, at t: mass conservation
+
+
+def paddle(
+    t_samples,
+    x_samples,
+    h: float,
+    positions,
+    *,
+    length: float,
+    duration: float,
+    spacing: float | None = None,
+    cfl: float = 0.5,
+    every: int = 4,
+    g: float = G,
+) -> PaddleRun:
+    """The SGN equations in a flat flume of depth ``h`` (m) and ``length`` L (m, to a wall at
+    rest), driven at x = 0 by a piston whose displacement is the series ``x_samples`` (m) at
+    ``t_samples`` (s), as the SPH scenes' paddle is (:func:`jsph.wavemaker.series_stroke`:
+    linear in between samples, the velocity the interpolated central difference), for
+    ``duration`` (s) from the first sample; the elevation recorded at ``positions`` (m from
+    the paddle at rest) every ``every`` steps.
+
+    The nodes 0..N span the water between the paddle X(t) and the wall, x_j = X + (j/N)(L - X),
+    and move with it (velocity (1 - j/N) dX/dt): the fixed-x rates of :func:`_rhs`, with the
+    paddle as a moving wall, plus that velocity times the slopes. X is integrated from the
+    stroke's velocity, so the nodes move as the water at the paddle does. ``spacing`` Δ (m,
+    default h/20) at rest; time step cfl Δ / √(2 g h), the celerity of a wave as high as the
+    depth. Computed in float64. A reference for the wave a recorded paddle motion makes on the
+    flat part of a flume, independent of SPH (weakly dispersive: kh small)."""
+    positions = np.atleast_1d(np.asarray(positions, float))
+    if not np.all((positions > 0.0) & (positions < length)):
+        raise ValueError(f"positions: allowed 0 < x < length = {length:g} m, got {positions.tolist()}")
+    if duration <= 0.0:
+        raise ValueError(f"duration = {duration:g} s: allowed > 0")
+    spacing = h / 20.0 if spacing is None else spacing
+    n = int(round(length / spacing))
+    xi = np.arange(n + 1) / n
+    dt = cfl * (length / n) / np.sqrt(2.0 * g * h)
+    steps = int(np.ceil(duration / dt))
+    records = steps // every + 1
+    t_first = float(np.asarray(t_samples, float)[0])
+
+    with jax.enable_x64(True):
+        stroke = wm.series_stroke(t_samples, x_samples)
+        xi_j = jnp.asarray(xi)
+
+        def wall(t):
+            """The paddle's velocity and acceleration (m/s, m/s²) at time t."""
+            u_b, a_b = jax.jvp(lambda s: stroke(s)[1], (t,), (jnp.ones_like(t),))
+            return u_b, a_b
+
+        def rates(state, t):
+            H, u, X = state
+            d = (length - X) / n
+            U, A = wall(t)
+            u = u.at[0].set(U)  # the water at the paddle moves with it (not its integrated A)
+            Ht, ut = _rhs(H, u, d, g, U, A)
+            v = U * (1.0 - xi_j)  # the nodes' velocity
+            Hx = _dx(_even_ext(H), d)
+            ux = _dx(jnp.concatenate([2.0 * U - u[1:2], u, -u[-2:-1]]), d)
+            return Ht + v * Hx, ut + v * ux, U
+
+        def rk4(carry, _):
+            state, t = carry
+
+            def add(s, k, f):
+                return tuple(a + f * b for a, b in zip(s, k))
+
+            k1 = rates(state, t)
+            k2 = rates(add(state, k1, 0.5 * dt), t + 0.5 * dt)
+            k3 = rates(add(state, k2, 0.5 * dt), t + 0.5 * dt)
+            k4 = rates(add(state, k3, dt), t + dt)
+            state = tuple(s + dt / 6.0 * (a + 2 * b + 2 * c + e) for s, a, b, c, e in zip(state, k1, k2, k3, k4))
+            return (state, t + dt), None
+
+        def record(state):
+            H, _, X = state
+            x = X + xi_j * (length - X)
+            d = (length - X) / n
+            volume = d * (jnp.sum(H) - 0.5 * (H[0] + H[-1]))
+            return jnp.interp(jnp.asarray(positions), x, H) - h, X, volume / (h * length) - 1.0
+
+        def chunk(carry, _):
+            carry, _ = jax.lax.scan(rk4, carry, None, length=every)
+            return carry, record(carry[0])
+
+        t0 = jnp.asarray(t_first, jnp.float64)
+        U0, _ = wall(t0)
+        u0 = jnp.zeros(n + 1, jnp.float64).at[0].set(U0)
+        state = (jnp.full(n + 1, h, jnp.float64), u0, jnp.asarray(0.0, jnp.float64))
+        first = record(state)
+        _, recs = jax.jit(lambda c: jax.lax.scan(chunk, c, None, length=records - 1))((state, t0))
+        eta, X, vol = (np.concatenate([np.asarray(f)[None], np.asarray(r)]) for f, r in zip(first, recs))
+    t = t_first + np.arange(records) * every * dt
+    return PaddleRun(h, t, positions, eta, X, vol)
 
 
 def peaks(t: np.ndarray, x: np.ndarray, dip: float = 0.05, above: float = 0.2) -> list[tuple[float, float]]:

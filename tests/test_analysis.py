@@ -40,6 +40,20 @@ def test_sech2_fit_reads_a_noisy_crest():
     assert abs(analysis.sech2_fit(t, twice, h, after=tc + 0.6)[0] / (0.6 * a) - 1) < 2e-3
 
 
+def test_shape_error_takes_out_a_clock_offset_and_an_amplitude_and_nothing_else():
+    """A model's record that is the measured one 0.9 times as high and 0.1 s early has no
+    shape error; one 20 % wider keeps one (at its best shift and factor, here 3 % of a)."""
+    a, T = 0.05, 0.3
+    t = np.arange(-2.0, 2.0, 0.05)
+    t_model = np.arange(-3.0, 3.0, 0.001)
+    measured = a / np.cosh(t / T) ** 2
+    early = analysis.shape_error(t, measured, t_model, 0.9 * a / np.cosh((t_model + 0.1) / T) ** 2)
+    assert early["rms_incident_best_m"] < 1e-4 * a
+    assert abs(early["best_shift_s"] - 0.1) < 1e-9 and abs(early["best_scale"] - 1 / 0.9) < 1e-3
+    wide = analysis.shape_error(t, measured, t_model, a / np.cosh(t_model / (1.2 * T)) ** 2)
+    assert wide["rms_incident_best_m"] > 0.03 * a and abs(wide["best_shift_s"]) < 1e-9
+
+
 def test_wavelength_error_is_the_spread_of_the_fit():
     """σ_L of analysis.wavelength_fit against the scatter of L over 4000 records whose
     phases carry 0.05 rad of white noise at 21 gauges: the mean reported σ_L and the

@@ -1,7 +1,8 @@
 """jsph.sgn, the Serre–Green–Naghdi reference for a solitary wave at a wall: its exact
 solitary wave travels unchanged, momentum is conserved through the reflection (the wall's
 impulse is twice the wave's momentum), the run-up of a small wave is Su & Mirie's third
-order, the result does not change with the spacing, and its force peaks are read as such."""
+order, the result does not change with the spacing, and its force peaks are read as such;
+a piston paddle driven by Goring's stroke makes Rayleigh's wave, conserving the water."""
 
 from functools import lru_cache
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from jsph import sgn
+from jsph import wavemaker as wm
 
 H, G = 0.1, 9.81
 
@@ -93,3 +95,27 @@ def test_reflect_refuses_a_breaking_wave():
     with pytest.raises(ValueError, match="a/h = 0.8: allowed 0 < a/h ≤ 0.7"):
         sgn.reflect(0.08, 0.1)
     assert sgn.reflect(0.07, 0.1, duration=0.01).t[-1] > 0  # 0.07 / 0.1 = 0.7000000000000001: the bound itself
+
+
+def test_a_paddle_driven_by_gorings_stroke_makes_rayleighs_wave():
+    """A piston moving as Goring's law for Rayleigh's sech² (u = c η/(h + η) at the paddle,
+    given as a series sampled every 10 ms, as a recorded paddle is) makes SGN's exact solitary
+    wave: at 10, 20 and 30 h its crest is within 0.3 % of a and passes within 10 ms of when
+    Goring's law puts it (the records are 7 ms apart); the water between the moving paddle and
+    the far wall keeps its volume to round-off (the scheme conserves it exactly)."""
+    a = 0.3 * H
+    t = np.arange(0.0, 4.0, 0.01)
+    x, _ = wm.goring_stroke(t, a, H, width="rayleigh")
+    positions = [1.0, 2.0, 3.0]
+    r = sgn.paddle(t, np.asarray(x), H, positions, length=6.0, duration=3.9)
+    assert np.all(np.abs(r.eta.max(axis=0) / a - 1) < 3e-3)
+    arrival = r.t[np.argmax(r.eta, axis=0)]
+    expected = [wm.goring_crest_time(p, a, H, width="rayleigh") for p in positions]
+    assert np.all(np.abs(arrival - expected) < 0.01)
+    assert np.max(np.abs(r.volume_error)) < 1e-12
+    assert abs(r.paddle[-1] - 2 * float(wm.goring_constants(a, H, width="rayleigh")[3])) < 1e-3 * r.paddle[-1]
+
+
+def test_paddle_refuses_a_gauge_outside_the_flume():
+    with pytest.raises(ValueError, match="positions: allowed 0 < x < length = 2 m"):
+        sgn.paddle([0.0, 1.0], [0.0, 0.0], H, [2.5], length=2.0, duration=0.1)
