@@ -105,14 +105,19 @@ def main():
 def from_paddle(case: str, dx: float | None, sets: dict, t_end: float | None) -> int:
     """The zero-parameter prediction of ``case``: the laboratory's whole flume driven by its
     recorded paddle (gain 1) over the stated depth, at ``dx`` (m, default d/8) with the scene
-    keys ``sets``, written as ``prediction_case_X_paddle_DX[_KEY-VALUE...].json``."""
+    keys ``sets`` (``h`` and ``stroke_gain`` among them: a depth and gain found elsewhere, e.g.
+    by ``sgn_reference.py``), written as ``prediction_case_X_paddle_DX[_KEY-VALUE...].json``."""
     if case not in CASES:
         raise SystemExit(f"case={case}: allowed a, b, c")
     dx = STATED_D / 8 if dx is None else dx
     keys = {"dx": dx, "stroke_column": f"case_{case}", "stroke_gain": 1.0, "h": STATED_D, **sets}
     name = f"prediction_case_{case}_paddle_{dx:g}" + "".join(f"_{k}-{v}" for k, v in sets.items())
-    fitted = {"file": None, "params": {"gain": 1.0, "h": STATED_D}, "note": "nothing fitted: the recorded paddle"}
-    flume = "composite-beach: the laboratory's whole flume, its recorded paddle as it is, the stated depth"
+    gain, h = float(keys["stroke_gain"]), float(keys["h"])
+    given = (gain, h) != (1.0, STATED_D)
+    note = "nothing fitted: the recorded paddle" + (", its gain and the depth as given" if given else "")
+    fitted = {"file": None, "params": {"gain": gain, "h": h}, "note": note}
+    depth = f"h = {h:g} m, the stroke times {gain:g}" if given else "the stated depth"
+    flume = f"composite-beach: the laboratory's whole flume, its recorded paddle as it is, {depth}"
     return whole_flume(case, keys, t_end, name, fitted, flume)
 
 
