@@ -19,7 +19,8 @@ them, where committed, the SPH whole flume's zero-parameter prediction at G4 and
 Run from the repository root:
     python calibration/composite_beach/sgn_reference.py [case=a|b|c ...]
 (default all three). Writes ``calibration/composite_beach/sgn_reference.json`` (the cases
-run, merged into the file's other cases) and ``docs/figures/sgn_reference_case-X.png``.
+run, merged into the file's other cases, each with its own provenance) and
+``docs/figures/sgn_reference_case-X.png``.
 """
 
 import json
@@ -63,6 +64,7 @@ def main() -> int:
         started = time.time()
         record["cases"][case] = reference(case)
         record["cases"][case]["wall_time_s"] = round(time.time() - started, 1)
+        record["cases"][case]["provenance"] = provenance.record()
         figure(case, record["cases"][case])
     record.update(
         {
