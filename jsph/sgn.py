@@ -72,9 +72,10 @@ def rayleigh_solitary(x, a: float, h: float, x_crest: float, g: float = G, direc
     return h + eta, direction * c * eta / (h + eta)
 
 
-def _odd_ext(f):
-    """f on nodes 0..N with a mirror node on each side, f odd about both ends."""
-    return jnp.concatenate([-f[1:2], f, -f[-2:-1]])
+def _odd_ext(f, wall_u=0.0):
+    """A velocity f on nodes 0..N with a mirror node on each side: f odd about the wall at
+    node N (at rest), and f - ``wall_u`` odd about the wall at node 0 (moving with ``wall_u``)."""
+    return jnp.concatenate([2.0 * wall_u - f[1:2], f, -f[-2:-1]])
 
 
 def _even_ext(f):
@@ -90,13 +91,14 @@ def _dxx(fe, d):
     return (fe[2:] - 2.0 * fe[1:-1] + fe[:-2]) / d**2
 
 
-def _rhs(H, u, d, g, wall_u=0.0, wall_a=0.0):
-    """(H_t, u_t) at fixed x on nodes 0..N. The wall at node N is at rest (u = u_t = 0); the
-    wall at node 0 moves with velocity ``wall_u`` (m/s) and acceleration ``wall_a`` (m/s²), a
-    piston: u - wall_u odd about it, H even, and u_t there wall_a - wall_u u_x (the water
-    moves with the wall)."""
+def _rhs(H, u, d, g, wall_u=0.0, wall_a=0.0, node_v=0.0):
+    """(H_t, u_t) on nodes 0..N, at fixed x, or following nodes that move with velocity
+    ``node_v`` (m/s; the fixed-x rates plus node_v times the slopes). The wall at node N is at
+    rest (u = u_t = 0); the wall at node 0 moves with velocity ``wall_u`` (m/s) and
+    acceleration ``wall_a`` (m/s²), a piston: u - wall_u odd about it, H even, and u_t there
+    wall_a - wall_u u_x (the water moves with the wall)."""
     He = _even_ext(H)
-    ue = jnp.concatenate([2.0 * wall_u - u[1:2], u, -u[-2:-1]])
+    ue = _odd_ext(u, wall_u)
     ux, uxx, Hx = _dx(ue, d), _dxx(ue, d), _dx(He, d)
     Ht = -_dx(He * ue, d)
     G3 = H**3 * (ux**2 - u * uxx)  # only its interior differences enter the interior nodes
@@ -111,7 +113,8 @@ def _rhs(H, u, d, g, wall_u=0.0, wall_a=0.0):
     upper = jnp.concatenate([-s * half[1:-1], jnp.zeros(1)])
     R_in = R[1:-1].at[0].add(s * half[0] * w0)
     w = jax.lax.linalg.tridiagonal_solve(lower, diag, upper, R_in[:, None])[:, 0]
-    return Ht, jnp.concatenate([jnp.reshape(w0, (1,)), w, jnp.zeros(1)])
+    ut = jnp.concatenate([jnp.reshape(w0, (1,)), w, jnp.zeros(1)])
+    return Ht + node_v * Hx, ut + node_v * ux
 
 
 def _wall_gamma(H, u, d, g):
@@ -248,12 +251,9 @@ def paddle(
             H, u, X = state
             d = (length - X) / n
             U, A = wall(t)
-            u = u.at[0].set(U)  # the water at the paddle moves with it (not its integrated A)
-            Ht, ut = _rhs(H, u, d, g, U, A)
-            v = U * (1.0 - xi_j)  # the nodes' velocity
-            Hx = _dx(_even_ext(H), d)
-            ux = _dx(jnp.concatenate([2.0 * U - u[1:2], u, -u[-2:-1]]), d)
-            return Ht + v * Hx, ut + v * ux, U
+            u = u.at[0].set(U)  # the water at the paddle moves with it (its u[0] is not used)
+            Ht, ut = _rhs(H, u, d, g, U, A, node_v=U * (1.0 - xi_j))
+            return Ht, ut, U
 
         def rk4(carry, _):
             state, t = carry
@@ -280,9 +280,7 @@ def paddle(
             return carry, record(carry[0])
 
         t0 = jnp.asarray(t_first, jnp.float64)
-        U0, _ = wall(t0)
-        u0 = jnp.zeros(n + 1, jnp.float64).at[0].set(U0)
-        state = (jnp.full(n + 1, h, jnp.float64), u0, jnp.asarray(0.0, jnp.float64))
+        state = (jnp.full(n + 1, h, jnp.float64), jnp.zeros(n + 1, jnp.float64), jnp.asarray(0.0, jnp.float64))
         first = record(state)
         _, recs = jax.jit(lambda c: jax.lax.scan(chunk, c, None, length=records - 1))((state, t0))
         eta, X, vol = (np.concatenate([np.asarray(f)[None], np.asarray(r)]) for f, r in zip(first, recs))

@@ -23,6 +23,7 @@ run, merged into the file's other cases, each with its own provenance) and
 ``docs/figures/sgn_reference_case-X.png``.
 """
 
+import functools
 import json
 import sys
 import time
@@ -32,7 +33,7 @@ import jax.numpy as jnp
 import numpy as np
 from lab import CASES, STATED_D
 
-from jsph import analysis, provenance, sgn
+from jsph import analysis, provenance, scenes, sgn
 from jsph import calibrate as cal
 from jsph.data import path as data_path
 
@@ -79,6 +80,7 @@ def main() -> int:
     return 0
 
 
+@functools.cache
 def laboratory(case: str) -> dict:
     """{gauge: (t (s, laboratory clock), eta (m), window (s, s), x (m))} of G4 and G5."""
     lab = np.genfromtxt(data_path(f"composite_beach_incident/case_{case}_gauges4-10.csv"), delimiter=",", names=True)
@@ -96,12 +98,14 @@ def laboratory(case: str) -> dict:
     return {"G4": (t, lab["G4"], w4, x4), "G5": (t, lab["G5"], w5, G5)}
 
 
-def run(case: str, gain: float, h: float, positions, duration: float):
-    """The SGN flume's (t on the laboratory's clock (s), eta [t, gauge] (m), volume error)."""
-    stroke = np.genfromtxt(data_path("composite_beach_incident/paddle_stroke.csv"), delimiter=",", names=True)
+@functools.cache
+def run(case: str, gain: float, h: float, positions: tuple, duration: float):
+    """The SGN flume's (t on the laboratory's clock (s), eta [t, gauge] (m), volume error);
+    kept, so that the figure reads the runs the record was made of."""
+    t_s, x_s = scenes.read_stroke_file("data:composite_beach_incident/paddle_stroke.csv", f"case_{case}")
     r = sgn.paddle(
-        stroke["t"] - STROKE_T0,
-        gain * stroke[f"case_{case}"],
+        t_s - STROKE_T0,
+        gain * x_s,
         h,
         positions,
         length=LENGTH,
@@ -135,7 +139,7 @@ def read(t_model, eta_model, t, eta, window, h, shift=0.0) -> dict:
 def reference(case: str) -> dict:
     lab = laboratory(case)
     duration = max(w[1] for _, _, w, _ in lab.values()) - STROKE_T0 + 0.5
-    positions = [lab[g][3] for g in ("G4", "G5")]
+    positions = tuple(lab[g][3] for g in ("G4", "G5"))
     t_m, eta_m, vol = run(case, 1.0, STATED_D, positions, duration)
     out = {
         "gauges_m": dict(zip(("G4", "G5"), positions)),
@@ -164,13 +168,13 @@ def reference(case: str) -> dict:
 
 def fit(case, lab, free, gauges, duration) -> dict:
     """Levenberg–Marquardt over z = (log gain, log h[, t0 - 258 s]) on ``gauges``' windows."""
-    positions = [lab[g][3] for g in gauges]
+    positions = tuple(lab[g][3] for g in gauges)
     has_t0 = "t0" in free
 
-    def residuals(z, series=None):
+    def residuals(z):
         gain, h = float(np.exp(z[0])), float(np.exp(z[1]))
         shift = float(z[2]) if has_t0 else 0.0
-        t_m, eta_m, _ = run(case, gain, h, positions, duration) if series is None else series
+        t_m, eta_m, _ = run(case, gain, h, positions, duration)
         r, slope = [], []
         for j, g in enumerate(gauges):
             t, eta, window, _ = lab[g]
@@ -213,7 +217,7 @@ def fit(case, lab, free, gauges, duration) -> dict:
     names = ["gain", "h_m"] + (["t0_minus_258_s"] if has_t0 else [])
     gain, h = float(theta[0]), float(theta[1])
     shift = float(z[2]) if has_t0 else 0.0
-    t_m, eta_m, vol = run(case, gain, h, [lab[g][3] for g in ("G4", "G5")], duration)
+    t_m, eta_m, vol = run(case, gain, h, tuple(lab[g][3] for g in ("G4", "G5")), duration)
     return {
         "free": list(free),
         "gauges": list(gauges),
@@ -254,7 +258,7 @@ def figure(case: str, d: dict) -> None:
 
     lab = laboratory(case)
     duration = max(w[1] for _, _, w, _ in lab.values()) - STROKE_T0 + 0.5
-    positions = [lab[g][3] for g in ("G4", "G5")]
+    positions = tuple(lab[g][3] for g in ("G4", "G5"))
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
     stated = run(case, 1.0, STATED_D, positions, duration)
     best = d["fits"]["gain,h on the paddle's clock, G4 and G5"]
