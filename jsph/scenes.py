@@ -66,6 +66,10 @@ MIN_WALL_DISTANCE = 0.4
 MAX_TURN_DEG = 150.0
 # a window's start (window_start) within this fraction of a lattice spacing of one of its lines
 LATTICE_TOLERANCE = 1e-4
+# how many rows at the top of a column share what is left of its depth over whole rows
+TOP_ROWS = 4
+# a column's depth within this fraction of δx above a whole number of rows is filled by whole rows
+WHOLE_ROW_TOLERANCE = 1e-3
 
 
 @dataclass
@@ -355,13 +359,30 @@ def bed_at(walls: tuple, x: float, below: float) -> Optional[float]:
     return best
 
 
+def _column_rows(depth: float, dx: float) -> np.ndarray:
+    """Row heights (m) of a column ``depth`` (m) deep: δx from the bed up, and what is left of
+    the depth over whole rows shared equally by the top :data:`TOP_ROWS` rows (all but the
+    lowest in a column of fewer than five rows), none taller than δx: between 3δx/4 and δx
+    five rows deep and more, between δx/2 and δx two to four rows deep. A column less than
+    1.5 δx deep is one cell."""
+    if depth < 1.5 * dx:
+        return np.array([depth])
+    n = math.ceil(depth / dx - WHOLE_ROW_TOLERANCE)
+    k = min(TOP_ROWS, n - 1)
+    top = (depth - (n - k) * dx) / k
+    return np.append(np.full(n - k, dx), np.full(k, top))
+
+
 def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float, keep_from: float | None = None):
     """Particles filling [x0, x1] below ``level`` (m) column by column, each column from the
-    bed under it up: its rows δx apart from half a cell above the bed, the top row's cell
-    taking what is left of the depth (between δx/2 and 3δx/2). Over a sloping bed the lowest
-    particle sits half a cell above it everywhere (a horizontal lattice cut by the bed leaves
+    bed under it up: its rows δx apart from half a cell above the bed, what is left of the
+    depth over whole rows shared by the top rows (:func:`_column_rows`). A single top cell
+    taking what is left (up to 3δx/2 tall) buckled under a passing crest: at 9.36 rows over
+    the depth a soliton a/h = 0.25 kept 0.62 of its crest at 3.5 m against 0.95 with whole
+    rows (`benchmarks/crest_decay.py --fill columns`, δ-SPH; 0.94 shared by four rows). Over a
+    sloping bed the lowest particle sits half a cell above it everywhere (a horizontal lattice cut by the bed leaves
     gaps of up to 1.4 δx there), and where the number of rows changes from one column to the
-    next only the top row is out of line, where the pressure is small: a column of rows
+    next only the top rows are out of line, where the pressure is small: a column of rows
     spaced evenly over its depth shifts every row there, and the pressure force across that
     seam kept 3 % of ρ0 g H and 0.03 √(gH) of motion in still water over the composite bed.
     A nested window keeps the whole flume's columns from its start ``keep_from`` on (m).
@@ -377,9 +398,8 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float, keep_f
         bed = bed_at(walls, x, level)
         if bed is None or bed >= level:
             continue
-        n = max(1, round((level - bed) / dx))
-        hy = np.full(n, dx)
-        hy[-1] = (level - bed) - (n - 1) * dx
+        hy = _column_rows(level - bed, dx)
+        n = len(hy)
         pts.append(np.stack([np.full(n, x), bed + np.cumsum(hy) - hy / 2], axis=1))
         rows.append(hy)
         columns.append((x, bed, hx / 2, float(hy[0]) / 2))

@@ -379,10 +379,12 @@ def test_still_water_over_a_composite_bed_is_as_still_as_the_flat_tank(composite
 
 
 def test_a_column_fill_keeps_its_rows_a_cell_apart_from_the_bed_up():
-    """Each column: the lowest particle half a cell above the bed, the rows δx apart, the top
-    row's cell what is left of the depth (δx/2 to 3δx/2); the cells fill the column to the
-    level exactly, and the ghosts under it continue it, the first the lowest particle's mirror
-    image through the bed."""
+    """Each column: the lowest particle half a cell above the bed, the rows δx apart, what is
+    left of the depth over whole rows shared equally by the top four rows (all but the lowest
+    in a shallower column), their cells between 3δx/4 and δx five rows deep and more, δx/2 and
+    δx shallower (none taller than δx); the cells fill the column to the level exactly, and the
+    ghosts under it continue it, the first the lowest particle's mirror image through the bed.
+    A column under 1.5 δx deep is one cell, one a round-off above whole rows whole rows."""
     dx, level = 0.05, 0.3
     walls = (
         wl.wall("left", [[0.0, 0.5], [0.0, 0.0]]),
@@ -395,12 +397,17 @@ def test_a_column_fill_keeps_its_rows_a_cell_apart_from_the_bed_up():
     for xc, bed, _, lowest in columns:
         mine = np.abs(pts[:, 0] - xc) < 1e-9
         y, h = pts[mine, 1], rows[mine]
+        n = len(y)
+        top = min(4, n - 1)
         assert bed == pytest.approx(0.0 if xc < 1.0 else 0.1 * (xc - 1.0))
-        assert y[0] - bed == pytest.approx(h[0] / 2) and lowest == pytest.approx(h[0] / 2)
-        assert np.allclose(h[:-1], dx) and 0.5 * dx - 1e-12 <= h[-1] < 1.5 * dx
+        assert y[0] - bed == pytest.approx(dx / 2) and lowest == pytest.approx(dx / 2)
+        assert np.allclose(h[:-top], dx) and np.allclose(h[-top:], h[-1])
+        assert (0.75 * dx if n >= 5 else 0.5 * dx) - 1e-12 <= h[-1] <= dx + 1e-12
         assert bed + np.sum(h) == pytest.approx(level) and y[-1] == pytest.approx(level - h[-1] / 2)
-        counts.add(len(y))
-    assert counts == {2, 3, 4, 5, 6}  # the depth 0.3 m to 0.1 m: the row count changes four times
+        counts.add(n)
+    assert counts == {3, 4, 5, 6}  # the depth 0.3 m to 0.1025 m: 6 to 2.05 δx
+    assert np.allclose(scenes._column_rows(1.4 * dx, dx), [1.4 * dx])
+    assert len(scenes._column_rows(9 * dx * (1 + 1e-6), dx)) == 9
     ghosts, owners = scenes._column_ghosts(walls, (np.zeros((0, 2)), np.zeros(0, np.int32)), columns, 3 * dx, dx)
     xc, bed = columns[30][0], columns[30][1]
     below = np.sort(ghosts[np.abs(ghosts[:, 0] - xc) < 1e-9, 1])[::-1]
