@@ -371,7 +371,9 @@ def test_still_water_over_a_composite_bed_holds_its_walls_and_a_column_fill_keep
 
 def test_still_water_over_a_composite_bed_is_as_still_as_the_flat_tank(composite_still):
     """The still-water tank's bounds (tests/test_still_water.py): pressure within 2 % of ρ0 g H of
-    hydrostatics below 3 δx, the largest speed under 2 % of √(gH). Measured: 1.1 % and 0.015.
+    hydrostatics below 3 δx, the largest speed under 2 % of √(gH). Measured: 1.2 % and 0.015
+    (1.1 % and 0.015 with the top row's cell alone taking what is left, 0.021 with cells up to
+    9δx/8 tall in the top four).
     With each column's rows spread evenly over its depth (every row shifted where the row
     count changes) it was 2.9 % and 0.037."""
     _, _, p_err, speed = composite_still
