@@ -82,7 +82,7 @@ def summary(path: str) -> None:
         commit = (r["provenance"].get("commit") or "")[:7] + ("+" if r["provenance"].get("dirty") else "")
         at = ", ".join(f"{x:g}" for x in r["gauges_m"])
         print(
-            f"| {r.get('scene', 'soliton')} | {r['dx_m']:g} | {r['particles_over_h']:.0f} | {changed} | {at} | "
+            f"| {r.get('scene', 'soliton')} | {r['dx_m']:g} | {r['particles_over_h']:.3g} | {changed} | {at} | "
             f"{crest} | {100 * r['decay_per_m']:.2f} | {100 * r['decay_per_depth']:.3f} | {commit} |"
         )
 
