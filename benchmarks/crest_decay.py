@@ -14,7 +14,8 @@ beach). ``--set`` changes one configuration key of the run (diffusion,
 c0_factor, viscosity, ...) — the candidate measured. ``--fill columns`` fills the scene's
 water column by column as a beach's is (``fill = "columns"``; at a δx that does not divide h
 its top rows are then thinner than δx, where the lattice fill spreads the rows evenly).
-``--record`` appends one JSON line per run with its provenance; ``--summary`` prints the table of such a file.
+``--record`` appends one JSON line per run with its provenance; ``--summary`` prints the
+table of such a file.
 """
 
 import argparse

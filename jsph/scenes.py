@@ -363,8 +363,9 @@ def _column_rows(depth: float, dx: float) -> np.ndarray:
     """Row heights (m) of a column ``depth`` (m) deep: δx from the bed up, and what is left of
     the depth over whole rows shared equally by the top :data:`TOP_ROWS` rows (all but the
     lowest in a column of fewer than five rows), none taller than δx: between 3δx/4 and δx
-    five rows deep and more, between δx/2 and δx two to four rows deep. A column less than
-    1.5 δx deep is one cell."""
+    five rows deep and more, between δx/2 and δx two to four rows deep; a depth less than
+    :data:`WHOLE_ROW_TOLERANCE` δx over whole rows (round-off) is whole rows. A column less
+    than 1.5 δx deep is one cell."""
     if depth < 1.5 * dx:
         return np.array([depth])
     n = math.ceil(depth / dx - WHOLE_ROW_TOLERANCE)
@@ -379,12 +380,12 @@ def _columns(walls: tuple, x0: float, x1: float, level: float, dx: float, keep_f
     depth over whole rows shared by the top rows (:func:`_column_rows`). A single top cell
     taking what is left (up to 3δx/2 tall) buckled under a passing crest: at 9.36 rows over
     the depth a soliton a/h = 0.25 kept 0.62 of its crest at 3.5 m against 0.95 with whole
-    rows (`benchmarks/crest_decay.py --fill columns`, δ-SPH; 0.94 shared by four rows). Over a
-    sloping bed the lowest particle sits half a cell above it everywhere (a horizontal lattice cut by the bed leaves
-    gaps of up to 1.4 δx there), and where the number of rows changes from one column to the
-    next only the top rows are out of line, where the pressure is small: a column of rows
-    spaced evenly over its depth shifts every row there, and the pressure force across that
-    seam kept 3 % of ρ0 g H and 0.03 √(gH) of motion in still water over the composite bed.
+    rows (`benchmarks/crest_decay.py --fill columns`, δ-SPH; 0.94 shared by four rows). Over
+    a sloping bed the lowest particle sits half a cell above it everywhere (a horizontal
+    lattice cut by the bed leaves gaps of up to 1.4 δx there), and where the number of rows
+    changes from one column to the next only the top rows are out of line, where the pressure
+    is small: a column of rows spaced evenly over its depth shifts every row there, and the
+    pressure force across that seam kept 3 % of ρ0 g H and 0.03 √(gH) of motion in still water over the composite bed.
     A nested window keeps the whole flume's columns from its start ``keep_from`` on (m).
     Returns (x [n, 2], column spacing (m), row spacings [n] (m), columns (x, bed, half
     width, the lowest particle's height above the bed) (m) for their ghosts)."""

@@ -386,7 +386,7 @@ def test_a_column_fill_keeps_its_rows_a_cell_apart_from_the_bed_up():
     in a shallower column), their cells between 3δx/4 and δx five rows deep and more, δx/2 and
     δx shallower (none taller than δx); the cells fill the column to the level exactly, and the
     ghosts under it continue it, the first the lowest particle's mirror image through the bed.
-    A column under 1.5 δx deep is one cell, one a round-off above whole rows whole rows."""
+    A column under 1.5 δx deep is one cell; one a round-off deeper than whole rows is whole rows."""
     dx, level = 0.05, 0.3
     walls = (
         wl.wall("left", [[0.0, 0.5], [0.0, 0.0]]),
