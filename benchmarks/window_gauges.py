@@ -6,10 +6,11 @@
         --set window_stroke=DIR/window_0.04_from_0.04_at_8.0.stroke.csv --out DIR/window_gauges.h5
     python benchmarks/window_gauges.py DIR/full_0.04_row_8.0.h5 DIR/window_gauges.h5 [--at 1 4 6]
 
-For every gauge x the two run files share (the window's clock is the whole flume's when it
-was started with ``window_t0 = 0``), prints the crest (``jsph.analysis.crest``) of each and
-the window's against the whole flume's, the difference of the crest's time and of the time
-the elevation first passes half the crest, the volume through the gauge ∫ q dt over
+For every gauge x the two run files share, on the whole flume's clock (the window's times
+shifted by its ``window_t0``: the composite beach's window of ``calibration/composite_beach/
+predict.py window`` starts when the wave nears x_c), prints the crest (``jsph.analysis.crest``)
+of each and the window's against the whole flume's, the difference of the crest's time and of
+the time the elevation first passes half the crest, the volume through the gauge ∫ q dt over
 ``--volume-from``–``--volume-to``, and the elevation at the times ``--at`` (the still water
 before the wave). A gauge the window's piston passes (within its stroke) reads the piston,
 not the wave.
@@ -21,10 +22,13 @@ import numpy as np
 
 
 def gauges_by_x(path: str) -> dict:
-    """The run file's gauges by their x (m, rounded to a mm)."""
-    from jsph.io import read_series
+    """The run file's gauges by their x (m, rounded to a mm), their times on the clock of the
+    run it is a window of (shifted by its ``window_t0``, s)."""
+    from jsph.io import read_attrs, read_series
 
-    return {round(float(g["attrs"]["x"]), 3): g for g in read_series(path, "gauges").values()}
+    shift = float(read_attrs(path)["config"].get("window_t0") or 0.0)
+    gauges = read_series(path, "gauges").values()
+    return {round(float(g["attrs"]["x"]), 3): {**g, "t": g["t"] + shift} for g in gauges}
 
 
 def compare(full: dict, window: dict, volume: tuple, at: list) -> dict:
@@ -55,7 +59,7 @@ def compare(full: dict, window: dict, volume: tuple, at: list) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("full", help="the whole flume's run file")
-    ap.add_argument("window", help="the window's run file (started with window_t0 = 0)")
+    ap.add_argument("window", help="the window's run file")
     ap.add_argument("--at", type=float, nargs="*", default=[1.0, 4.0, 6.0], help="times of the still water (s)")
     ap.add_argument("--volume-from", type=float, default=4.0, help="start of the volume's integral (s)")
     ap.add_argument("--volume-to", type=float, default=8.3, help="end of the volume's integral (s)")

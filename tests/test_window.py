@@ -42,6 +42,30 @@ def test_a_window_is_the_flume_from_its_start_on(tmp_path, dx, x_c):
     assert float(off[0]) == pytest.approx(0.005, rel=1e-5)
 
 
+def test_a_window_over_a_beach_is_the_flume_from_its_start_on(tmp_path):
+    """The composite beach cut at its slope's toe, at a depth that is no whole number of rows
+    (0.2041 m at 0.024 m: 8.5 rows; its columns over the slopes filled to their own depth):
+    the piston stands on the bed at x_c and every particle past x_c is the whole flume's."""
+    stroke = win.write_stroke(str(tmp_path / "s.csv"), np.array([0.0, 1.0, 9.0]), np.array([0.0, 0.01, 0.01]))
+    dx = 0.024
+    spacing = 23.23 / round(23.23 / dx)
+    x_c = round(15.04 / spacing) * spacing  # the lattice line nearest the toe, just past it
+    full = scenes.build("composite-beach", {"dx": dx, "h": 0.2041})
+    cut = scenes.build(
+        "composite-beach",
+        {"dx": dx, "h": 0.2041, "window_start": x_c, "window_stroke": stroke, "gauges": [17.22]},
+    )
+    walls = {w.name: w for w in cut.model.walls.walls}
+    assert walls["piston"].vertices == ((x_c, pytest.approx(0.4082)), (x_c, pytest.approx((x_c - 15.04) / 53)))
+    assert walls["bed"].vertices[0] == walls["piston"].vertices[1]
+    x_full, x_cut = np.asarray(full.state.x), np.asarray(cut.state.x)
+    beyond = x_full[x_full[:, 0] > x_c]
+    assert 0 <= len(beyond) - len(x_cut) <= 3
+    d = np.min(np.linalg.norm(beyond[:, None, :] - x_cut[None, :, :], axis=-1), axis=0)
+    assert np.max(d) < 1e-6
+    assert cut.dt == full.dt
+
+
 @pytest.mark.parametrize(
     "over, match",
     [

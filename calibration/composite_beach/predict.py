@@ -37,6 +37,16 @@ Run from the repository root:
 
 ``dx=DX`` runs a model-flume fit's wave at another δx (``prediction_case_X_dx-DX.json``): the
 same fitted (a, h, t0), resolved otherwise over the beach.
+
+Or, with ``window`` and a whole-flume prediction's run file (``.h5``), a nested window
+(:mod:`jsph.window`) from the coarse run's gauge nearest ``x_c=X`` (m, default G5 at the
+slope's toe, 15.04 m) to the wall at ``dx=DX``: the same scene keys as the coarse run (its
+depth, gain, diffusion, ...), the piston at the line of the window's lattice nearest X replaying
+the coarse run's flux there, the laboratory's gauges past it, to the coarse run's end; written
+as ``prediction_case_X_window_X_DX_from_COARSE.json`` on the laboratory's clock (the coarse
+run's t + its stroke_t0). What the beach makes of the same incident wave at a finer δx.
+
+    python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X]
 """
 
 import json
@@ -67,6 +77,11 @@ def main():
             "usage: python calibration/composite_beach/predict.py FIT.json [T_END] [dx=DX]"
             " | paddle case=a|b|c [dx=DX] [KEY=VALUE ...] [T_END]"
         )
+    if args[0] == "window":
+        sets = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a and not a.startswith("dx="))
+        if dx is None or len(args) != 2 or set(sets) - {"x_c"}:
+            raise SystemExit("usage: python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X]")
+        return from_window(Path(args[1]), dx, float(sets.get("x_c", DOWNSTREAM[0])))
     if args[0] == "paddle":
         sets = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a and not a.startswith("dx="))
         return from_paddle(str(sets.pop("case", "b")), dx, sets, float(args[1]) if len(args) > 1 else None)
@@ -133,6 +148,50 @@ def whole_flume(case, keys, t_end, name, fitted, flume, t0=None) -> int:
     setup = scenes.build("composite-beach", cfg)
     res = runner.run(setup, out=str(HERE / f"{name}.h5"))
     t0 = float(setup.config.stroke_t0 if t0 is None else t0)
+    return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0, name)
+
+
+# the coarse run's keys a window does not take over: its resolution, outputs and window
+NOT_CARRIED = ("dx", "t_end", "snapshot_every", "snapshot_start", "checkpoint_every", "gauges")
+
+
+def from_window(coarse: Path, dx: float, x_c: float) -> int:
+    """A nested window of the whole-flume run file ``coarse`` from its gauge nearest ``x_c``
+    (m) at ``dx`` (m), with the coarse run's scene keys, written as
+    ``prediction_case_X_window_XC_DX_from_COARSE.json``."""
+    from jsph import window as win
+    from jsph.io import check_run_file, read_attrs
+
+    check_run_file(str(coarse), "window")
+    attrs = read_attrs(str(coarse))
+    if attrs["scene"] != "composite-beach":
+        raise SystemExit(f"window {coarse}: scene {attrs['scene']!r}; allowed a composite-beach run")
+    keys = {k: v for k, v in attrs["config"].items() if k not in NOT_CARRIED and not k.startswith("window_")}
+    case = str(keys["stroke_column"]).removeprefix("case_")
+    spacing = WALL_X / round(WALL_X / dx)  # the whole flume's lattice from the paddle at rest (x = 0)
+    start = round(x_c / spacing) * spacing
+    name = f"prediction_case_{case}_window_{x_c:g}_{dx:g}_from_{coarse.stem.removeprefix(f'prediction_case_{case}_')}"
+    info = win.coupling(str(coarse), start, str(HERE / f"{name}.stroke.csv"))
+    positions = tuple(x for x in DOWNSTREAM if x > start + dx)
+    cfg = {
+        **keys,
+        "dx": dx,
+        "window_start": start,
+        "window_stroke": info["window_stroke"],
+        "window_t0": info["window_t0"],
+        "gauges": list(positions),
+        "t_end": info["t_end"],
+        "snapshot_every": info["t_end"],
+    }
+    setup = scenes.build("composite-beach", cfg)
+    print(win.describe(setup, info), file=sys.stderr)
+    out = str(HERE / f"{name}.h5")
+    res = runner.run(setup, out=out)
+    win.mark(out, str(coarse), setup, info)
+    fitted = {"file": str(coarse), "params": {"gain": keys.get("stroke_gain"), "h": keys.get("h")}}
+    fitted["note"] = f"a window of {coarse.name} (δx {float(attrs['dx']):g} m) from x = {start:.6g} m: nothing fitted"
+    flume = f"composite-beach from x = {start:.6g} m, its piston replaying the coarse run's flux there"
+    t0 = float(keys["stroke_t0"]) + float(info["window_t0"])
     return write(case, "composite-beach", cfg, flume, fitted, positions, res, setup.dt, t0, 0.0, name)
 
 
