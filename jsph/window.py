@@ -132,7 +132,7 @@ def piston_stroke(sec: Section, t0: float | None = None) -> tuple[float, np.ndar
     c = float(np.sqrt(G * (depth + max(float(np.max(sec.eta)), 0.0))))
 
     def speed(xp, tt):
-        if xp >= at[-1]:
+        if xp >= at[-1] or len(at) == 1:  # one gauge: Goring's condition either side of it
             return np.interp(tt - (xp - at[-1]) / c, rec_t, rec_u[-1])
         j = max(0, int(np.searchsorted(at, xp, side="right")) - 1)
         w = (xp - at[j]) / (at[j + 1] - at[j])

@@ -104,6 +104,21 @@ def test_the_piston_moves_with_the_depth_averaged_velocity():
     np.testing.assert_allclose(np.interp(3.0, ts, xs), 0.2 * 2.0, atol=0.2 * 0.011)
 
 
+def test_a_piston_behind_its_only_gauge_follows_it():
+    """A window started with the flume from its only gauge: the still water's settling first
+    draws the piston back behind x_c (U = -2 mm/s for 1 s), then the stream U = 0.2 m/s
+    pushes it on; with no gauge past x_c the water behind it is the gauge's, delayed by
+    Goring's condition (X < 0: earlier), so the stroke is ∫ U dt to within that delay."""
+    t = np.linspace(0.0, 3.0, 3001)
+    u = np.where(t < 1.0, -0.002, np.where(t >= 1.5, 0.2, 0.0))
+    sec = win.Section(t, np.zeros_like(t), u * 0.5, 5.0, 0.0, 0.5)  # d_c = 0.5 m, c = 2.2 m/s
+    t0, ts, xs = win.piston_stroke(sec, 0.0)
+    assert t0 == 0.0
+    assert np.interp(1.0, ts, xs) == pytest.approx(-0.002, rel=0.01)
+    # the stream reaches the piston 2 mm behind x_c 1 ms early: 0.2 mm more stroke
+    np.testing.assert_allclose(np.interp(3.0, ts, xs), -0.002 + 0.2 * 1.5, atol=0.2 * 0.002)
+
+
 def test_the_piston_follows_the_water_at_its_own_place():
     """A wave of permanent form, U(x, t) = U0 sech²(k (x - x_c - c (t - 2))): the stroke read
     off the record at x_c is the path of a piston moving with the water where it stands,

@@ -44,9 +44,12 @@ slope's toe, 15.04 m) to the wall at ``dx=DX``: the same scene keys as the coars
 depth, gain, diffusion, ...), the piston at the line of the window's lattice nearest X replaying
 the coarse run's flux there, the laboratory's gauges past it, to the coarse run's end; written
 as ``prediction_case_X_window_X_DX_from_COARSE.json`` on the laboratory's clock (the coarse
-run's t + its stroke_t0). What the beach makes of the same incident wave at a finer δx.
+run's t + its stroke_t0). What the beach makes of the same incident wave at a finer δx. The
+window starts from rest shortly before the wave reaches x_c (:func:`jsph.window.piston_stroke`),
+or at ``window_t0=T`` (s of the coarse run; 0: with the flume, its still water settling over
+the beach as the whole flume's does, at twice the cost; then ``_t0-T`` ends the name).
 
-    python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X]
+    python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X] [window_t0=T]
 """
 
 import json
@@ -79,9 +82,12 @@ def main():
         )
     if args[0] == "window":
         sets = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a and not a.startswith("dx="))
-        if dx is None or len(args) != 2 or set(sets) - {"x_c"}:
-            raise SystemExit("usage: python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X]")
-        return from_window(Path(args[1]), dx, float(sets.get("x_c", DOWNSTREAM[0])))
+        if dx is None or len(args) != 2 or set(sets) - {"x_c", "window_t0"}:
+            raise SystemExit(
+                "usage: python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X] [window_t0=T]"
+            )
+        t0 = sets.get("window_t0")
+        return from_window(Path(args[1]), dx, float(sets.get("x_c", DOWNSTREAM[0])), None if t0 is None else float(t0))
     if args[0] == "paddle":
         sets = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a and not a.startswith("dx="))
         return from_paddle(str(sets.pop("case", "b")), dx, sets, float(args[1]) if len(args) > 1 else None)
@@ -155,10 +161,11 @@ def whole_flume(case, keys, t_end, name, fitted, flume, t0=None) -> int:
 NOT_CARRIED = ("dx", "t_end", "snapshot_every", "snapshot_start", "checkpoint_every", "gauges")
 
 
-def from_window(coarse: Path, dx: float, x_c: float) -> int:
+def from_window(coarse: Path, dx: float, x_c: float, t0: float | None = None) -> int:
     """A nested window of the whole-flume run file ``coarse`` from its gauge nearest ``x_c``
-    (m) at ``dx`` (m), with the coarse run's scene keys, written as
-    ``prediction_case_X_window_XC_DX_from_COARSE.json``."""
+    (m) at ``dx`` (m), with the coarse run's scene keys, started at ``t0`` (s of the coarse
+    run; default shortly before the wave), written as
+    ``prediction_case_X_window_XC_DX_from_COARSE[_t0-T].json``."""
     from jsph import window as win
     from jsph.io import check_run_file, read_attrs
 
@@ -171,7 +178,8 @@ def from_window(coarse: Path, dx: float, x_c: float) -> int:
     spacing = WALL_X / round(WALL_X / dx)  # the whole flume's lattice from the paddle at rest (x = 0)
     start = round(x_c / spacing) * spacing
     name = f"prediction_case_{case}_window_{x_c:g}_{dx:g}_from_{coarse.stem.removeprefix(f'prediction_case_{case}_')}"
-    info = win.coupling(str(coarse), start, str(HERE / f"{name}.stroke.csv"))
+    name += "" if t0 is None else f"_t0-{t0:g}"
+    info = win.coupling(str(coarse), start, str(HERE / f"{name}.stroke.csv"), t0)
     positions = tuple(x for x in DOWNSTREAM if x > start + dx)
     cfg = {
         **keys,
