@@ -193,6 +193,12 @@ def from_window(coarse: Path, dx: float, x_c: float, t0: float | None = None) ->
     }
     setup = scenes.build("composite-beach", cfg)
     print(win.describe(setup, info), file=sys.stderr)
+    if t0 is None:
+        print(
+            "window: started from rest just before the wave, over still water that has not settled as the "
+            "whole flume's has (case b at d/10: crests 2-8 %, run-up 35 % high); window_t0=0 starts it with the flume",
+            file=sys.stderr,
+        )
     out = str(HERE / f"{name}.h5")
     res = runner.run(setup, out=out)
     win.mark(out, str(coarse), setup, info)
