@@ -45,11 +45,13 @@ depth, gain, diffusion, ...), the piston at the line of the window's lattice nea
 the coarse run's flux there, the laboratory's gauges past it, to the coarse run's end; written
 as ``prediction_case_X_window_X_DX_from_COARSE.json`` on the laboratory's clock (the coarse
 run's t + its stroke_t0). What the beach makes of the same incident wave at a finer δx. The
-window starts from rest shortly before the wave reaches x_c (:func:`jsph.window.piston_stroke`),
-or at ``window_t0=T`` (s of the coarse run; 0: with the flume, its still water settling over
-the beach as the whole flume's does, at twice the cost; then ``_t0-T`` ends the name).
+window starts with the flume (``window_t0=0``, the default: its still water settles over the
+beach as the whole flume's does), or at ``window_t0=T`` (s of the coarse run); ``_t0-T`` ends
+the name. ``window_t0=auto`` starts it from rest shortly before the wave reaches x_c
+(:func:`jsph.window.piston_stroke`; no suffix) for half the steps, over water that has not
+settled: in case b at d/10 its crests come 2–8 % and its run-up 35 % above the whole flume's.
 
-    python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X] [window_t0=T]
+    python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X] [window_t0=T|auto]
 """
 
 import json
@@ -84,10 +86,11 @@ def main():
         sets = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a and not a.startswith("dx="))
         if dx is None or len(args) != 2 or set(sets) - {"x_c", "window_t0"}:
             raise SystemExit(
-                "usage: python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X] [window_t0=T]"
+                "usage: python calibration/composite_beach/predict.py window COARSE.h5 dx=DX [x_c=X] [window_t0=T|auto]"
             )
-        t0 = sets.get("window_t0")
-        return from_window(Path(args[1]), dx, float(sets.get("x_c", DOWNSTREAM[0])), None if t0 is None else float(t0))
+        t0 = sets.get("window_t0", 0.0)  # auto: from rest just before the wave
+        x_c = float(sets.get("x_c", DOWNSTREAM[0]))
+        return from_window(Path(args[1]), dx, x_c, None if t0 == "auto" else float(t0))
     if args[0] == "paddle":
         sets = dict(parse_assignment(a) for a in sys.argv[1:] if "=" in a and not a.startswith("dx="))
         return from_paddle(str(sets.pop("case", "b")), dx, sets, float(args[1]) if len(args) > 1 else None)
@@ -196,7 +199,8 @@ def from_window(coarse: Path, dx: float, x_c: float, t0: float | None = None) ->
     if t0 is None:
         print(
             "window: started from rest just before the wave, over still water that has not settled as the "
-            "whole flume's has (case b at d/10: crests 2-8 %, run-up 35 % high); window_t0=0 starts it with the flume",
+            "whole flume's has (case b at d/10: crests 2-8 %, run-up 35 % high); window_t0=0 (the default) "
+            "starts it with the flume",
             file=sys.stderr,
         )
     out = str(HERE / f"{name}.h5")
