@@ -9,6 +9,17 @@ from jsph import window as win
 from jsph.config import ConfigError
 
 
+def assert_is_the_flume_past(full, cut, x_c):
+    """Every particle of the window ``cut`` is one of the whole flume's past x_c (but the
+    corner's few, nearer than the walls allow to the new piston), at the same c0 and δt."""
+    x_full, x_cut = np.asarray(full.state.x), np.asarray(cut.state.x)
+    beyond = x_full[x_full[:, 0] > x_c]
+    assert 0 <= len(beyond) - len(x_cut) <= 3
+    d = np.min(np.linalg.norm(beyond[:, None, :] - x_cut[None, :, :], axis=-1), axis=0)
+    assert np.max(d) < 1e-6
+    assert cut.dt == full.dt
+
+
 @pytest.mark.parametrize(
     "dx, x_c",
     [
@@ -31,12 +42,7 @@ def test_a_window_is_the_flume_from_its_start_on(tmp_path, dx, x_c):
     toe = 14.5 - 10.55
     assert walls["piston"].vertices == ((x_c, 2.139), (x_c, pytest.approx((x_c - toe) / 14.85)))
     assert walls["beach"].vertices[0] == walls["piston"].vertices[1]
-    x_full, x_cut = np.asarray(full.state.x), np.asarray(cut.state.x)
-    beyond = x_full[x_full[:, 0] > x_c]
-    assert 0 <= len(beyond) - len(x_cut) <= 3
-    d = np.min(np.linalg.norm(beyond[:, None, :] - x_cut[None, :, :], axis=-1), axis=0)
-    assert np.max(d) < 1e-6  # every window particle is one of the full flume's
-    assert cut.dt == full.dt  # the same c0 and δt
+    assert_is_the_flume_past(full, cut, x_c)
     # its piston follows the stroke file
     off, _ = walls["piston"].motion(0.5, cut.params.walls)
     assert float(off[0]) == pytest.approx(0.005, rel=1e-5)
@@ -58,12 +64,7 @@ def test_a_window_over_a_beach_is_the_flume_from_its_start_on(tmp_path):
     walls = {w.name: w for w in cut.model.walls.walls}
     assert walls["piston"].vertices == ((x_c, pytest.approx(0.4082)), (x_c, pytest.approx((x_c - 15.04) / 53)))
     assert walls["bed"].vertices[0] == walls["piston"].vertices[1]
-    x_full, x_cut = np.asarray(full.state.x), np.asarray(cut.state.x)
-    beyond = x_full[x_full[:, 0] > x_c]
-    assert 0 <= len(beyond) - len(x_cut) <= 3
-    d = np.min(np.linalg.norm(beyond[:, None, :] - x_cut[None, :, :], axis=-1), axis=0)
-    assert np.max(d) < 1e-6
-    assert cut.dt == full.dt
+    assert_is_the_flume_past(full, cut, x_c)
 
 
 @pytest.mark.parametrize(
